@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.18)
+
+# C is enabled because Debian's VTK config pulls in an MPI target that needs it.
+project(bullseye VERSION 0.1.0 DESCRIPTION "Robust start positions for steerable-needle lung biopsy"
+        LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BULLSEYE_CORE_ONLY "Build and test only bullseye_core (needs Eigen alone)" OFF)
+option(BULLSEYE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(BULLSEYE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(BULLSEYE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(BullseyeWarnings)
+
+if(BULLSEYE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# The commit goes into every output so a result can be traced to its source.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
+                OUTPUT_VARIABLE BULLSEYE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT BULLSEYE_GIT_COMMIT)
+  set(BULLSEYE_GIT_COMMIT "unknown")
+endif()
+
+add_subdirectory(src)
+
+if(NOT BULLSEYE_CORE_ONLY)
+  add_subdirectory(render)
+  add_subdirectory(pipeline)
+endif()
+
+if(BULLSEYE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(BULLSEYE_BUILD_BENCHMARKS AND NOT BULLSEYE_CORE_ONLY)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

@@ -1,0 +1,16 @@
+# Fails when any file under SOURCE_DIR includes an ITK or VTK header: the core must
+# build with Eigen alone (DESIGN.md section 1).
+file(GLOB_RECURSE core_files "${SOURCE_DIR}/*.hpp" "${SOURCE_DIR}/*.cpp" "${SOURCE_DIR}/*.h")
+set(offenders "")
+foreach(f IN LISTS core_files)
+  file(STRINGS "${f}" hits REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](itk|vtk|ITK|VTK)")
+  if(hits)
+    list(APPEND offenders "${f}: ${hits}")
+  endif()
+endforeach()
+if(offenders)
+  string(REPLACE ";" "\n" report "${offenders}")
+  message(FATAL_ERROR "ITK/VTK headers included in the core:\n${report}")
+endif()
+list(LENGTH core_files n)
+message(STATUS "checked ${n} core files: no ITK or VTK includes")

@@ -1,0 +1,36 @@
+#include <CLI/CLI.hpp>
+
+#include <exception>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
+#include "errors.hpp"
+#include "offscreen_context.hpp"
+#include "version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "bullseye: robust start positions for steerable-needle lung biopsy (research use only)"};
+  app.set_version_flag("--version", "bullseye " + bullseye::softwareVersion() + " (" +
+                                        bullseye::softwareCommit() + ")");
+  app.require_subcommand(1);
+  bullseye::cli::addDoctorCommand(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? bullseye::cli::kExitOk : bullseye::cli::kExitBadInput;
+  } catch (const bullseye::InputError& e) {
+    std::cerr << "bullseye: error: " << e.what() << '\n';
+    return bullseye::cli::kExitBadInput;
+  } catch (const bullseye::render::RenderError& e) {
+    std::cerr << "bullseye: rendering error: " << e.what() << '\n';
+    return bullseye::cli::kExitInternalError;
+  } catch (const std::exception& e) {
+    std::cerr << "bullseye: internal error: " << e.what() << '\n';
+    return bullseye::cli::kExitInternalError;
+  }
+  return bullseye::cli::kExitOk;
+}

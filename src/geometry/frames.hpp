@@ -1,0 +1,17 @@
+#pragma once
+
+#include <Eigen/Core>
+
+namespace bullseye {
+
+// Every file a user reads or writes is in RAS (3D Slicer's patient frame); ITK's
+// physical space is LPS. The two differ by a half turn about the superior axis, so
+// the same map converts in both directions. Conversions happen only at ingest and
+// export; the core works in RAS millimetres throughout.
+Eigen::Vector3d rasFromLps(const Eigen::Vector3d& lps);
+Eigen::Vector3d lpsFromRas(const Eigen::Vector3d& ras);
+
+// The linear part of the RAS<->LPS map, for converting direction matrices.
+Eigen::Matrix3d rasLpsFlip();
+
+}  // namespace bullseye

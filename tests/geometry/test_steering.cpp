@@ -1,0 +1,67 @@
+#include "geometry/steering.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "geometry/angles.hpp"
+
+namespace bullseye {
+namespace {
+
+TEST(Steering, StraightAhead) {
+  const SteeringArc arc = steerToPoint(Pose(), Eigen::Vector3d(0, 0, 42));
+  EXPECT_TRUE(arc.ahead);
+  EXPECT_FALSE(arc.radius < kStraight);
+  EXPECT_DOUBLE_EQ(arc.length, 42.0);
+  EXPECT_TRUE(arc.feasible(100.0));
+}
+
+TEST(Steering, QuarterCircleToAKnownPoint) {
+  const double r = 100.0;
+  const SteeringArc arc = steerToPoint(Pose(), Eigen::Vector3d(r, 0, r));
+  EXPECT_NEAR(arc.radius, r, 1e-9);
+  EXPECT_NEAR(arc.length, r * kPi / 2.0, 1e-9);
+  EXPECT_NEAR(arc.turn_angle, kPi / 2.0, 1e-12);
+  EXPECT_TRUE(arc.feasible(r));
+  EXPECT_FALSE(arc.feasible(r + 1.0));
+}
+
+TEST(Steering, PassesThroughThePointWithTheRightTangent) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coord(-80.0, 80.0);
+  const Pose tip(Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix(),
+                 Eigen::Vector3d(10, -20, 30));
+  for (int i = 0; i < 500; ++i) {
+    const Eigen::Vector3d point =
+        tip.position + Eigen::Vector3d(coord(rng), coord(rng), coord(rng));
+    const SteeringArc steer = steerToPoint(tip, point);
+    const Arc arc = steer.fromPose(tip);
+    EXPECT_NEAR((arc.end().position - point).norm(), 0.0, 1e-8);
+    // Tangent at the start is the tip's heading, by construction of Arc.
+    EXPECT_NEAR((arc.tangentAt(0.0) - tip.heading()).norm(), 0.0, 1e-12);
+    // The end tangent obeys the chord reflection law of a circle: it mirrors the
+    // start heading about the chord direction.
+    const Eigen::Vector3d chord = (point - tip.position).normalized();
+    const Eigen::Vector3d mirrored = 2.0 * chord.dot(tip.heading()) * chord - tip.heading();
+    EXPECT_NEAR((arc.end().heading() - mirrored).norm(), 0.0, 1e-8);
+    EXPECT_EQ(steer.ahead, (point - tip.position).dot(tip.heading()) > 0.0);
+  }
+}
+
+TEST(Steering, PointsBehindOrTooTightAreInfeasible) {
+  EXPECT_FALSE(steerToPoint(Pose(), Eigen::Vector3d(5, 0, -10)).feasible(100.0));
+  EXPECT_FALSE(steerToPoint(Pose(), Eigen::Vector3d(0, 0, -10)).feasible(100.0));
+  // 10 mm sideways at 10 mm ahead needs r = 10 mm.
+  const SteeringArc tight = steerToPoint(Pose(), Eigen::Vector3d(10, 0, 10));
+  EXPECT_NEAR(tight.radius, 10.0, 1e-9);
+  EXPECT_FALSE(tight.feasible(100.0));
+}
+
+TEST(Steering, CoincidentPointIsAZeroLengthArc) {
+  const SteeringArc arc = steerToPoint(Pose(), Eigen::Vector3d::Zero());
+  EXPECT_DOUBLE_EQ(arc.length, 0.0);
+}
+
+}  // namespace
+}  // namespace bullseye
