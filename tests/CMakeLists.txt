@@ -31,10 +31,29 @@ bullseye_add_test(NAME test_geometry LABELS unit
   LIBS bullseye_core)
 
 # --- env (pure Eigen) --------------------------------------------------------
+bullseye_add_test(NAME test_env LABELS unit
+  SOURCES
+    env/test_volume_ops.cpp
+    env/test_distance_field.cpp
+    env/test_kdtree_clearance.cpp
+    env/test_insertion_surface.cpp
+  LIBS bullseye_core)
 
 # --- robustness (pure Eigen) -------------------------------------------------
+bullseye_add_test(NAME test_robustness LABELS unit
+  SOURCES
+    robustness/test_funnel_growth.cpp
+    robustness/test_funnel.cpp
+    robustness/test_valid_surface.cpp
+  LIBS bullseye_core)
 
 # --- planning (pure Eigen) ---------------------------------------------------
+bullseye_add_test(NAME test_planning LABELS unit
+  SOURCES
+    planning/test_node_index.cpp
+    planning/test_planner_contract.cpp
+    planning/test_sampling_evaluator.cpp
+  LIBS bullseye_core)
 
 # --- core boundary: no ITK or VTK header in src/ ---------------------------------
 add_test(NAME core_has_no_itk_or_vtk

@@ -64,6 +64,23 @@ std::vector<PlanSample> Plan::sample(double step) const {
   return samples;
 }
 
+Plan Plan::tail(double s) const {
+  if (sections_.empty())
+    return {};
+  const PlanSample at = sampleAt(s);
+  double section_start = 0.0;
+  for (int i = 0; i < at.section; ++i)
+    section_start += sections_[static_cast<std::size_t>(i)].length;
+  const Arc& first = sections_[static_cast<std::size_t>(at.section)];
+  const double local = std::clamp(at.arc_length - section_start, 0.0, first.length);
+  Plan rest;
+  rest.append(Arc{first.poseAt(local), first.radius, first.length - local, 0.0});
+  for (std::size_t i = static_cast<std::size_t>(at.section) + 1; i < sections_.size(); ++i) {
+    rest.append(sections_[i]);
+  }
+  return rest;
+}
+
 Plan Plan::reversed() const {
   std::vector<Arc> back;
   back.reserve(sections_.size());

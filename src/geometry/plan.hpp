@@ -47,6 +47,10 @@ class Plan {
   // end, in increasing arc length. step must be positive.
   std::vector<PlanSample> sample(double step) const;
 
+  // The part of the plan from arc length s (clamped) to the end, starting at the
+  // pose there; the section containing s is shortened.
+  Plan tail(double s) const;
+
   // The plan traversed from its end back to its start with the heading reversed.
   // reversed().reversed() reproduces the plan exactly.
   Plan reversed() const;

@@ -137,3 +137,25 @@ TEST(Plan, SampleRejectsBadStep) {
 
 }  // namespace
 }  // namespace bullseye
+
+namespace bullseye {
+namespace {
+
+TEST(Plan, TailStartsAtTheRequestedArcLength) {
+  Plan plan;
+  Arc a{Pose(), kStraight, 20.0, 0.0};
+  plan.append(a);
+  Arc b{a.end(), 150.0, 40.0, 1.0};
+  plan.append(b);
+  const Plan rest = plan.tail(35.0);
+  EXPECT_NEAR(rest.totalLength(), 25.0, 1e-12);
+  EXPECT_NEAR((rest.insertionPose().position - plan.poseAt(35.0).position).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((rest.target() - plan.target()).norm(), 0.0, 1e-9);
+  EXPECT_NO_THROW(rest.validate(NeedleParameters{}));
+  for (double s = 0.0; s <= 25.0; s += 2.5) {
+    EXPECT_NEAR((rest.poseAt(s).position - plan.poseAt(35.0 + s).position).norm(), 0.0, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace bullseye

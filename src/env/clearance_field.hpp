@@ -1,0 +1,26 @@
+#pragma once
+
+#include <string>
+
+#include <Eigen/Core>
+
+namespace bullseye {
+
+// Distance from a point to the obstacle set O, in mm. The obstacles are voxels;
+// clearance is the distance to the nearest obstacle voxel centre (the paper's
+// nearest-neighbour formulation). Points outside the field's domain are treated
+// as inside an obstacle (clearance 0): what was not imaged is not safe.
+//
+// Implementations are immutable after construction and safe to query from many
+// threads at once.
+class ClearanceField {
+ public:
+  virtual ~ClearanceField() = default;
+  virtual double clearance(const Eigen::Vector3d& ras) const = 0;
+  // Finest grid spacing of the underlying obstacle voxels, mm: the resolution
+  // collision checks and funnel steps are derived from.
+  virtual double resolution() const = 0;
+  virtual std::string name() const = 0;
+};
+
+}  // namespace bullseye

@@ -1,0 +1,41 @@
+#include "planning/anytime_search.hpp"
+
+#include <chrono>
+
+namespace bullseye {
+
+RobustnessEvaluator::Score FunnelEvaluator::score(const Plan& plan, double /*elapsed_s*/) {
+  Score s;
+  s.funnel = evaluatePlan(plan, *environment_, options_);
+  s.radius_mm = s.funnel->funnel.plan_collides ? 0.0 : s.funnel->radius.radius_mm;
+  return s;
+}
+
+TargetSearchResult runAnytimeSearch(NeedlePlanner& planner, RobustnessEvaluator& evaluator,
+                                    const Termination& termination,
+                                    const SearchProgress& progress) {
+  TargetSearchResult result;
+  const auto start = std::chrono::steady_clock::now();
+  result.status = planner.solve(termination, [&](const FoundPlan& found) {
+    const auto scoring = std::chrono::steady_clock::now();
+    RobustnessEvaluator::Score score = evaluator.score(found.plan, found.seconds);
+    result.evaluation_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - scoring).count();
+    ++result.plans_found;
+    if (result.first_plan_seconds < 0.0)
+      result.first_plan_seconds = found.seconds;
+    if (!result.best_plan || score.radius_mm > result.best_radius_mm) {
+      result.best_plan = found.plan;
+      result.best_radius_mm = score.radius_mm;
+      result.best_evaluation = std::move(score.funnel);
+      result.history.push_back({found.seconds, found.iteration, result.best_radius_mm});
+    }
+    if (progress)
+      progress(termination.elapsedSeconds(), result.plans_found, result.best_radius_mm);
+  });
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.statistics = planner.statistics();
+  return result;
+}
+
+}  // namespace bullseye

@@ -1,0 +1,69 @@
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "planning/planner.hpp"
+#include "robustness/plan_evaluation.hpp"
+
+namespace bullseye {
+
+// Scores a plan's start robustness R (mm). The funnel metric is the paper's method;
+// the sampling-based evaluation of section V is its baseline.
+class RobustnessEvaluator {
+ public:
+  virtual ~RobustnessEvaluator() = default;
+  struct Score {
+    double radius_mm = 0.0;
+    std::optional<PlanEvaluation> funnel;  // set by the funnel evaluator
+  };
+  // `elapsed_s` is the search time at which the plan was found (the sampling
+  // evaluation's patience depends on it).
+  virtual Score score(const Plan& plan, double elapsed_s) = 0;
+  virtual std::string name() const = 0;
+};
+
+class FunnelEvaluator : public RobustnessEvaluator {
+ public:
+  FunnelEvaluator(std::shared_ptr<const Environment> environment, EvaluationOptions options)
+      : environment_(std::move(environment)), options_(options) {}
+  Score score(const Plan& plan, double elapsed_s) override;
+  std::string name() const override { return "funnel"; }
+
+ private:
+  std::shared_ptr<const Environment> environment_;
+  EvaluationOptions options_;
+};
+
+struct HistoryPoint {
+  double seconds = 0.0;
+  long iteration = 0;
+  double best_radius_mm = 0.0;
+};
+
+struct TargetSearchResult {
+  PlannerStatus status = PlannerStatus::Timeout;
+  std::optional<Plan> best_plan;
+  std::optional<PlanEvaluation> best_evaluation;  // funnel evaluator only
+  double best_radius_mm = 0.0;
+  long plans_found = 0;
+  double first_plan_seconds = -1.0;  // -1 when none
+  double seconds = 0.0;
+  double evaluation_seconds = 0.0;    // of `seconds`, spent scoring plans
+  std::vector<HistoryPoint> history;  // every improvement of the best R
+  PlannerStatistics statistics;
+};
+
+// Progress of a running search, for a progress display.
+using SearchProgress = std::function<void(double seconds, long plans, double best_radius_mm)>;
+
+// The anytime loop of IV-D: run the planner until `termination`, score every plan
+// it reports, keep the most robust one (ties: the earlier), and record each
+// improvement. The first plan with R = 0 still counts as found.
+TargetSearchResult runAnytimeSearch(NeedlePlanner& planner, RobustnessEvaluator& evaluator,
+                                    const Termination& termination,
+                                    const SearchProgress& progress = {});
+
+}  // namespace bullseye

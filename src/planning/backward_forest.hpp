@@ -1,0 +1,90 @@
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "env/surface_point_sampler.hpp"
+#include "geometry/random.hpp"
+#include "geometry/steering.hpp"
+#include "planning/node_index.hpp"
+#include "planning/planner.hpp"
+
+namespace bullseye {
+
+// The backward multi-tree strategy of IV-D, shared by the needle RRT and AO-RRT:
+// trees rooted at the target with sampled orientations grow toward the insertion
+// surface. Reversing the needle's heading makes the backward problem an ordinary
+// forward one with the same curvature bound; a path that meets the surface is
+// reversed into insertion -> target order.
+class BackwardForest {
+ public:
+  struct Node {
+    Pose pose;          // tip pose with the *backward* heading (from the target outward)
+    int parent = -1;    // -1 for a root
+    SteeringArc arc;    // from the parent's pose to this one
+    double cost = 0.0;  // path length from the root
+  };
+
+  BackwardForest(const PlanningProblem& problem, const PlannerOptions& options);
+
+  // Found when the problem can be attempted; otherwise why not.
+  PlannerStatus feasibility() const { return feasibility_; }
+
+  const std::vector<Node>& nodes() const { return nodes_; }
+  long trees() const { return trees_; }
+  PlannerStatistics& statistics() { return statistics_; }
+  Random& random() { return random_; }
+  const Environment& environment() const { return *problem_.environment; }
+  double maxLength() const { return problem_.environment->needle.max_length_mm; }
+
+  // A new tree at the target with a freshly sampled heading (IV-D, probability p).
+  void addRoot();
+
+  // A sample to grow toward: a point of the surface within reach (goal bias) or a
+  // point of the workspace around the target.
+  struct Sample {
+    Eigen::Vector3d point;
+    bool on_surface = false;
+  };
+  Sample drawSample();
+
+  // The node minimising metric(node, steering arc to the point) among nodes that can
+  // reach the point with r >= r_min within the needle length; `metric` must be >= the
+  // arc length (the search prunes by Euclidean distance).
+  using Metric = std::function<double(const Node&, const SteeringArc&)>;
+  struct Candidate {
+    int node = -1;
+    SteeringArc arc;
+  };
+  std::optional<Candidate> nearest(const Eigen::Vector3d& point, const Metric& metric) const;
+
+  // Follows the candidate's arc for up to `length` mm, checking obstacles every half
+  // voxel and the surface on every chord. Returns the plan when the arc meets the
+  // surface with an admissible insertion direction; adds the end node otherwise,
+  // unless the arc collides, crosses the surface wrongly, or the node could no
+  // longer reach the surface within the needle length (pruned).
+  std::optional<FoundPlan> extend(const Candidate& candidate, double length);
+
+ private:
+  Plan planTo(int node, const SteeringArc& arc, double length) const;
+  void addNode(const Node& node);
+
+  PlanningProblem problem_;
+  PlannerOptions options_;
+  PlannerStatus feasibility_ = PlannerStatus::Found;
+  Random random_;
+  std::vector<Node> nodes_;
+  NodeIndex index_;
+  long trees_ = 0;
+  PlannerStatistics statistics_;
+  std::optional<SurfacePointSampler> reachable_surface_;
+  // A ball around the goal triangles: what pruning measures the remaining reach to.
+  Eigen::Vector3d goal_centre_ = Eigen::Vector3d::Zero();
+  double goal_radius_ = 0.0;
+  bool restricted_goals_ = false;
+  Eigen::Vector3d sample_lo_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sample_hi_ = Eigen::Vector3d::Zero();
+  double min_insertion_cosine_ = 0.0;
+};
+
+}  // namespace bullseye

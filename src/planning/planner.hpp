@@ -1,0 +1,104 @@
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "env/environment.hpp"
+#include "geometry/plan.hpp"
+
+namespace bullseye {
+
+// What a planning problem is (OMPL's split): the environment and the target, plus the
+// insertion constraint of the aiming device.
+struct PlanningProblem {
+  std::shared_ptr<const Environment> environment;
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();  // RAS mm
+  double max_insertion_angle_deg = 90.0;             // insertion heading vs surface normal
+  // When non-empty, only these surface triangles are goals: goal samples are drawn
+  // from them and nodes that cannot reach them are pruned (the sampling evaluation).
+  // Empty: every triangle within the needle's reach.
+  std::vector<int> goal_triangles;
+};
+
+enum class PlannerStatus {
+  Found,          // at least one plan was reported
+  Timeout,        // the termination condition ended the search before any plan
+  InvalidTarget,  // the target is inside or too close to an obstacle, or outside the field
+  Unreachable,    // no surface lies within the needle's length of the target
+};
+std::string toString(PlannerStatus status);
+
+// When to stop. The search is a deterministic function of the seed; a wall-clock
+// budget cuts it at a machine-dependent point, an iteration budget does not.
+class Termination {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  static Termination after(double seconds, long max_iterations = std::numeric_limits<long>::max());
+  static Termination iterations(long max_iterations);
+
+  bool reached(long iteration) const;
+  double elapsedSeconds() const;
+  // Lets another thread stop the search (e.g. Ctrl-C); may be null.
+  void setCancelFlag(const std::atomic<bool>* cancel) { cancel_ = cancel; }
+
+ private:
+  Clock::time_point start_ = Clock::now();
+  Clock::time_point deadline_ = Clock::time_point::max();
+  long max_iterations_ = std::numeric_limits<long>::max();
+  const std::atomic<bool>* cancel_ = nullptr;
+};
+
+struct FoundPlan {
+  Plan plan;  // insertion pose on the surface -> target
+  int surface_triangle = -1;
+  long iteration = 0;    // search iteration that found it
+  double seconds = 0.0;  // since solve() started
+};
+
+struct PlannerStatistics {
+  long iterations = 0;
+  long nodes = 0;
+  long trees = 0;
+  long plans = 0;
+  long collision_rejections = 0;
+  long pruned = 0;
+};
+
+struct PlannerOptions {
+  std::uint64_t seed = 1;
+  double goal_bias = 0.2;              // probability of sampling a surface point
+  double new_tree_probability = 0.05;  // p of IV-D: start a new tree at the target
+  double max_step_mm = 10.0;           // longest extension toward an ordinary sample
+  double cost_weight = 1.0;            // AO-RRT: weight of the cost term in its metric
+};
+
+// How a plan is solved: one interface, the steerable-needle RRT and AO-RRT behind it.
+// A planner is re-entrant over a shared const environment; one instance per thread.
+class NeedlePlanner {
+ public:
+  using PlanCallback = std::function<void(const FoundPlan&)>;
+  virtual ~NeedlePlanner() = default;
+  // Grows the search until `termination`, reporting each plan found; plans keep
+  // coming in one call (anytime). Throws nothing for an infeasible problem: the
+  // status says why.
+  virtual PlannerStatus solve(const Termination& termination, const PlanCallback& on_plan) = 0;
+  virtual const PlannerStatistics& statistics() const = 0;
+  virtual std::string name() const = 0;
+};
+
+enum class PlannerKind { Rrt, AoRrt };
+PlannerKind parsePlannerKind(const std::string& name);  // "rrt" or "aorrt"
+std::string toString(PlannerKind kind);
+
+// Throws std::invalid_argument for a problem without environment or bad options.
+std::unique_ptr<NeedlePlanner> makePlanner(PlannerKind kind, const PlanningProblem& problem,
+                                           const PlannerOptions& options);
+
+}  // namespace bullseye

@@ -1,0 +1,50 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "env/clearance_field.hpp"
+#include "env/insertion_surface.hpp"
+#include "geometry/plan.hpp"
+#include "robustness/valid_insertion_surface.hpp"
+
+namespace bullseye {
+
+struct GuaranteeCheckOptions {
+  int samples = 200;  // points of U, uniform by area
+  std::uint64_t seed = 1;
+  double join_step_mm = 0.5;  // spacing of the candidate points where a witness joins the plan
+  double max_insertion_angle_deg = 90.0;
+  double safety_margin_mm = 0.0;
+};
+
+struct WitnessSample {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // on the surface, RAS mm
+  int triangle = -1;
+  bool found = false;
+  Plan witness;  // insertion at `point` -> target, when found
+  double min_clearance_mm = 0.0;
+};
+
+struct GuaranteeReport {
+  int sampled = 0;
+  int witnessed = 0;
+  double worst_witness_clearance_mm = 0.0;  // smallest clearance along any found witness
+  std::vector<WitnessSample> samples;
+
+  double fraction() const { return sampled > 0 ? static_cast<double>(witnessed) / sampled : 0.0; }
+};
+
+// The funnel's guarantee, checked without the funnel code: from points sampled on U,
+// construct a witness plan to the target: a curvature-bounded arc (r >= r_min) from
+// the point, with an insertion direction the aiming device can set (within the angle
+// of the surface normal), that joins the nominal plan tangentially and follows it to
+// the target, within the needle's length, and clears every obstacle of `oracle` by
+// the needle radius (checked every half voxel). `oracle` should be independent of the
+// field the funnel used (e.g. a brute-force or k-d tree field).
+GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface& valid,
+                               const InsertionSurface& surface, const ClearanceField& oracle,
+                               const NeedleParameters& needle,
+                               const GuaranteeCheckOptions& options = {});
+
+}  // namespace bullseye

@@ -1,0 +1,47 @@
+#include "planning/sampling_evaluator.hpp"
+
+#include <gtest/gtest.h>
+
+#include "support/analytic_clearance.hpp"
+#include "support/test_meshes.hpp"
+
+namespace bullseye {
+namespace {
+
+using testing::SphereClearance;
+
+TEST(SamplingEvaluator, IsAtLeastTheFunnelOnAnOpenWall) {
+  // No obstacle near the plan; one far away bounds p_1's clearance to 12 mm, so
+  // the sampling evaluation has a finite set of triangles to reach.
+  auto env = std::make_shared<Environment>();
+  env->clearance = std::make_shared<SphereClearance>(
+      std::vector<SphereClearance::Sphere>{{Eigen::Vector3d(0.0, 0.0, -32.0), 20.0}});
+  env->surface = std::make_shared<InsertionSurface>(testing::flatWall(30.0, 1.0));
+  const Eigen::Vector3d target(0.0, 0.0, 40.0);
+  Plan plan;
+  plan.append(Arc{Pose(), kStraight, 40.0, 0.0});
+
+  FunnelEvaluator funnel(env, EvaluationOptions{});
+  const double funnel_r = funnel.score(plan, 0.1).radius_mm;
+
+  PlannerOptions planner;
+  planner.seed = 3;
+  SamplingEvaluationOptions generous;
+  generous.min_patience_s = 1.0;
+  generous.max_iterations = 400000;
+  SamplingEvaluator sampling(env, target, PlannerKind::Rrt, planner, generous);
+  const double sampling_r = sampling.score(plan, 0.1).radius_mm;
+  EXPECT_GT(sampling.lastEligible(), 100U);
+  EXPECT_GT(sampling.lastReached(), sampling.lastEligible() / 2);
+  RecordProperty("funnel_R_mm", std::to_string(funnel_r));
+  RecordProperty("sampling_R_mm", std::to_string(sampling_r));
+  std::cout << "flat wall, L = 40 mm: funnel R = " << funnel_r << " mm, sampling R = " << sampling_r
+            << " mm (" << sampling.lastReached() << " of " << sampling.lastEligible()
+            << " triangles reached)\n";
+  EXPECT_GT(funnel_r, 6.0);  // d(40) = 8.35 less two triangle radii of this 1 mm mesh
+  EXPECT_GE(sampling_r, funnel_r);
+  EXPECT_LE(sampling_r, 12.0 + 1e-9);
+}
+
+}  // namespace
+}  // namespace bullseye

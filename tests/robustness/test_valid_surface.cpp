@@ -1,0 +1,187 @@
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "geometry/angles.hpp"
+#include "robustness/funnel_growth.hpp"
+#include "robustness/guarantee_check.hpp"
+#include "robustness/plan_evaluation.hpp"
+#include "support/analytic_clearance.hpp"
+#include "support/test_meshes.hpp"
+
+namespace bullseye {
+namespace {
+
+using testing::SphereClearance;
+
+constexpr double kLength = 40.0;  // d(40) = 100 - sqrt(100^2 - 40^2) = 8.348 mm
+constexpr double kCell = 0.5;
+
+Environment environmentWith(TriangleMesh mesh, std::vector<SphereClearance::Sphere> spheres = {}) {
+  Environment env;
+  env.clearance = std::make_shared<SphereClearance>(std::move(spheres));
+  env.surface = std::make_shared<InsertionSurface>(std::move(mesh));
+  return env;
+}
+
+Plan straightFrom(const Eigen::Vector3d& start, double length) {
+  Plan plan;
+  plan.append(Arc{Pose(Eigen::Matrix3d::Identity(), start), kStraight, length, 0.0});
+  return plan;
+}
+
+// One triangle's worth of tolerance: the metric subtracts the enclosing radius, and
+// the frontier is quantised to the cell size.
+constexpr double kTriangleTolerance = 2.0 * kCell;
+
+// Largest rho in direction psi of the surface chart before `inside` fails (bisection
+// after a coarse march from the centre).
+double boundaryAlong(double psi, const std::function<bool(double, double)>& inside, double limit) {
+  double lo = 0.0;
+  double hi = limit;
+  for (double rho = 0.05; rho < limit; rho += 0.05) {
+    if (!inside(rho * std::cos(psi), rho * std::sin(psi))) {
+      hi = rho;
+      break;
+    }
+    lo = rho;
+  }
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (inside(mid * std::cos(psi), mid * std::sin(psi)) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+TEST(ValidSurface, FlatWallCrossedPerpendicularlyGivesTheFunnelRadius) {
+  const Environment env = environmentWith(testing::flatWall(20.0, kCell));
+  const Plan plan = straightFrom(Eigen::Vector3d::Zero(), kLength);
+  const PlanEvaluation e = evaluatePlan(plan, env);
+  const double expected = straightFunnelRadius(kLength, 100.0);
+  EXPECT_NEAR(e.radius.radius_mm, expected, kTriangleTolerance);
+  EXPECT_EQ(e.radius.limited_by, RadiusLimit::RejectedTriangle);
+  EXPECT_LE(e.radius.radius_mm, expected);
+  // U is about the disc of radius d(L).
+  EXPECT_NEAR(e.surface.valid_area_mm2, kPi * expected * expected,
+              0.15 * kPi * expected * expected);
+  EXPECT_NEAR(e.surface.start_offset_mm, 0.0, 1e-9);
+  EXPECT_TRUE(e.surface.insertion_normal.isApprox(Eigen::Vector3d::UnitZ()));
+  // Bullseye distances: positive, largest near p_1.
+  for (double d : e.surface.boundary_distance_mm)
+    EXPECT_GE(d, 0.0);
+  EXPECT_NEAR(e.surface.boundary_distance_mm.front(), expected, 0.5);
+}
+
+TEST(ValidSurface, TiltedWallMatchesTheAnalyticBoundary) {
+  const double tilt = degreesToRadians(35.0);
+  const auto embed = [tilt](double u, double v) {
+    return Eigen::Vector3d(u, v * std::cos(tilt), v * std::sin(tilt));
+  };
+  const Environment env = environmentWith(testing::gridMesh(25.0, kCell, embed));
+  const PlanEvaluation e = evaluatePlan(straightFrom(Eigen::Vector3d::Zero(), kLength), env);
+  // A wall point is inside the funnel when its lateral offset is within d(s), s its
+  // distance back from the target along the plan (the extension continues the law).
+  const auto inside = [&](double u, double v) {
+    const Eigen::Vector3d p = embed(u, v);
+    const double s = kLength - p.z();
+    return s <= kLength + 10.0 && std::hypot(p.x(), p.y()) <= straightFunnelRadius(s, 100.0);
+  };
+  double expected = 1e9;
+  for (int k = 0; k < 360; ++k)
+    expected = std::min(expected, boundaryAlong(2.0 * kPi * k / 360.0, inside, 25.0));
+  EXPECT_NEAR(e.radius.radius_mm, expected, kTriangleTolerance);
+  EXPECT_LT(expected, straightFunnelRadius(kLength, 100.0));  // the downstream side is tighter
+}
+
+TEST(ValidSurface, AirwayCylinderEnteredFromInside) {
+  const double a = 15.0;
+  const Environment env = environmentWith(testing::airwayCylinder(a, 20.0, kCell));
+  const PlanEvaluation e = evaluatePlan(straightFrom(Eigen::Vector3d(0.0, 0.0, a), kLength), env);
+  // Around the airway the wall drops back toward the lumen into the wider upstream
+  // funnel; along the airway (x) the offset meets d(L) first.
+  EXPECT_NEAR(e.radius.radius_mm, straightFunnelRadius(kLength, 100.0), kTriangleTolerance);
+  // Every valid triangle faces the insertion direction.
+  for (int t : e.surface.valid_triangles)
+    EXPECT_GE(env.surface->normal(t).z(), 0.0);
+}
+
+TEST(ValidSurface, HoleNearTheInsertionPointBoundsR) {
+  const Eigen::Vector2d hole(4.0, 0.0);
+  const auto keep = [&](double u, double v) { return (Eigen::Vector2d(u, v) - hole).norm() > 1.0; };
+  const Environment env = environmentWith(testing::flatWall(20.0, kCell, keep));
+  const PlanEvaluation e = evaluatePlan(straightFrom(Eigen::Vector3d::Zero(), kLength), env);
+  EXPECT_EQ(e.radius.limited_by, RadiusLimit::OpenEdge);
+  EXPECT_NEAR(e.radius.radius_mm, 3.0, kCell);  // the hole's rim is 3 mm from p_1
+  EXPECT_FALSE(e.surface.open_edges.empty());
+}
+
+TEST(ValidSurface, BackFacingWallIsNotValid) {
+  TriangleMesh wall = testing::flatWall(10.0, kCell);
+  for (auto& t : wall.triangles)
+    std::swap(t[1], t[2]);  // normals now -z: facing the needle
+  const Environment env = environmentWith(std::move(wall));
+  const PlanEvaluation e = evaluatePlan(straightFrom(Eigen::Vector3d::Zero(), kLength), env);
+  EXPECT_TRUE(e.surface.valid_triangles.empty());
+  EXPECT_DOUBLE_EQ(e.radius.radius_mm, 0.0);
+  EXPECT_EQ(e.radius.limited_by, RadiusLimit::EmptySurface);
+}
+
+TEST(ValidSurface, ProjectionOntoTheInsertionPlane) {
+  const Eigen::Vector3d p1(1, 2, 3);
+  const Eigen::Vector3d n1 = Eigen::Vector3d(0, 0, 1);
+  EXPECT_TRUE(projectOntoInsertionPlane(Eigen::Vector3d(4, 5, 9), p1, n1)
+                  .isApprox(Eigen::Vector3d(4, 5, 3)));
+}
+
+// The guarantee, checked by witnesses built without the funnel code.
+void expectFullGuarantee(const Environment& env, const Plan& plan, const PlanEvaluation& e) {
+  GuaranteeCheckOptions options;
+  options.samples = 150;
+  const GuaranteeReport report =
+      checkGuarantee(plan, e.surface, *env.surface, *env.clearance, env.needle, options);
+  EXPECT_EQ(report.sampled, 150);
+  EXPECT_EQ(report.witnessed, report.sampled);
+  EXPECT_GE(report.worst_witness_clearance_mm, env.needle.radius_mm());
+  for (const WitnessSample& s : report.samples) {
+    if (!s.found) {
+      ADD_FAILURE() << "no witness from " << s.point.transpose();
+      continue;
+    }
+    EXPECT_NO_THROW(s.witness.validate(env.needle, PlanTolerances{1e-6, 1e-6, 1e-6, 1e-6}));
+    EXPECT_NEAR((s.witness.insertionPose().position - s.point).norm(), 0.0, 1e-6);
+    EXPECT_NEAR((s.witness.target() - plan.target()).norm(), 0.0, 1e-6);
+  }
+}
+
+TEST(Guarantee, FlatWallFreeSpace) {
+  const Environment env = environmentWith(testing::flatWall(20.0, kCell));
+  const Plan plan = straightFrom(Eigen::Vector3d::Zero(), kLength);
+  expectFullGuarantee(env, plan, evaluatePlan(plan, env));
+}
+
+TEST(Guarantee, TiltedWallWithObstaclesAndACurvedPlan) {
+  const double tilt = degreesToRadians(25.0);
+  const auto embed = [tilt](double u, double v) {
+    return Eigen::Vector3d(u, v * std::cos(tilt), v * std::sin(tilt));
+  };
+  Plan plan;
+  Arc first{Pose(), 250.0, 30.0, 1.0};
+  plan.append(first);
+  plan.append(Arc{first.end(), 180.0, 40.0, 3.5});
+  const Pose mid = plan.poseAt(20.0);
+  const Environment env =
+      environmentWith(testing::gridMesh(25.0, kCell, embed),
+                      {{mid.position + 6.0 * mid.rotation.col(0), 2.5},
+                       {plan.poseAt(50.0).position - 5.0 * mid.rotation.col(1), 2.0}});
+  const PlanEvaluation e = evaluatePlan(plan, env);
+  ASSERT_FALSE(e.funnel.plan_collides);
+  ASSERT_GT(e.radius.radius_mm, 0.5);
+  bool any_shrink = false;
+  for (const auto& s : e.funnel.samples)
+    any_shrink = any_shrink || s.shrunk;
+  EXPECT_TRUE(any_shrink);
+  expectFullGuarantee(env, plan, e);
+}
+
+}  // namespace
+}  // namespace bullseye
