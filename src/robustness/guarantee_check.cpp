@@ -73,22 +73,32 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
     const Eigen::Vector3d normal = surface.normal(sample.triangle);
     for (double u : joins) {
       const double rest_clearance = nominalClearanceFrom(u);
-      if (rest_clearance < required)
+      if (rest_clearance < required) {
+        ++sample.rejected.collision;
         continue;
+      }
       // An arc that ends at the plan point with the plan's heading, found by steering
       // backward from it (heading reversed) to the sample point.
       const Pose join = nominal.poseAt(u);
       const SteeringArc back = steerToPoint(join.headingReversed(), sample.point);
-      if (!back.ahead || back.radius < needle.min_radius_mm * (1.0 - 1e-9))
+      if (!back.ahead || back.radius < needle.min_radius_mm * (1.0 - 1e-9)) {
+        ++sample.rejected.behind_or_too_tight;
         continue;
+      }
       const Arc approach = back.fromPose(join.headingReversed()).reversed();
-      if (approach.length + (length - u) > needle.max_length_mm + 1e-6)
+      if (approach.length + (length - u) > needle.max_length_mm + 1e-6) {
+        ++sample.rejected.too_long;
         continue;
-      if (approach.start.heading().dot(normal) < min_cosine)
+      }
+      if (approach.start.heading().dot(normal) < min_cosine) {
+        ++sample.rejected.insertion_angle;
         continue;
+      }
       const double clearance = minClearanceAlong(approach, oracle, step, required);
-      if (clearance < required)
+      if (clearance < required) {
+        ++sample.rejected.collision;
         continue;
+      }
       sample.found = true;
       sample.min_clearance_mm = std::min(clearance, rest_clearance);
       Plan witness;

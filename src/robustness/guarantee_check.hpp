@@ -24,6 +24,13 @@ struct WitnessSample {
   bool found = false;
   Plan witness;  // insertion at `point` -> target, when found
   double min_clearance_mm = 0.0;
+  // Why candidate joins were rejected, for a sample without a witness.
+  struct Rejections {
+    int behind_or_too_tight = 0;  // no arc of radius >= r_min reaches the join point
+    int too_long = 0;
+    int insertion_angle = 0;  // the arc would start too oblique to the surface
+    int collision = 0;
+  } rejected;
 };
 
 struct GuaranteeReport {
