@@ -72,4 +72,35 @@ if(NOT BULLSEYE_CORE_ONLY)
     COMMAND "${CMAKE_COMMAND}" -E env --unset=DISPLAY
             $<TARGET_FILE:bullseye> doctor --out "${PROJECT_BINARY_DIR}/test-output/doctor.png")
   set_tests_properties(cli_doctor_writes_png PROPERTIES LABELS integration)
+
+  # --- pipeline (ITK ingest, VTK surfaces, case files, phantom) ------------------
+  bullseye_add_test(NAME test_pipeline LABELS integration
+    SOURCES
+      pipeline/test_case_file.cpp
+      pipeline/test_image_io.cpp
+      pipeline/test_phantom.cpp
+      pipeline/test_environment_builder.cpp
+    LIBS bullseye_pipeline)
+  bullseye_add_test(NAME test_pipeline_medrad LABELS "integration;slow"
+    SOURCES pipeline/test_medrad.cpp
+    LIBS bullseye_pipeline)
+  add_test(NAME cli_inspect_bad_case_exits_2
+    COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;inspect;${CMAKE_CURRENT_SOURCE_DIR}/pipeline/data/typo-case.yaml"
+            -DEXPECT_CODE=2 "-DEXPECT_TEXT=unknown key 'segmentaions' (did you mean 'segmentations'?)"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+  add_test(NAME cli_inspect_missing_case_exits_2
+    COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;inspect;${PROJECT_BINARY_DIR}/test-output/no-such-case.yaml"
+            -DEXPECT_CODE=2 "-DEXPECT_TEXT=no-such-case.yaml: case file not found"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+  set(_phantom_cli_dir "${PROJECT_BINARY_DIR}/test-output/cli-phantom")
+  add_test(NAME cli_phantom_refuses_foreign_folder_without_leftovers
+    COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;phantom;--out;${_phantom_cli_dir}/not-a-phantom;--no-dicom"
+            -DEXPECT_CODE=2 "-DEXPECT_TEXT=not a phantom folder" "-DSETUP_DIR=${_phantom_cli_dir}"
+            "-DCHECK_DIR=${_phantom_cli_dir}"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+  add_test(NAME cli_phantom_then_inspect
+    COMMAND sh -c "\"$1\" phantom --out \"$2\" --seed 3 --no-dicom && \"$1\" inspect --json \"$2/case.yaml\" > \"$2.json\""
+            sh $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-phantom-seed3")
+  set_tests_properties(cli_inspect_bad_case_exits_2 cli_inspect_missing_case_exits_2
+    cli_phantom_refuses_foreign_folder_without_leftovers cli_phantom_then_inspect PROPERTIES LABELS integration)
 endif()

@@ -16,6 +16,12 @@ int main(int argc, char** argv) {
                                         bullseye::softwareCommit() + ")");
   app.require_subcommand(1);
   bullseye::cli::addDoctorCommand(app);
+  bullseye::cli::addPhantomCommand(app);
+  bullseye::cli::addInspectCommand(app);
+  bullseye::cli::addEvaluateCommand(app);
+  int exit_code = bullseye::cli::kExitOk;
+  bullseye::cli::addPlanCommand(app, exit_code);
+  bullseye::cli::addVerifyCommand(app, exit_code);
 
   try {
     app.parse(argc, argv);
@@ -32,5 +38,5 @@ int main(int argc, char** argv) {
     std::cerr << "bullseye: internal error: " << e.what() << '\n';
     return bullseye::cli::kExitInternalError;
   }
-  return bullseye::cli::kExitOk;
+  return exit_code;
 }

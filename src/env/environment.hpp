@@ -19,7 +19,9 @@ struct Environment {
 
   // A needle centreline point collides when its clearance is below this.
   double collisionDistance() const { return needle.radius_mm() + safety_margin_mm; }
-  bool isFree(const Eigen::Vector3d& p) const { return clearance->clearance(p) >= collisionDistance(); }
+  bool isFree(const Eigen::Vector3d& p) const {
+    return clearance->clearance(p) >= collisionDistance();
+  }
   // Collision checks and funnel steps never step further than half a voxel.
   double checkStep() const { return 0.5 * clearance->resolution(); }
 };

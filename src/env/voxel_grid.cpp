@@ -26,12 +26,15 @@ std::string GridGeometry::describe() const {
 }
 
 void GridGeometry::validate() const {
-  if ((size.array() <= 0).any()) throw std::invalid_argument("grid size must be positive: " + describe());
+  if ((size.array() <= 0).any())
+    throw std::invalid_argument("grid size must be positive: " + describe());
   if (!spacing.allFinite() || (spacing.array() <= 0.0).any()) {
     throw std::invalid_argument("grid spacing must be positive: " + describe());
   }
-  if (!origin.allFinite()) throw std::invalid_argument("grid origin is not finite");
-  const double err = (direction.transpose() * direction - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!origin.allFinite())
+    throw std::invalid_argument("grid origin is not finite");
+  const double err =
+      (direction.transpose() * direction - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (!direction.allFinite() || err > 1e-4) {
     throw std::invalid_argument("grid direction is not orthonormal: " + describe());
   }

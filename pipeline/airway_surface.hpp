@@ -1,0 +1,32 @@
+#pragma once
+
+#include <cstddef>
+
+#include "env/voxel_grid.hpp"
+#include "geometry/triangle_mesh.hpp"
+
+namespace bullseye::pipeline {
+
+// The boundary of a label map's non-zero voxels as a triangle mesh in RAS mm: VTK's
+// discrete flying edges on the binary mask, windowed-sinc smoothing, then quadric
+// decimation toward a target edge length. VTK stays inside airway_surface.cpp.
+// The result is closed where the label is (the mask is padded with background) and
+// its winding is whatever VTK gives: orient it with orientOutOfLumen().
+struct LabelSurfaceOptions {
+  int smoothing_iterations = 20;  // 0 = no smoothing
+  double smoothing_pass_band = 0.1;
+  double target_edge_mm = 0.75;  // decimate toward this mean edge length; 0 = keep all
+  double max_reduction = 0.9;
+};
+
+struct LabelSurfaceStats {
+  std::size_t raw_triangles = 0;       // from flying edges
+  std::size_t smoothed_triangles = 0;  // before decimation
+  double reduction = 0.0;              // fraction removed by decimation
+};
+
+// Throws bullseye::InputError when the label map has no non-zero voxel.
+TriangleMesh extractLabelSurface(const LabelVolume& label, const LabelSurfaceOptions& options = {},
+                                 LabelSurfaceStats* stats = nullptr);
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,94 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "geometry/needle_parameters.hpp"
+
+namespace bullseye::pipeline {
+
+// A planning case, read from YAML (docs/case-format.md). Paths are resolved
+// against the case file's folder after ${VAR} / ${VAR:-default} expansion;
+// everything is validated on load and every problem throws bullseye::InputError
+// naming the case file, the key and the problem.
+
+// A label map: a file, or one named segment of a 3D Slicer .seg.nrrd.
+struct LabelSource {
+  std::filesystem::path file;
+  std::string segment;  // empty: the file is a plain label map (non-zero = inside)
+  std::string describe() const;
+};
+
+struct TargetSpec {
+  enum class Kind { Point, FromLabel, Random };
+  Kind kind = Kind::Point;
+  std::string key;  // where it came from in the case file: "targets[2]"
+  // Point: an explicit RAS position (from `ras` or from a three-number `ras_file`).
+  std::string name;
+  Eigen::Vector3d ras = Eigen::Vector3d::Zero();
+  // FromLabel: one target per 26-connected component, at its centroid.
+  LabelSource label;
+  std::string name_prefix = "nodule";
+  // Random: inside the lung, outside obstacles, at least min_clearance_mm away.
+  int count = 1;
+  std::uint64_t seed = 0;
+  double min_clearance_mm = 1.0;
+};
+
+enum class ResampleMode { None, Nearest };
+
+struct ObstacleOptions {
+  bool fissures_are_obstacles = false;
+  double safety_margin_mm = 0.0;
+};
+
+struct CaseLimits {
+  std::size_t max_voxels = 400'000'000;
+};
+
+struct CaseFile {
+  std::filesystem::path source;  // the case file itself ("" when parsed from text)
+  std::string case_id;
+  std::optional<std::filesystem::path> ct;  // a file or a DICOM folder
+  std::string ct_series_uid;                // which DICOM series, when a folder holds several
+  LabelSource airways;
+  LabelSource vessels;
+  LabelSource lung;
+  std::optional<LabelSource> fissures;
+  std::vector<LabelSource> extra_obstacles;
+  std::optional<std::filesystem::path> insertion_surface;  // a mesh file (assimp), RAS mm
+  ResampleMode resample = ResampleMode::None;
+  std::vector<TargetSpec> targets;
+  NeedleParameters needle;
+  // Planner options, kept as text for the planner to parse (keys checked here).
+  std::map<std::string, std::string> planner;
+  ObstacleOptions obstacles;
+  std::filesystem::path output;
+  CaseLimits limits;
+};
+
+// Keys accepted under `planner:`.
+const std::vector<std::string>& plannerOptionKeys();
+
+CaseFile loadCaseFile(const std::filesystem::path& file);
+// `display_name` prefixes messages; `base_dir` resolves relative paths.
+CaseFile parseCaseFile(const std::string& yaml_text, const std::filesystem::path& base_dir,
+                       const std::string& display_name = "case.yaml");
+
+// ${VAR} and ${VAR:-default} in `text`. BULLSEYE_MEDRAD_DIR defaults to the Med-RAD
+// folder beside the source tree (<source>/../shared/data/medrad-lungs). An unset
+// variable without a default throws InputError naming `where`.
+std::string expandEnvironment(const std::string& text, const std::string& where);
+
+// Levenshtein distance, and the nearest of `candidates` within a small distance
+// ("" if none): for "did you mean" hints.
+int editDistance(const std::string& a, const std::string& b);
+std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates);
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,171 @@
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "case_file.hpp"
+#include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
+#include "environment_builder.hpp"
+#include "errors.hpp"
+#include "plan_json.hpp"
+#include "planning_job.hpp"
+#include "staged_output.hpp"
+
+namespace bullseye::cli {
+
+namespace {
+
+struct PlanCommandOptions {
+  std::string case_file;
+  std::string out;
+  std::string planner;
+  std::string evaluator;
+  double budget_s = -1.0;
+  long iterations = -1;
+  long long seed = -1;
+  int threads = -1;
+  bool quiet = false;
+  bool verbose = false;
+  bool no_render = false;
+  bool no_report = false;
+};
+
+// One line per target at most once a second, plus every improvement in verbose mode.
+class ProgressPrinter {
+ public:
+  ProgressPrinter(const pipeline::BuiltEnvironment& env, double budget, bool verbose)
+      : env_(env), budget_(budget), verbose_(verbose), last_(env.targets.size(), -1.0) {}
+  void operator()(std::size_t target, double seconds, long plans, double best_r) {
+    if (!verbose_ && seconds - last_[target] < 1.0)
+      return;
+    last_[target] = seconds;
+    std::cerr << "  " << env_.targets[target].name << ": " << std::fixed << std::setprecision(1)
+              << seconds << "/" << budget_ << " s, " << plans << " plans, best R "
+              << std::setprecision(2) << best_r << " mm\n";
+  }
+
+ private:
+  const pipeline::BuiltEnvironment& env_;
+  double budget_;
+  bool verbose_;
+  std::vector<double> last_;
+};
+
+std::string safeFileName(const std::string& name) {
+  std::string out;
+  for (char c : name)
+    out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  return out.empty() ? "target" : out;
+}
+
+int runPlan(const PlanCommandOptions& o) {
+  const pipeline::CaseFile case_file = pipeline::loadCaseFile(o.case_file);
+  pipeline::PlanJobOptions options = pipeline::planJobOptionsFromCase(case_file);
+  if (!o.planner.empty())
+    options.planner = parsePlannerKind(o.planner);
+  if (!o.evaluator.empty())
+    options.evaluator = pipeline::parseEvaluatorKind(o.evaluator);
+  if (o.budget_s >= 0.0)
+    options.budget_s = o.budget_s;
+  if (o.iterations >= 0)
+    options.max_iterations = o.iterations;
+  if (o.seed >= 0)
+    options.seed = static_cast<std::uint64_t>(o.seed);
+  if (o.threads >= 0)
+    options.threads = o.threads;
+
+  const std::filesystem::path out_dir =
+      !o.out.empty() ? std::filesystem::path(o.out) : case_file.output;
+  if (out_dir.empty())
+    throw InputError(case_file.source.string() + ": no output folder (give --out or `output:`)");
+  pipeline::StagedOutput output(out_dir);
+  auto log = spdlog::basic_logger_mt("plan", (output.dir() / "bullseye.log").string());
+  log->set_level(spdlog::level::info);
+  log->info("case {} ({})", case_file.case_id, case_file.source.string());
+
+  if (!o.quiet)
+    std::cerr << "Loading " << case_file.source.string() << " ...\n";
+  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file);
+  log->info("environment ready in {:.2f} s: {} surface triangles, {} targets", env.total_seconds,
+            env.surface.triangles, env.targets.size());
+  if (!o.quiet) {
+    std::cerr << "Environment ready in " << std::fixed << std::setprecision(1) << env.total_seconds
+              << " s: " << env.surface.triangles << " surface triangles, " << env.targets.size()
+              << " targets. Planning (" << toString(options.planner) << " + "
+              << pipeline::toString(options.evaluator) << ", " << options.budget_s
+              << " s per target) ...\n";
+  }
+  ProgressPrinter printer(env, options.budget_s, o.verbose);
+  const auto outcomes = pipeline::planTargets(
+      env, options,
+      o.quiet ? pipeline::TargetProgress{} : pipeline::TargetProgress(std::ref(printer)));
+
+  std::filesystem::create_directories(output.dir() / "plans");
+  int unplanned = 0;
+  for (const auto& outcome : outcomes) {
+    log->info("target {}: {} plans, best R {:.3f} mm, status {}", outcome.target.name,
+              outcome.search.plans_found, outcome.search.best_radius_mm,
+              toString(outcome.search.status));
+    if (!outcome.search.best_plan) {
+      ++unplanned;
+      continue;
+    }
+    pipeline::writePlanFile(
+        output.dir() / "plans" / (safeFileName(outcome.target.name) + ".plan.json"),
+        {env.environment.needle, outcome.target.ras, *outcome.search.best_plan});
+  }
+  pipeline::writeFileAtomically(
+      output.dir() / "results.json",
+      pipeline::resultsJson(case_file, env, options, outcomes).dump(1) + "\n");
+  log->flush();
+  spdlog::drop(log->name());
+  output.commit();
+
+  std::cout << "Results: " << (output.destination() / "results.json").string() << '\n';
+  for (const auto& outcome : outcomes) {
+    std::cout << "  " << outcome.target.name << ": ";
+    if (outcome.search.best_plan) {
+      std::cout << "R = " << std::fixed << std::setprecision(2) << outcome.search.best_radius_mm
+                << " mm (" << outcome.search.plans_found << " plans)\n";
+    } else {
+      std::cout << "no plan found (" << toString(outcome.search.status) << ")\n";
+    }
+  }
+  return unplanned > 0 ? kExitSomeTargetsUnplanned : kExitOk;
+}
+
+}  // namespace
+
+void addPlanCommand(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<PlanCommandOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "plan", "Plan every target of a case and score each plan's start robustness R");
+  cmd->add_option("case", o->case_file, "Case file (YAML)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "Output folder (default: the case's `output`)");
+  cmd->add_option("--planner", o->planner, "rrt or aorrt (default: case, else rrt)")
+      ->check(CLI::IsMember({"rrt", "aorrt"}));
+  cmd->add_option("--evaluator", o->evaluator, "funnel or sampling (default: case, else funnel)")
+      ->check(CLI::IsMember({"funnel", "sampling"}));
+  cmd->add_option("--budget", o->budget_s, "Seconds per target (default: case, else 10)")
+      ->check(CLI::Range(0.0, 86400.0));
+  cmd->add_option("--iterations", o->iterations,
+                  "Iteration limit per target; with it results are reproducible")
+      ->check(CLI::Range(0L, 1000000000000L));
+  cmd->add_option("--seed", o->seed, "Random seed (default: case, else 1)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", o->threads, "Targets planned at once (0 = all cores)")
+      ->check(CLI::Range(0, 256));
+  cmd->add_flag("--quiet", o->quiet, "No progress output");
+  cmd->add_flag("--verbose", o->verbose, "Report every improvement");
+  cmd->add_flag("--no-render", o->no_render, "Do not render images");
+  cmd->add_flag("--no-report", o->no_report, "Do not write the HTML report");
+  cmd->callback([o, &exit_code] { exit_code = runPlan(*o); });
+}
+
+}  // namespace bullseye::cli

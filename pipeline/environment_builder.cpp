@@ -1,0 +1,361 @@
+#include "environment_builder.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "env/distance_field.hpp"
+#include "env/volume_ops.hpp"
+#ifdef BULLSEYE_HAVE_NANOFLANN
+#include "env/kdtree_clearance.hpp"
+#endif
+#include "errors.hpp"
+#include "image_io.hpp"
+#include "mesh_io.hpp"
+#include "resample.hpp"
+#include "surface_tools.hpp"
+
+namespace bullseye::pipeline {
+
+namespace {
+
+std::size_t countNonZero(const LabelVolume& v) {
+  std::size_t n = 0;
+  for (std::uint8_t x : v.data)
+    n += x != 0 ? 1 : 0;
+  return n;
+}
+
+LabelVolume readLabelSource(const LabelSource& source, const ImageReadOptions& options) {
+  return source.segment.empty() ? readLabelVolume(source.file, options)
+                                : readSegment(source.file, source.segment, options);
+}
+
+// Reads the label maps of one case onto one reference grid.
+class LabelReader {
+ public:
+  LabelReader(const CaseFile& c, const EnvironmentBuildOptions& o, BuiltEnvironment& out)
+      : case_(c), options_(o), out_(out) {
+    read_.max_voxels = c.limits.max_voxels;
+  }
+
+  void setReference(const GridGeometry& grid, const std::string& source) {
+    reference_ = grid;
+    reference_source_ = source;
+    has_reference_ = true;
+  }
+  bool hasReference() const { return has_reference_; }
+  const GridGeometry& reference() const { return reference_; }
+
+  // Checks a label map against the reference grid (the first one becomes it), or
+  // resamples it onto the reference when the case asks for that.
+  LabelVolume conform(LabelVolume v, const LabelSource& source, const std::string& role,
+                      bool require_nonzero, double seconds) {
+    ImageSummary summary{role, source.describe(), v.grid, 0, false, seconds};
+    if (!has_reference_) {
+      setReference(v.grid, source.describe());
+    } else if (!v.grid.matches(reference_, options_.grid_tolerance_mm)) {
+      if (case_.resample != ResampleMode::Nearest) {
+        throw InputError(source.describe() + ": " + role + " grid (" + v.grid.describe() +
+                         ") does not match the reference grid of " + reference_source_ + " (" +
+                         reference_.describe() + "); set 'resample: nearest' to resample");
+      }
+      v = resampleNearest(v, reference_);
+      summary.resampled = true;
+      if (require_nonzero && countNonZero(v) == 0) {
+        throw InputError(source.describe() + ": " + role +
+                         " has no non-zero voxel after resampling onto the reference grid");
+      }
+    }
+    summary.nonzero = countNonZero(v);
+    out_.images.push_back(summary);
+    return v;
+  }
+
+  const ImageReadOptions& readOptions() const { return read_; }
+
+ private:
+  const CaseFile& case_;
+  const EnvironmentBuildOptions& options_;
+  BuiltEnvironment& out_;
+  ImageReadOptions read_;
+  GridGeometry reference_;
+  std::string reference_source_;
+  bool has_reference_ = false;
+};
+
+std::string formatPoint(const Eigen::Vector3d& p) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(2) << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
+  return s.str();
+}
+
+}  // namespace
+
+SurfaceSummary summarizeMesh(const TriangleMesh& mesh) {
+  SurfaceSummary s;
+  s.triangles = mesh.triangleCount();
+  s.vertices = mesh.vertices.size();
+  if (mesh.triangles.empty())
+    return s;
+  s.area_mm2 = mesh.totalArea();
+  s.mean_edge_mm = meanEdgeLength(mesh);
+  const MeshAdjacency adjacency(mesh);
+  s.open_edges = adjacency.openEdgeCount();
+  s.non_manifold_edges = adjacency.nonManifoldEdgeCount();
+  s.bounds_min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  s.bounds_max = -s.bounds_min;
+  Eigen::Vector3d weighted = Eigen::Vector3d::Zero();
+  for (std::size_t t = 0; t < mesh.triangleCount(); ++t) {
+    weighted += mesh.area(t) * mesh.centroid(t);
+    for (int c = 0; c < 3; ++c) {
+      s.bounds_min = s.bounds_min.cwiseMin(mesh.corner(t, c));
+      s.bounds_max = s.bounds_max.cwiseMax(mesh.corner(t, c));
+    }
+  }
+  if (s.area_mm2 > 0.0)
+    s.centroid = weighted / s.area_mm2;
+  return s;
+}
+
+BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    validateNeedleParameters(c.needle);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(c.source.string() + ": needle: " + e.what());
+  }
+  BuiltEnvironment out;
+  LabelReader reader(c, options, out);
+  auto& stages = out.stages;
+
+  // --- read: the CT first (it is the reference grid), then airways and lung.
+  if (c.ct) {
+    timeStage(stages, "read ct", [&] {
+      ImageReadOptions ro = reader.readOptions();
+      ro.dicom_series_uid = c.ct_series_uid;
+      const ScalarVolume ct = readScalarVolume(*c.ct, ro);
+      reader.setReference(ct.grid, c.ct->string());
+      out.images.push_back({"ct", c.ct->string(), ct.grid, 0, false, 0.0});
+    });
+  }
+  // Every label map is read in parallel (decompression dominates), then checked
+  // against the reference grid in case order.
+  struct Job {
+    const LabelSource* source;
+    std::string role;
+    bool required;
+    LabelVolume volume;
+    double seconds = 0.0;
+    std::exception_ptr error;
+  };
+  std::vector<Job> jobs;
+  jobs.push_back({&c.airways, "airways", true, {}, 0.0, nullptr});
+  jobs.push_back({&c.lung, "lung", true, {}, 0.0, nullptr});
+  jobs.push_back({&c.vessels, "vessels", true, {}, 0.0, nullptr});
+  if (c.fissures)
+    jobs.push_back({&*c.fissures, "fissures", false, {}, 0.0, nullptr});
+  for (std::size_t i = 0; i < c.extra_obstacles.size(); ++i) {
+    jobs.push_back({&c.extra_obstacles[i],
+                    "extra_obstacles[" + std::to_string(i) + "]",
+                    false,
+                    {},
+                    0.0,
+                    nullptr});
+  }
+  for (const TargetSpec& spec : c.targets) {
+    if (spec.kind == TargetSpec::Kind::FromLabel)
+      jobs.push_back({&spec.label, spec.key, true, {}, 0.0, nullptr});
+  }
+  timeStage(stages, "read labels", [&] {
+    const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t workers = std::min<std::size_t>(
+        jobs.size(), options.threads > 0 ? static_cast<std::size_t>(options.threads) : hardware);
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+      for (std::size_t j = next++; j < jobs.size(); j = next++) {
+        const auto t0 = std::chrono::steady_clock::now();
+        try {
+          ImageReadOptions ro = reader.readOptions();
+          ro.require_nonzero = jobs[j].required;
+          jobs[j].volume = readLabelSource(*jobs[j].source, ro);
+        } catch (...) {
+          jobs[j].error = std::current_exception();
+        }
+        jobs[j].seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t w = 1; w < workers; ++w)
+      pool.emplace_back(work);
+    work();
+    for (auto& t : pool)
+      t.join();
+    for (const Job& job : jobs) {
+      if (job.error)
+        std::rethrow_exception(job.error);
+    }
+    for (Job& job : jobs) {
+      job.volume =
+          reader.conform(std::move(job.volume), *job.source, job.role, job.required, job.seconds);
+    }
+  });
+  LabelVolume airways = std::move(jobs[0].volume);
+  LabelVolume lung = std::move(jobs[1].volume);
+  out.reference_grid = reader.reference();
+
+  // --- crop to the lung's bounding box plus a margin.
+  Eigen::Vector3i lo, hi;
+  LabelVolume obstacles;
+  timeStage(stages, "crop + obstacles", [&] {
+    const auto bounds = nonZeroBounds(lung);  // non-empty: checked on read
+    for (int a = 0; a < 3; ++a) {
+      const int margin = static_cast<int>(std::ceil(options.crop_margin_mm / lung.grid.spacing[a]));
+      lo[a] = bounds->first[a] - margin;
+      hi[a] = bounds->second[a] + margin;
+    }
+    lung = cropVolume(lung, lo, hi);
+    airways = cropVolume(airways, lo, hi);
+    out.domain_grid = lung.grid;
+    out.lung_voxels = countNonZero(lung);
+    // Obstacles: vessels OR outside the lung [OR fissures] OR extra obstacles.
+    obstacles = LabelVolume(out.domain_grid, 0);
+    for (std::size_t i = 0; i < lung.data.size(); ++i)
+      obstacles.data[i] = lung.data[i] == 0 ? 1 : 0;
+    for (std::size_t j = 2; j < jobs.size(); ++j) {
+      const bool is_target = jobs[j].role.rfind("targets", 0) == 0;
+      const bool use = jobs[j].role != "fissures" || c.obstacles.fissures_are_obstacles;
+      if (is_target || !use)
+        continue;
+      const LabelVolume cropped = cropVolume(jobs[j].volume, lo, hi);
+      for (std::size_t i = 0; i < cropped.data.size(); ++i) {
+        if (cropped.data[i] != 0)
+          obstacles.data[i] = 1;
+      }
+      jobs[j].volume = LabelVolume();  // free it
+    }
+  });
+  out.obstacle_voxels = countNonZero(obstacles);
+  const double voxel_ml = out.domain_grid.spacing.prod() / 1000.0;
+  out.obstacle_volume_ml = static_cast<double>(out.obstacle_voxels) * voxel_ml;
+
+  // --- clearance.
+  std::shared_ptr<const ClearanceField> clearance = timeStage(stages, "clearance", [&] {
+    std::shared_ptr<const ClearanceField> field;
+    if (options.clearance == ClearanceKind::KdTree) {
+#ifdef BULLSEYE_HAVE_NANOFLANN
+      field = std::make_shared<KdTreeClearance>(obstacles);
+#else
+      throw InputError("the k-d tree clearance needs nanoflann, which this build lacks");
+#endif
+    } else {
+      field = makeDistanceFieldClearance(obstacles, options.threads);
+    }
+    return field;
+  });
+
+  // --- insertion surface: the airway wall inside the lung, normals out of the lumen.
+  TriangleMesh mesh = timeStage(stages, "surface", [&] {
+    TriangleMesh m;
+    if (c.insertion_surface) {
+      m = readTriangleMesh(*c.insertion_surface);
+      out.surface.source = c.insertion_surface->string();
+      out.surface.raw_triangles = m.triangleCount();
+    } else {
+      LabelSurfaceStats stats;
+      m = extractLabelSurface(airways, options.surface, &stats);
+      out.surface.source = c.airways.describe() + " (VTK discrete flying edges)";
+      out.surface.raw_triangles = stats.raw_triangles;
+      m = keepTrianglesInside(m, lung);
+    }
+    if (m.triangles.empty()) {
+      throw InputError(
+          (c.insertion_surface ? c.insertion_surface->string() : c.airways.describe()) +
+          ": no airway wall inside the lung (check segmentations.lung)");
+    }
+    // The probe must leave the boundary voxel: at least 0.6 of the coarsest spacing.
+    const double probe = std::max(options.normal_probe_mm, 0.6 * airways.grid.spacing.maxCoeff());
+    const OrientationResult orientation = orientOutOfLumen(m, airways, probe);
+    if (orientation.outward_fraction < options.min_outward_fraction) {
+      std::ostringstream s;
+      s << (c.insertion_surface ? c.insertion_surface->string() : c.airways.describe()) << ": only "
+        << std::fixed << std::setprecision(1) << 100.0 * orientation.outward_fraction
+        << "% of the surface normals point out of the airway lumen; is the surface the airway "
+           "wall?";
+      throw InputError(s.str());
+    }
+    const std::size_t raw = out.surface.raw_triangles;
+    const std::string source = out.surface.source;
+    out.surface = summarizeMesh(m);
+    out.surface.raw_triangles = raw;
+    out.surface.source = source;
+    out.surface.outward_fraction = orientation.outward_fraction;
+    out.surface.flipped = orientation.flipped;
+    return m;
+  });
+  out.environment.surface = timeStage(stages, "surface index", [&] {
+    return std::make_shared<const InsertionSurface>(std::move(mesh));
+  });
+  out.environment.clearance = clearance;
+  out.environment.needle = c.needle;
+  out.environment.safety_margin_mm = c.obstacles.safety_margin_mm;
+
+  // --- targets.
+  timeStage(stages, "targets", [&] {
+    const double needed = out.environment.collisionDistance();
+    for (const TargetSpec& spec : c.targets) {
+      std::vector<Target> resolved;
+      double min_clearance = needed;
+      if (spec.kind == TargetSpec::Kind::Point) {
+        resolved.push_back({spec.name, spec.ras, 0.0, "ras", 0});
+      } else if (spec.kind == TargetSpec::Kind::FromLabel) {
+        const auto job = std::find_if(jobs.begin(), jobs.end(),
+                                      [&](const Job& j) { return j.role == spec.key; });
+        const auto components = connectedComponents26(job->volume);
+        for (std::size_t i = 0; i < components.size(); ++i) {
+          resolved.push_back({spec.name_prefix + "-" + std::to_string(i + 1),
+                              components[i].centroid_ras, 0.0, "label " + spec.label.describe(),
+                              components[i].voxels});
+        }
+      } else {
+        min_clearance = std::max(needed, spec.min_clearance_mm);
+        const auto points = sampleFreePoints(lung, *clearance, spec.count, spec.seed, min_clearance,
+                                             c.source.string() + ": " + spec.key);
+        for (std::size_t i = 0; i < points.size(); ++i) {
+          resolved.push_back({spec.name_prefix + "-" + std::to_string(i + 1), points[i], 0.0,
+                              "random seed " + std::to_string(spec.seed), 0});
+        }
+      }
+      for (Target& t : resolved) {
+        try {
+          checkTarget(t, out.reference_grid, lung, &obstacles, *clearance, min_clearance);
+        } catch (const InputError& e) {
+          throw InputError(c.source.string() + ": " + spec.key + ": " + e.what());
+        }
+        out.targets.push_back(t);
+      }
+    }
+    for (std::size_t i = 0; i < out.targets.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) {
+        if (out.targets[i].name == out.targets[j].name) {
+          throw InputError(c.source.string() + ": two targets are named '" + out.targets[i].name +
+                           "' (at " + formatPoint(out.targets[j].ras) + " and " +
+                           formatPoint(out.targets[i].ras) + ")");
+        }
+      }
+    }
+  });
+  out.total_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,29 @@
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "env/insertion_surface.hpp"
+#include "planning/anytime_search.hpp"
+#include "robustness/plan_evaluation.hpp"
+
+namespace bullseye::pipeline {
+
+// The pieces of results.json and evaluate's RESULT.json (docs/results-format.md).
+// Every coordinate is RAS mm.
+
+// Funnel discs, U (valid triangle ids with their bullseye distance), R, p_1, n_1,
+// and the time of each stage.
+nlohmann::json evaluationToJson(const PlanEvaluation& evaluation);
+
+// One target's search: status, best plan (plan format), its evaluation, history.
+nlohmann::json searchToJson(const TargetSearchResult& result, const NeedleParameters& needle,
+                            const Eigen::Vector3d& target);
+
+std::string toString(RadiusLimit limit);
+
+// Software identity and library versions, written into every result.
+nlohmann::json softwareJson();
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,221 @@
+#include "environment_builder.hpp"
+
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "image_io.hpp"
+#include "phantom.hpp"
+#include "pipeline_test_support.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::expectInputError;
+using testing::TempDir;
+using testing::writeFile;
+
+// One small phantom per test process, written once.
+class PhantomCase : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<TempDir>("env-builder");
+    phantom_ = std::make_unique<Phantom>(generatePhantom({}));
+    writePhantom(*phantom_, dir_->path() / "ph");
+  }
+  static void TearDownTestSuite() {
+    phantom_.reset();
+    dir_.reset();
+  }
+  static fs::path ph() { return dir_->path() / "ph"; }
+  static std::string caseText(const std::string& ct, const std::string& extra = "") {
+    return "case_id: t\n" + (ct.empty() ? std::string() : "ct: " + ct + "\n") +
+           "segmentations:\n  airways: " + (ph() / "airways.nii.gz").string() +
+           "\n  vessels: " + (ph() / "vessels.nii.gz").string() +
+           "\n  lung: " + (ph() / "lung.nii.gz").string() + "\n" + extra;
+  }
+  static BuiltEnvironment build(const std::string& text) {
+    return buildEnvironment(parseCaseFile(text, ph(), "case.yaml"));
+  }
+
+  static std::unique_ptr<TempDir> dir_;
+  static std::unique_ptr<Phantom> phantom_;
+};
+std::unique_ptr<TempDir> PhantomCase::dir_;
+std::unique_ptr<Phantom> PhantomCase::phantom_;
+
+TEST_F(PhantomCase, BuildsAnEnvironmentWithSurfaceObstaclesAndTargets) {
+  const BuiltEnvironment env = buildEnvironment(loadCaseFile(ph() / "case.yaml"));
+  EXPECT_TRUE(env.reference_grid.matches(phantom_->ct.grid));
+  EXPECT_GT(env.surface.triangles, 1000u);
+  EXPECT_GT(env.surface.outward_fraction, 0.9);
+  ASSERT_EQ(env.targets.size(), phantom_->nodule_list.size());
+  for (std::size_t i = 0; i < env.targets.size(); ++i) {
+    EXPECT_LT((env.targets[i].ras - phantom_->nodule_list[i].centre).norm(), 1.6);
+    EXPECT_GT(env.targets[i].clearance_mm, 3.0);
+    EXPECT_TRUE(env.environment.isFree(env.targets[i].ras));
+  }
+  // Airway lumen is free, vessels and the world outside the lung are not.
+  const auto& airway = phantom_->airway_branches[3];
+  EXPECT_GT(env.environment.clearance->clearance(0.5 * (airway.start + airway.end)), 0.5);
+  const auto& vessel = phantom_->vessel_branches[2];
+  EXPECT_LT(env.environment.clearance->clearance(0.5 * (vessel.start + vessel.end)), 0.5);
+  EXPECT_EQ(env.environment.clearance->clearance(Eigen::Vector3d(0, -100, 0)), 0.0);
+  // Normals point out of the lumen: a step along the normal leaves the airway.
+  const auto& surface = *env.environment.surface;
+  int outward = 0;
+  for (std::size_t t = 0; t < surface.triangleCount(); ++t) {
+    const Eigen::Vector3d p =
+        surface.mesh().centroid(t) + 1.0 * surface.normal(static_cast<int>(t));
+    const Eigen::Vector3d ijk = phantom_->airways.grid.indexFromRas(p);
+    outward += phantom_->airways.at(static_cast<int>(std::lround(ijk.x())),
+                                    static_cast<int>(std::lround(ijk.y())),
+                                    static_cast<int>(std::lround(ijk.z()))) == 0;
+  }
+  EXPECT_GT(outward, static_cast<int>(0.9 * surface.triangleCount()));
+  EXPECT_FALSE(env.stages.empty());
+}
+
+TEST_F(PhantomCase, NiftiNrrdAndDicomCtGiveTheSameEnvironment) {
+  const BuiltEnvironment a = build(caseText((ph() / "ct.nii.gz").string()));
+  const BuiltEnvironment b = build(caseText((ph() / "ct.nrrd").string()));
+  const BuiltEnvironment c = build(caseText((ph() / "dicom").string()));
+  for (const BuiltEnvironment* e : {&b, &c}) {
+    EXPECT_TRUE(e->reference_grid.matches(a.reference_grid, 1e-4))
+        << e->reference_grid.describe() << " vs " << a.reference_grid.describe();
+    EXPECT_TRUE(e->domain_grid.matches(a.domain_grid, 1e-4));
+    EXPECT_EQ(e->obstacle_voxels, a.obstacle_voxels);
+    EXPECT_EQ(e->lung_voxels, a.lung_voxels);
+    EXPECT_EQ(e->surface.triangles, a.surface.triangles);
+  }
+  // And the label maps as NRRD give the same obstacles.
+  writeLabelVolume(phantom_->vessels, ph() / "vessels.nrrd");
+  const std::string text =
+      "case_id: t\nsegmentations:\n  airways: airways.nii.gz\n  vessels: vessels.nrrd\n  lung: "
+      "lung.nii.gz\n";
+  EXPECT_EQ(build(text).obstacle_voxels, a.obstacle_voxels);
+}
+
+TEST_F(PhantomCase, PermutedAndFlippedAxesGiveTheSameRasSurface) {
+  // Re-store every label map with axes permuted (i<-k, j<-i, k<-j) and i flipped:
+  // the same voxels in RAS, a non-identity direction matrix.
+  auto permute = [](const LabelVolume& v) {
+    GridGeometry g;
+    const Eigen::Vector3i n = v.grid.size;
+    g.size = Eigen::Vector3i(n.z(), n.x(), n.y());
+    g.spacing = Eigen::Vector3d(v.grid.spacing.z(), v.grid.spacing.x(), v.grid.spacing.y());
+    // new (a, b, c) <- old (i = b, j = c, k = n.z - 1 - a)
+    g.direction.col(0) = -v.grid.direction.col(2);
+    g.direction.col(1) = v.grid.direction.col(0);
+    g.direction.col(2) = v.grid.direction.col(1);
+    g.origin = v.grid.rasFromIndex(Eigen::Vector3d(0, 0, n.z() - 1));
+    LabelVolume out(g, 0);
+    for (int c = 0; c < g.size.z(); ++c)
+      for (int b = 0; b < g.size.y(); ++b)
+        for (int a = 0; a < g.size.x(); ++a)
+          out.at(a, b, c) = v.at(b, c, n.z() - 1 - a);
+    return out;
+  };
+  writeLabelVolume(permute(phantom_->airways), ph() / "p-airways.nii.gz");
+  writeLabelVolume(permute(phantom_->vessels), ph() / "p-vessels.nii.gz");
+  writeLabelVolume(permute(phantom_->lung), ph() / "p-lung.nii.gz");
+  const BuiltEnvironment a = build(caseText(""));
+  const BuiltEnvironment p = build(
+      "case_id: p\nsegmentations:\n  airways: p-airways.nii.gz\n  vessels: p-vessels.nii.gz\n  "
+      "lung: p-lung.nii.gz\n");
+  EXPECT_FALSE(p.reference_grid.direction.isIdentity());
+  EXPECT_EQ(p.obstacle_voxels, a.obstacle_voxels);
+  EXPECT_NEAR(p.surface.area_mm2, a.surface.area_mm2, 0.02 * a.surface.area_mm2);
+  EXPECT_LT((p.surface.centroid - a.surface.centroid).norm(), 1.0);
+  EXPECT_LT((p.surface.bounds_min - a.surface.bounds_min).cwiseAbs().maxCoeff(), 1.0);
+  EXPECT_LT((p.surface.bounds_max - a.surface.bounds_max).cwiseAbs().maxCoeff(), 1.0);
+  EXPECT_GT(p.surface.outward_fraction, 0.9);
+  const Eigen::Vector3d q(40.0, -20.0, 0.0);
+  EXPECT_NEAR(p.environment.clearance->clearance(q), a.environment.clearance->clearance(q), 1e-3);
+}
+
+TEST_F(PhantomCase, MismatchedGridsAreRefusedUnlessResampled) {
+  LabelVolume shifted = phantom_->vessels;
+  shifted.grid.origin += Eigen::Vector3d(0.5, 0, 0);
+  writeLabelVolume(shifted, ph() / "shifted.nii.gz");
+  const std::string text =
+      "case_id: t\nsegmentations:\n  airways: airways.nii.gz\n  vessels: shifted.nii.gz\n  lung: "
+      "lung.nii.gz\n";
+  expectInputError([&] { build(text); },
+                   {"shifted.nii.gz", "does not match the reference grid", "airways.nii.gz",
+                    "origin (-129.500", "origin (-130.000", "resample: nearest"});
+  const BuiltEnvironment r = build(text + "resample: nearest\n");
+  EXPECT_GT(r.obstacle_voxels, 0u);
+  EXPECT_TRUE(r.images[2].resampled);
+}
+
+TEST_F(PhantomCase, BadTargetsAndInputsNameTheProblem) {
+  expectInputError([&] { build(caseText("", "targets:\n  - {name: far, ras: [0, 0, 900]}\n")); },
+                   {"targets[0]", "target 'far'", "outside the image"});
+  expectInputError([&] { build(caseText("", "targets:\n  - {name: heart, ras: [0, -30, 0]}\n")); },
+                   {"target 'heart'", "outside the lung"});
+  const auto& v = phantom_->vessel_branches[1];
+  const Eigen::Vector3d in_vessel = 0.5 * (v.start + v.end);
+  expectInputError(
+      [&] {
+        build(caseText("", "targets:\n  - {name: vessel, ras: [" + std::to_string(in_vessel.x()) +
+                               ", " + std::to_string(in_vessel.y()) + ", " +
+                               std::to_string(in_vessel.z()) + "]}\n"));
+      },
+      {"target 'vessel'", "obstacle"});
+  expectInputError([&] { build(caseText("", "limits: {max_voxels: 1000}\n")); },
+                   {"airways.nii.gz", "limit of 1000"});
+  LabelVolume empty = phantom_->airways;
+  std::fill(empty.data.begin(), empty.data.end(), 0);
+  writeLabelVolume(empty, ph() / "no-airways.nii.gz");
+  expectInputError(
+      [&] {
+        build(
+            "case_id: t\nsegmentations:\n  airways: no-airways.nii.gz\n  vessels: vessels.nii.gz\n "
+            " lung: lung.nii.gz\n");
+      },
+      {"no-airways.nii.gz", "empty"});
+  expectInputError(
+      [&] {
+        build(
+            "case_id: t\nsegmentations:\n  airways: nowhere.nii.gz\n  vessels: vessels.nii.gz\n  "
+            "lung: lung.nii.gz\n");
+      },
+      {"nowhere.nii.gz", "file not found"});
+}
+
+TEST_F(PhantomCase, RandomTargetsAreFreeAndDeterministic) {
+  const std::string extra = "targets:\n  - random: {count: 5, seed: 11, min_clearance_mm: 3}\n";
+  const BuiltEnvironment a = build(caseText("", extra));
+  const BuiltEnvironment b = build(caseText("", extra));
+  ASSERT_EQ(a.targets.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(a.targets[i].ras, b.targets[i].ras);
+    EXPECT_GE(a.targets[i].clearance_mm, 3.0);
+  }
+}
+
+TEST_F(PhantomCase, InsertionSurfaceFromAMeshFileIsReorientedOutOfTheLumen) {
+  const BuiltEnvironment a = build(caseText(""));
+  // Write the surface with reversed winding; the builder must flip it back.
+  TriangleMesh mesh = a.environment.surface->mesh();
+  for (auto& t : mesh.triangles)
+    std::swap(t[1], t[2]);
+  std::string obj;
+  for (const auto& v : mesh.vertices)
+    obj += "v " + std::to_string(v.x()) + " " + std::to_string(v.y()) + " " +
+           std::to_string(v.z()) + "\n";
+  for (const auto& t : mesh.triangles)
+    obj += "f " + std::to_string(t[0] + 1) + " " + std::to_string(t[1] + 1) + " " +
+           std::to_string(t[2] + 1) + "\n";
+  writeFile(ph() / "wall.obj", obj);
+  const BuiltEnvironment m = build(caseText("", "insertion_surface: wall.obj\n"));
+  EXPECT_TRUE(m.surface.flipped);
+  EXPECT_EQ(m.surface.triangles, a.surface.triangles);
+  EXPECT_NEAR(m.surface.area_mm2, a.surface.area_mm2, 1e-3 * a.surface.area_mm2);
+  EXPECT_GT(m.surface.outward_fraction, 0.9);
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline

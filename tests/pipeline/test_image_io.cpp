@@ -1,0 +1,198 @@
+#include "image_io.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "pipeline_test_support.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::expectInputError;
+using testing::TempDir;
+using testing::writeFile;
+
+LabelVolume sampleLabels() {
+  GridGeometry g;
+  g.size = Eigen::Vector3i(7, 5, 4);
+  g.spacing = Eigen::Vector3d(0.5, 0.75, 1.25);
+  g.origin = Eigen::Vector3d(-10.0, 20.0, 30.0);
+  // A permuted, flipped axis set: i -> -y, j -> +x, k -> -z (RAS).
+  g.direction << 0, 1, 0, -1, 0, 0, 0, 0, -1;
+  LabelVolume v(g, 0);
+  for (std::size_t i = 0; i < v.data.size(); ++i)
+    v.data[i] = static_cast<std::uint8_t>(i % 3);
+  return v;
+}
+
+void expectSameGrid(const GridGeometry& a, const GridGeometry& b) {
+  EXPECT_TRUE(a.matches(b, 1e-5)) << a.describe() << " vs " << b.describe();
+}
+
+TEST(ImageIo, LabelMapsRoundTripInRasThroughEveryFormat) {
+  TempDir dir("image-io");
+  const LabelVolume v = sampleLabels();
+  for (const char* name : {"l.nii.gz", "l.nii", "l.nrrd", "l.nhdr", "l.mha", "l.mhd"}) {
+    SCOPED_TRACE(name);
+    writeLabelVolume(v, dir / name);
+    const LabelVolume back = readLabelVolume(dir / name);
+    expectSameGrid(back.grid, v.grid);
+    EXPECT_EQ(back.data, v.data);
+    EXPECT_EQ(readImageGrid(dir / name).size, v.grid.size);
+  }
+}
+
+TEST(ImageIo, ItkLpsBecomesRasOnRead) {
+  // A NRRD header written by hand in LPS: origin (1, 2, 3), axes identity in LPS.
+  TempDir dir("image-io");
+  std::string header =
+      "NRRD0004\ntype: uint8\ndimension: 3\nspace: left-posterior-superior\nsizes: 2 2 2\n"
+      "space directions: (1,0,0) (0,1,0) (0,0,1)\nspace origin: (1,2,3)\nencoding: raw\n\n";
+  header += std::string(8, '\1');
+  writeFile(dir / "lps.nrrd", header);
+  const LabelVolume v = readLabelVolume(dir / "lps.nrrd");
+  EXPECT_TRUE(v.grid.origin.isApprox(Eigen::Vector3d(-1, -2, 3)));
+  EXPECT_TRUE(v.grid.direction.isApprox(Eigen::Vector3d(-1, -1, 1).asDiagonal().toDenseMatrix()));
+  // Voxel (1, 0, 0) is 1 mm to the patient's left: RAS x decreases.
+  EXPECT_TRUE(v.grid.rasFromIndex(Eigen::Vector3d(1, 0, 0)).isApprox(Eigen::Vector3d(-2, -2, 3)));
+}
+
+TEST(ImageIo, ScalarVolumesRoundTrip) {
+  TempDir dir("image-io");
+  GridGeometry g = sampleLabels().grid;
+  ScalarVolume ct(g, 0.0f);
+  for (std::size_t i = 0; i < ct.data.size(); ++i)
+    ct.data[i] = -1000.0f + 13.0f * static_cast<float>(i);
+  writeScalarVolume(ct, dir / "ct.nii.gz");
+  writeScalarVolume(ct, dir / "ct16.nrrd", ScalarPixel::Int16);
+  const ScalarVolume a = readScalarVolume(dir / "ct.nii.gz");
+  const ScalarVolume b = readScalarVolume(dir / "ct16.nrrd");
+  expectSameGrid(a.grid, g);
+  expectSameGrid(b.grid, g);
+  EXPECT_EQ(a.data, ct.data);
+  EXPECT_EQ(b.data, ct.data);
+}
+
+TEST(ImageIo, DicomSeriesRoundTripsGeometryAndHu) {
+  TempDir dir("image-io");
+  GridGeometry g;
+  g.size = Eigen::Vector3i(16, 12, 6);
+  g.spacing = Eigen::Vector3d(0.8, 0.8, 1.5);
+  g.origin = Eigen::Vector3d(-5.0, 7.0, -20.0);
+  g.direction = Eigen::Matrix3d::Identity();  // LPS diag(-1,-1,1), like a scanner writes
+  ScalarVolume ct(g, 0.0f);
+  for (std::size_t i = 0; i < ct.data.size(); ++i)
+    ct.data[i] = static_cast<float>(static_cast<int>(i % 2000) - 1000);
+  writeDicomSeries(ct, dir / "dicom");
+  EXPECT_EQ(dicomSeriesUids(dir / "dicom").size(), 1u);
+  const ScalarVolume back = readScalarVolume(dir / "dicom");
+  expectSameGrid(back.grid, g);
+  EXPECT_EQ(back.data, ct.data);
+
+  // Two series in one folder: ambiguous unless a UID is given.
+  writeDicomSeries(ct, dir / "other");
+  for (const auto& entry : fs::directory_iterator(dir / "other")) {
+    fs::copy_file(entry.path(), dir / "dicom" / ("B" + entry.path().filename().string()));
+  }
+  const auto uids = dicomSeriesUids(dir / "dicom");
+  ASSERT_EQ(uids.size(), 2u);
+  expectInputError([&] { readScalarVolume(dir / "dicom"); }, {"2 DICOM series", uids[0], uids[1]});
+  ImageReadOptions options;
+  options.dicom_series_uid = uids[1];
+  EXPECT_EQ(readScalarVolume(dir / "dicom", options).grid.size, g.size);
+}
+
+TEST(ImageIo, BadFilesGiveOneLineNamingTheFile) {
+  TempDir dir("image-io");
+  expectInputError([&] { readLabelVolume(dir / "absent.nii.gz"); },
+                   {"absent.nii.gz", "file not found"});
+
+  // A truncated .nii.gz.
+  writeLabelVolume(sampleLabels(), dir / "full.nii.gz");
+  {
+    std::ifstream in(dir / "full.nii.gz", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    writeFile(dir / "cut.nii.gz", bytes.substr(0, bytes.size() / 2));
+  }
+  expectInputError([&] { readLabelVolume(dir / "cut.nii.gz"); }, {"cut.nii.gz"});
+  writeFile(dir / "garbage.nii.gz", "not an image at all");
+  expectInputError([&] { readLabelVolume(dir / "garbage.nii.gz"); }, {"garbage.nii.gz"});
+
+  // 2D and 4D images.
+  writeFile(
+      dir / "flat.nrrd",
+      "NRRD0004\ntype: uint8\ndimension: 2\nsizes: 4 4\nencoding: raw\n\n" + std::string(16, '\1'));
+  expectInputError([&] { readLabelVolume(dir / "flat.nrrd"); },
+                   {"flat.nrrd", "2D image", "3D image is needed"});
+  writeFile(dir / "time.nrrd",
+            "NRRD0004\ntype: uint8\ndimension: 4\nsizes: 2 2 2 3\nencoding: raw\n\n" +
+                std::string(24, '\1'));
+  expectInputError([&] { readLabelVolume(dir / "time.nrrd"); }, {"time.nrrd", "4D image"});
+
+  // Zero spacing, written by hand.
+  writeFile(
+      dir / "zero.nrrd",
+      "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspacings: 0 1 1\nencoding: raw\n\n" +
+          std::string(8, '\1'));
+  expectInputError([&] { readLabelVolume(dir / "zero.nrrd"); }, {"zero.nrrd", "spacing"});
+
+  // An empty label map, and one over the voxel limit.
+  LabelVolume empty = sampleLabels();
+  std::fill(empty.data.begin(), empty.data.end(), 0);
+  writeLabelVolume(empty, dir / "empty.nii.gz");
+  ImageReadOptions nonzero;
+  nonzero.require_nonzero = true;
+  expectInputError([&] { readLabelVolume(dir / "empty.nii.gz", nonzero); },
+                   {"empty.nii.gz", "empty"});
+  ImageReadOptions small;
+  small.max_voxels = 100;
+  expectInputError([&] { readLabelVolume(dir / "full.nii.gz", small); },
+                   {"full.nii.gz", "140 voxels", "limit of 100"});
+  writeFile(
+      dir / "big.nrrd",
+      "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 2 2 2\nendian: little\nencoding: raw\n\n" +
+          std::string(16, '\x7f'));
+  expectInputError([&] { readLabelVolume(dir / "big.nrrd"); }, {"big.nrrd", "0..255"});
+}
+
+TEST(ImageIo, SlicerSegmentationsByName) {
+  TempDir dir("image-io");
+  const std::string common =
+      "NRRD0004\ntype: uint8\nspace: left-posterior-superior\nencoding: raw\n"
+      "Segment0_ID:=Segment_1\nSegment0_Name:=Airways\nSegment0_LabelValue:=1\nSegment0_Layer:=0\n"
+      "Segment1_ID:=Segment_2\nSegment1_Name:=Vessels\nSegment1_LabelValue:=2\nSegment1_Layer:=0\n";
+  writeFile(dir / "single.seg.nrrd",
+            common +
+                "dimension: 3\nsizes: 2 2 2\nspace directions: (1,0,0) (0,1,0) (0,0,1)\n"
+                "space origin: (0,0,0)\n\n" +
+                std::string("\1\2\0\1\2\2\0\0", 8));
+  const auto info = readSegmentInfo(dir / "single.seg.nrrd");
+  ASSERT_EQ(info.size(), 2u);
+  EXPECT_EQ(info[1].name, "Vessels");
+  EXPECT_EQ(info[1].label_value, 2);
+  const LabelVolume vessels = readSegment(dir / "single.seg.nrrd", "Vessels");
+  EXPECT_EQ(vessels.data, (std::vector<std::uint8_t>{0, 1, 0, 0, 1, 1, 0, 0}));
+  expectInputError([&] { readSegment(dir / "single.seg.nrrd", "Heart"); },
+                   {"no segment named 'Heart'", "'Airways'"});
+
+  // Two layers (4D, first axis a list): Vessels on layer 1 with value 1.
+  const std::string layered =
+      "NRRD0004\ntype: uint8\nspace: left-posterior-superior\nencoding: raw\ndimension: 4\nsizes: "
+      "2 2 1 1\n"
+      "kinds: list domain domain domain\nspace directions: none (1,0,0) (0,1,0) (0,0,1)\nspace "
+      "origin: (0,0,0)\n"
+      "Segment0_Name:=Airways\nSegment0_LabelValue:=1\nSegment0_Layer:=0\n"
+      "Segment1_Name:=Vessels\nSegment1_LabelValue:=1\nSegment1_Layer:=1\n\n";
+  writeFile(dir / "layers.seg.nrrd", layered + std::string("\1\1\0\1", 4));
+  const LabelVolume layer1 = readSegment(dir / "layers.seg.nrrd", "Vessels");
+  EXPECT_EQ(layer1.grid.size, Eigen::Vector3i(2, 1, 1));
+  EXPECT_EQ(layer1.data, (std::vector<std::uint8_t>{1, 1}));
+  EXPECT_EQ(readSegment(dir / "layers.seg.nrrd", "Airways").data,
+            (std::vector<std::uint8_t>{1, 0}));
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline
