@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <utility>
 
 #include "env/surface_point_sampler.hpp"
 #include "geometry/angles.hpp"
@@ -25,6 +27,66 @@ double minClearanceAlong(const Arc& arc, const ClearanceField& oracle, double st
   }
   return worst;
 }
+
+// The nominal's arc length closest to p, searched near a previous answer.
+double closestArcLength(const std::vector<PlanSample>& samples, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  double at = 0.0;
+  for (const PlanSample& s : samples) {
+    const double d = (s.pose.position - p).squaredNorm();
+    if (d < best) {
+      best = d;
+      at = s.arc_length;
+    }
+  }
+  return at;
+}
+
+// A needle entered at `start` steered like a controller would: arcs toward a point
+// `lookahead` mm ahead on the nominal (curvature clamped to 1/r_min), in `segment`
+// mm pieces, finishing with one exact arc to the target as soon as that arc is
+// feasible and clear. Returns the path and its smallest clearance.
+struct Pursuit {
+  const Plan& nominal;
+  const std::vector<PlanSample>& samples;
+  const ClearanceField& oracle;
+  const NeedleParameters& needle;
+  double step;
+  double required;
+
+  std::optional<std::pair<Plan, double>> run(const Pose& start, double lookahead, double segment) const {
+    const Eigen::Vector3d target = nominal.target();
+    const double length = nominal.totalLength();
+    Pose tip = start;
+    Plan path;
+    double used = 0.0;
+    double worst = std::numeric_limits<double>::infinity();
+    for (int iteration = 0; iteration < 600; ++iteration) {
+      const SteeringArc finish = steerToPoint(tip, target);
+      if (finish.feasible(needle.min_radius_mm) && used + finish.length <= needle.max_length_mm + 1e-6) {
+        const Arc last = finish.fromPose(tip);
+        const double clearance = minClearanceAlong(last, oracle, step, required);
+        if (clearance >= required) {
+          path.append(last);
+          return std::make_pair(path, std::min(worst, clearance));
+        }
+      }
+      const double u = closestArcLength(samples, tip.position);
+      const Eigen::Vector3d aim = nominal.poseAt(std::min(length, u + lookahead)).position;
+      const SteeringArc toward = steerToPoint(tip, aim);
+      if (!toward.ahead || toward.length <= 1e-9) return std::nullopt;
+      const Arc piece{tip, std::max(toward.radius, needle.min_radius_mm), std::min(segment, toward.length),
+                      toward.gamma};
+      const double clearance = minClearanceAlong(piece, oracle, step, required);
+      used += piece.length;
+      if (clearance < required || used > needle.max_length_mm) return std::nullopt;
+      worst = std::min(worst, clearance);
+      path.append(piece);
+      tip = piece.end();
+    }
+    return std::nullopt;
+  }
+};
 
 }  // namespace
 
@@ -62,6 +124,7 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
     joins.push_back(u);
   joins.push_back(length);
 
+  const Pursuit pursuit{nominal, nominal_samples, oracle, needle, step, required};
   const SurfacePointSampler sampler(surface.mesh(), valid.valid_triangles);
   Random random(options.seed);
   report.worst_witness_clearance_mm = std::numeric_limits<double>::infinity();
@@ -71,7 +134,25 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
     sample.triangle = drawn.triangle;
     sample.point = drawn.point;
     const Eigen::Vector3d normal = surface.normal(sample.triangle);
-    for (double u : joins) {
+    // First the needle entered parallel to the plan at the nearest plan point (the
+    // orientation the funnel's surface test assumes), steered toward the plan.
+    const double u0 = closestArcLength(nominal_samples, sample.point);
+    const Eigen::Matrix3d parallel = nominal.poseAt(u0).rotation;
+    if (parallel.col(2).dot(normal) >= min_cosine) {
+      for (const double lookahead : {1e9, 40.0, 20.0, 10.0}) {
+        const auto found = pursuit.run(Pose(parallel, sample.point), lookahead, 2.0);
+        if (!found) continue;
+        sample.found = true;
+        sample.witness = found->first;
+        sample.min_clearance_mm = found->second;
+        break;
+      }
+      if (!sample.found) ++sample.rejected.pursuit_failed;
+    } else {
+      ++sample.rejected.insertion_angle;
+    }
+    // Then single arcs that join the plan tangentially and follow it.
+    for (double u : sample.found ? std::vector<double>{} : joins) {
       const double rest_clearance = nominalClearanceFrom(u);
       if (rest_clearance < required) {
         ++sample.rejected.collision;

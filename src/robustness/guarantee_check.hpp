@@ -30,6 +30,7 @@ struct WitnessSample {
     int too_long = 0;
     int insertion_angle = 0;  // the arc would start too oblique to the surface
     int collision = 0;
+    int pursuit_failed = 0;       // steering from the plan-parallel heading did not reach the target
   } rejected;
 };
 
@@ -43,11 +44,13 @@ struct GuaranteeReport {
 };
 
 // The funnel's guarantee, checked without the funnel code: from points sampled on U,
-// construct a witness plan to the target: a curvature-bounded arc (r >= r_min) from
-// the point, with an insertion direction the aiming device can set (within the angle
-// of the surface normal), that joins the nominal plan tangentially and follows it to
-// the target, within the needle's length, and clears every obstacle of `oracle` by
-// the needle radius (checked every half voxel). `oracle` should be independent of the
+// construct a witness plan to the target, with an insertion direction the aiming
+// device can set (within the angle of the surface normal), arcs of radius >= r_min,
+// within the needle's length, clearing every obstacle of `oracle` by the needle
+// radius (checked every half voxel). Two constructions are tried: the needle
+// entered parallel to the plan at the nearest plan point and steered toward points
+// ahead on the plan, finishing with one exact arc into the target; then single arcs
+// that join the plan tangentially and follow it to the target. `oracle` should be independent of the
 // field the funnel used (e.g. a brute-force or k-d tree field).
 GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface& valid,
                                const InsertionSurface& surface, const ClearanceField& oracle,

@@ -15,22 +15,6 @@ double squaredDistanceToSample(const Funnel& funnel, std::size_t i, const Eigen:
   return (funnel.samples[i].centre - p).squaredNorm();
 }
 
-// The heading a needle inserted at g must take to reach the target inside the funnel:
-// the plan's direction at the nearest disc, turned back toward the plan by the
-// boundary's convergence angle scaled to g's offset (a point at the rim needs the
-// full beta, one on the centreline none). The paper tests the plan's direction
-// alone, which a needle starting off the centreline cannot keep.
-Eigen::Vector3d reachingHeading(const FunnelSample& disc, const Eigen::Vector3d& g,
-                                double max_offset) {
-  Eigen::Vector3d outward = g - disc.centre;
-  outward -= outward.dot(disc.tangent) * disc.tangent;
-  const double offset = outward.norm();
-  if (offset <= 1e-12 || disc.radius <= 0.0)
-    return disc.tangent;
-  const double tilt = disc.beta * std::min(1.0, max_offset / disc.radius);
-  return std::cos(tilt) * disc.tangent - std::sin(tilt) * (outward / offset);
-}
-
 }  // namespace
 
 FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point,
@@ -114,9 +98,10 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
     const FunnelLocation where = locateInFunnel(funnel, g, hint);
     const double margin = where.radius_mm - where.offset_mm - mesh.enclosingRadius(t);
     const bool inside = where.inside_length && margin >= 0.0;
-    const bool faces = surface.normal(triangle).dot(reachingHeading(
-                           funnel.samples[where.sample], g,
-                           where.offset_mm + mesh.enclosingRadius(t))) >= min_cosine;
+    // The paper's test, with the plan's direction at the nearest disc (q_1's z on
+    // the extension and at the insertion point).
+    const bool faces =
+        surface.normal(triangle).dot(funnel.samples[where.sample].tangent) >= min_cosine;
     if (!inside || !faces) {
       result.rejected_triangles.push_back(triangle);
       continue;
