@@ -81,6 +81,12 @@ if(NOT BULLSEYE_CORE_ONLY)
       pipeline/test_phantom.cpp
       pipeline/test_environment_builder.cpp
     LIBS bullseye_pipeline)
+  bullseye_add_test(NAME test_planning_job LABELS integration
+    SOURCES pipeline/test_planning_job.cpp
+    LIBS bullseye_pipeline)
+  bullseye_add_test(NAME test_medrad_planning LABELS "integration;slow"
+    SOURCES pipeline/test_medrad_planning.cpp
+    LIBS bullseye_pipeline)
   bullseye_add_test(NAME test_pipeline_medrad LABELS "integration;slow"
     SOURCES pipeline/test_medrad.cpp
     LIBS bullseye_pipeline)

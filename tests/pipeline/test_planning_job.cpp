@@ -1,0 +1,158 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "case_file.hpp"
+#include "environment_builder.hpp"
+#include "phantom.hpp"
+#include "pipeline_test_support.hpp"
+#include "plan_json.hpp"
+#include "planning_job.hpp"
+#include "robustness/guarantee_check.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The phantom, planned with iteration budgets: reproducible on any machine.
+class PhantomPlanning : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<testing::TempDir>("planning-job");
+    writePhantom(generatePhantom({}), dir_->path() / "phantom", PhantomOptions{});
+    case_ = std::make_unique<CaseFile>(loadCaseFile(dir_->path() / "phantom" / "case.yaml"));
+    env_ = std::make_unique<BuiltEnvironment>(buildEnvironment(*case_));
+    EnvironmentBuildOptions exact;
+    exact.clearance = ClearanceKind::KdTree;
+    oracle_ = std::make_unique<BuiltEnvironment>(buildEnvironment(*case_, exact));
+  }
+  static void TearDownTestSuite() {
+    oracle_.reset();
+    env_.reset();
+    case_.reset();
+    dir_.reset();
+  }
+
+  static PlanJobOptions options(PlannerKind planner, EvaluatorKind evaluator, long iterations) {
+    PlanJobOptions o;
+    o.planner = planner;
+    o.evaluator = evaluator;
+    o.budget_s = 600.0;
+    o.max_iterations = iterations;
+    o.seed = 5;
+    o.threads = 2;
+    o.sampling.max_iterations = 4000;
+    return o;
+  }
+
+  static std::unique_ptr<testing::TempDir> dir_;
+  static std::unique_ptr<CaseFile> case_;
+  static std::unique_ptr<BuiltEnvironment> env_;
+  static std::unique_ptr<BuiltEnvironment> oracle_;
+};
+
+std::unique_ptr<testing::TempDir> PhantomPlanning::dir_;
+std::unique_ptr<CaseFile> PhantomPlanning::case_;
+std::unique_ptr<BuiltEnvironment> PhantomPlanning::env_;
+std::unique_ptr<BuiltEnvironment> PhantomPlanning::oracle_;
+
+TEST_F(PhantomPlanning, ContractForBothPlannersAndBothEvaluators) {
+  const Environment& exact = oracle_->environment;
+  for (PlannerKind planner : {PlannerKind::Rrt, PlannerKind::AoRrt}) {
+    for (EvaluatorKind evaluator : {EvaluatorKind::Funnel, EvaluatorKind::Sampling}) {
+      SCOPED_TRACE(toString(planner) + " + " + toString(evaluator));
+      const auto outcomes = planTargets(*env_, options(planner, evaluator, 1500));
+      ASSERT_EQ(outcomes.size(), env_->targets.size());
+      int planned = 0;
+      for (const TargetOutcome& o : outcomes) {
+        if (!o.search.best_plan)
+          continue;
+        ++planned;
+        const Plan& plan = *o.search.best_plan;
+        EXPECT_NO_THROW(plan.validate(exact.needle, PlanTolerances{1e-6, 1e-6, 1e-6, 1e-6}));
+        EXPECT_LT(exact.surface->closestPoint(plan.insertionPose().position).distance, 1e-6);
+        EXPECT_LT((plan.target() - o.target.ras).norm(), 1e-6);
+        // Collision-free by the exact k-d tree clearance, every 0.1 mm.
+        double worst = 1e9;
+        for (const PlanSample& s : plan.sample(0.1))
+          worst = std::min(worst, exact.clearance->clearance(s.pose.position));
+        // The planner checked the interpolated field every half voxel; the exact
+        // distance may differ by the field's interpolation error (< 0.2 mm).
+        EXPECT_GE(worst, exact.needle.radius_mm() - 0.2) << o.target.name;
+        EXPECT_GE(o.search.best_radius_mm, 0.0);
+      }
+      EXPECT_GT(planned, 0);
+    }
+  }
+}
+
+TEST_F(PhantomPlanning, ResultDoesNotDependOnTheThreadCount) {
+  PlanJobOptions one = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 2500);
+  one.threads = 1;
+  PlanJobOptions two = one;
+  two.threads = 2;
+  const auto a = planTargets(*env_, one);
+  const auto b = planTargets(*env_, two);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].search.plans_found, b[i].search.plans_found);
+    EXPECT_EQ(a[i].search.best_radius_mm, b[i].search.best_radius_mm);
+    ASSERT_EQ(a[i].search.best_plan.has_value(), b[i].search.best_plan.has_value());
+    if (a[i].search.best_plan) {
+      EXPECT_EQ(planToJson(*a[i].search.best_plan, env_->environment.needle, a[i].target.ras),
+                planToJson(*b[i].search.best_plan, env_->environment.needle, b[i].target.ras));
+    }
+  }
+}
+
+TEST_F(PhantomPlanning, GuaranteeHoldsForEveryBestPlan) {
+  const auto outcomes = planTargets(*env_, options(PlannerKind::Rrt, EvaluatorKind::Funnel, 4000));
+  int checked = 0;
+  for (const TargetOutcome& o : outcomes) {
+    if (!o.search.best_evaluation || o.search.best_evaluation->surface.valid_triangles.empty())
+      continue;
+    GuaranteeCheckOptions check;
+    check.samples = 200;
+    const GuaranteeReport report = checkGuarantee(
+        *o.search.best_plan, o.search.best_evaluation->surface, *oracle_->environment.surface,
+        *oracle_->environment.clearance, oracle_->environment.needle, check);
+    EXPECT_EQ(report.witnessed, report.sampled) << o.target.name;
+    EXPECT_GE(report.worst_witness_clearance_mm, oracle_->environment.needle.radius_mm())
+        << o.target.name;
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST_F(PhantomPlanning, PlanFileRoundTripAndValidation) {
+  const auto outcomes = planTargets(*env_, options(PlannerKind::Rrt, EvaluatorKind::Funnel, 1500));
+  ASSERT_TRUE(outcomes.front().search.best_plan);
+  const PlanFile written{env_->environment.needle, outcomes.front().target.ras,
+                         *outcomes.front().search.best_plan};
+  const fs::path file = dir_->path() / "roundtrip.plan.json";
+  writePlanFile(file, written);
+  const PlanFile read = readPlanFile(file);
+  EXPECT_EQ(planToJson(read.plan, read.needle, read.target_ras),
+            planToJson(written.plan, written.needle, written.target_ras));
+
+  nlohmann::json broken = planToJson(written.plan, written.needle, written.target_ras);
+  broken["sections"][0]["radius_mm"] = 50.0;
+  testing::expectInputError([&] { planFromJson(broken, "p.json"); },
+                            {"p.json", "sections", "r_min"});
+  broken = planToJson(written.plan, written.needle, written.target_ras);
+  broken["coordinate_system"] = "LPS";
+  testing::expectInputError([&] { planFromJson(broken, "p.json"); },
+                            {"p.json", "coordinate_system", "RAS"});
+  broken = planToJson(written.plan, written.needle, written.target_ras);
+  broken["target_ras"][0] = broken["target_ras"][0].get<double>() + 1.0;
+  testing::expectInputError([&] { planFromJson(broken, "p.json"); }, {"p.json", "target_ras"});
+  broken = planToJson(written.plan, written.needle, written.target_ras);
+  broken["sections"][0].erase("pose");
+  testing::expectInputError([&] { planFromJson(broken, "p.json"); },
+                            {"p.json", "sections[0].pose", "missing"});
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline
