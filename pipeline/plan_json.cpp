@@ -162,17 +162,18 @@ PlanFile planFromJson(const json& j, const std::string& source, double target_to
   return file;
 }
 
-PlanFile readPlanFile(const std::filesystem::path& file) {
+json readJsonFile(const std::filesystem::path& file) {
   std::ifstream in(file);
-  if (!in)
-    throw InputError(file.string() + ": cannot open the plan file");
-  json j;
+  if (!in) throw InputError(file.string() + ": cannot open the file");
   try {
-    j = json::parse(in);
+    return json::parse(in);
   } catch (const json::parse_error& e) {
     throw InputError(file.string() + ": not valid JSON (" + std::string(e.what()) + ")");
   }
-  return planFromJson(j, file.string());
+}
+
+PlanFile readPlanFile(const std::filesystem::path& file) {
+  return planFromJson(readJsonFile(file), file.string());
 }
 
 void writePlanFile(const std::filesystem::path& file, const PlanFile& plan) {

@@ -28,6 +28,9 @@ PlanFile planFromJson(const nlohmann::json& json, const std::string& source,
 PlanFile readPlanFile(const std::filesystem::path& file);
 void writePlanFile(const std::filesystem::path& file, const PlanFile& plan);
 
+// Reads a JSON file; throws InputError "<file>: ..." when missing or malformed.
+nlohmann::json readJsonFile(const std::filesystem::path& file);
+
 // Small JSON helpers shared by the result writers.
 nlohmann::json toJson(const Eigen::Vector3d& v);
 nlohmann::json toJson(const Eigen::Matrix4d& m);

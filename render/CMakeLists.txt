@@ -7,6 +7,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   FiltersCore FiltersSources FiltersGeneral
   IOImage
   RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
+  RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D
   InteractionStyle)
 
 add_library(bullseye_render STATIC
@@ -14,6 +15,11 @@ add_library(bullseye_render STATIC
   vtk_offscreen_window.cpp
   image.cpp
   test_scene.cpp
+  vtk_scene_tools.cpp
+  bullseye_view.cpp
+  overview_view.cpp
+  slice_view.cpp
+  chart_view.cpp
 )
 add_library(bullseye::render ALIAS bullseye_render)
 target_include_directories(bullseye_render PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -67,6 +67,19 @@ if(NOT BULLSEYE_CORE_ONLY)
     SOURCES render/test_offscreen.cpp
     LIBS bullseye_render)
 
+  # --- render: golden images of the planning views (tests/golden/, scripts/update-golden)
+  bullseye_add_test(NAME test_render_golden LABELS "golden;integration"
+    SOURCES render/test_golden.cpp render/golden_compare.cpp
+    LIBS bullseye_pipeline bullseye_render)
+  bullseye_add_test(NAME test_render_results LABELS integration
+    SOURCES render/test_render_results.cpp
+    LIBS bullseye_pipeline bullseye_render)
+  add_test(NAME cli_render_missing_result_exits_2
+    COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;render;${PROJECT_BINARY_DIR}/test-output/no-such-results.json;--out;${PROJECT_BINARY_DIR}/test-output/cli-render"
+            -DEXPECT_CODE=2 "-DEXPECT_TEXT=no-such-results.json"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+  set_tests_properties(cli_render_missing_result_exits_2 PROPERTIES LABELS integration)
+
   # --- pipeline and CLI -------------------------------------------------------
   add_test(NAME cli_doctor_writes_png
     COMMAND "${CMAKE_COMMAND}" -E env --unset=DISPLAY
@@ -87,6 +100,20 @@ if(NOT BULLSEYE_CORE_ONLY)
   bullseye_add_test(NAME test_medrad_planning LABELS "integration;slow"
     SOURCES pipeline/test_medrad_planning.cpp
     LIBS bullseye_pipeline)
+  # --- report and exports -----------------------------------------------------
+  find_package(assimp REQUIRED)
+  bullseye_add_test(NAME test_report LABELS integration
+    SOURCES
+      pipeline/test_report.cpp
+      pipeline/test_exports.cpp
+    LIBS bullseye_pipeline bullseye_render assimp::assimp)
+  bullseye_add_test(NAME test_report_browser LABELS integration
+    SOURCES pipeline/test_report_browser.cpp
+    LIBS bullseye_pipeline bullseye_render)
+  add_test(NAME cli_demo_writes_report_and_exports
+    COMMAND sh -c "rm -rf \"$2\" && \"$1\" demo --out \"$2\" --budget 1 --image-size 256 > \"$2.path\" && grep -q \"$2/report.html\" \"$2.path\" && grep -q 'For research use only' \"$2/report.html\" && test -f \"$2/exports/airway.ply\""
+            sh $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-demo")
+  set_tests_properties(cli_demo_writes_report_and_exports PROPERTIES LABELS integration)
   bullseye_add_test(NAME test_pipeline_medrad LABELS "integration;slow"
     SOURCES pipeline/test_medrad.cpp
     LIBS bullseye_pipeline)

@@ -1,4 +1,3 @@
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -23,15 +22,7 @@ struct VerifyOptions {
 };
 
 int runVerify(const VerifyOptions& o) {
-  std::ifstream in(o.result);
-  if (!in)
-    throw InputError(o.result + ": cannot open the result file");
-  nlohmann::json result;
-  try {
-    result = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(o.result + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  const nlohmann::json result = pipeline::readJsonFile(o.result);
   if (result.value("format", "") != "bullseye-results/1") {
     throw InputError(o.result + ": format: expected \"bullseye-results/1\"");
   }

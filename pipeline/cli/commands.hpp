@@ -10,8 +10,11 @@ void addDoctorCommand(CLI::App& app);
 void addPhantomCommand(CLI::App& app);
 void addInspectCommand(CLI::App& app);
 void addEvaluateCommand(CLI::App& app);
+void addRenderCommand(CLI::App& app);
 // Commands whose exit status depends on the outcome set exit_code.
 void addPlanCommand(CLI::App& app, int& exit_code);
 void addVerifyCommand(CLI::App& app, int& exit_code);
+// Phantom -> plan -> report and exports, in one folder; prints the report's path.
+void addDemoCommand(CLI::App& app, int& exit_code);
 
 }  // namespace bullseye::cli

@@ -19,9 +19,11 @@ int main(int argc, char** argv) {
   bullseye::cli::addPhantomCommand(app);
   bullseye::cli::addInspectCommand(app);
   bullseye::cli::addEvaluateCommand(app);
+  bullseye::cli::addRenderCommand(app);
   int exit_code = bullseye::cli::kExitOk;
   bullseye::cli::addPlanCommand(app, exit_code);
   bullseye::cli::addVerifyCommand(app, exit_code);
+  bullseye::cli::addDemoCommand(app, exit_code);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,244 @@
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <sstream>
+#include <unordered_map>
+
+#include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
+
+#include <Eigen/Geometry>
+
+#include "errors.hpp"
+#include "exports.hpp"
+
+namespace bullseye::pipeline {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+Eigen::Vector3d anyPerpendicular(const Eigen::Vector3d& t) {
+  const Eigen::Vector3d axis =
+      std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return t.cross(axis).normalized();
+}
+
+Eigen::Vector3d vector3(const json& v, const std::string& field) {
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+    throw InputError("results.json: " + field + ": expected three numbers");
+  return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+}
+
+// An aiScene owning one triangle mesh (and the one material glTF needs).
+std::unique_ptr<aiScene> makeScene(const TriangleMesh& mesh, const std::vector<Rgb>& colours) {
+  auto scene = std::make_unique<aiScene>();
+  scene->mRootNode = new aiNode();
+  scene->mRootNode->mNumMeshes = 1;
+  scene->mRootNode->mMeshes = new unsigned[1]{0};
+  scene->mNumMaterials = 1;
+  scene->mMaterials = new aiMaterial* [1] { new aiMaterial() };
+  scene->mNumMeshes = 1;
+  scene->mMeshes = new aiMesh* [1] { new aiMesh() };
+  aiMesh* m = scene->mMeshes[0];
+  m->mMaterialIndex = 0;
+  m->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  m->mNumVertices = static_cast<unsigned>(mesh.vertices.size());
+  m->mVertices = new aiVector3D[m->mNumVertices];
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = mesh.vertices[i];
+    m->mVertices[i] = aiVector3D(static_cast<ai_real>(v.x()), static_cast<ai_real>(v.y()),
+                                 static_cast<ai_real>(v.z()));
+  }
+  // Area-weighted vertex normals (viewers shade with them).
+  std::vector<Eigen::Vector3d> normals(mesh.vertices.size(), Eigen::Vector3d::Zero());
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d n = (mesh.vertices[static_cast<std::size_t>(t[1])] -
+                               mesh.vertices[static_cast<std::size_t>(t[0])])
+                                  .cross(mesh.vertices[static_cast<std::size_t>(t[2])] -
+                                         mesh.vertices[static_cast<std::size_t>(t[0])]);
+    for (int k = 0; k < 3; ++k)
+      normals[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])] += n;
+  }
+  m->mNormals = new aiVector3D[m->mNumVertices];
+  for (std::size_t i = 0; i < normals.size(); ++i) {
+    const double len = normals[i].norm();
+    const Eigen::Vector3d n =
+        len > 0.0 ? Eigen::Vector3d(normals[i] / len) : Eigen::Vector3d::UnitZ();
+    m->mNormals[i] = aiVector3D(static_cast<ai_real>(n.x()), static_cast<ai_real>(n.y()),
+                                static_cast<ai_real>(n.z()));
+  }
+  if (!colours.empty()) {
+    m->mColors[0] = new aiColor4D[m->mNumVertices];
+    for (std::size_t i = 0; i < colours.size(); ++i)
+      m->mColors[0][i] =
+          aiColor4D(colours[i][0] / 255.0f, colours[i][1] / 255.0f, colours[i][2] / 255.0f, 1.0f);
+  }
+  m->mNumFaces = static_cast<unsigned>(mesh.triangles.size());
+  m->mFaces = new aiFace[m->mNumFaces];
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+    aiFace& face = m->mFaces[f];
+    face.mNumIndices = 3;
+    face.mIndices = new unsigned[3];
+    for (int k = 0; k < 3; ++k)
+      face.mIndices[k] = static_cast<unsigned>(mesh.triangles[f][static_cast<std::size_t>(k)]);
+  }
+  return scene;
+}
+
+std::string readAll(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// 3D Slicer takes the frame of a mesh file from "SPACE=RAS" in its header.
+void markSpaceRas(const fs::path& file, const std::string& ext) {
+  std::string bytes = readAll(file);
+  if (ext == ".stl" && bytes.size() >= 84) {
+    std::string header = "SPACE=RAS bullseye mesh, millimetres";
+    header.resize(80, ' ');
+    bytes.replace(0, 80, header);
+  } else if (ext == ".ply") {
+    const std::size_t format = bytes.find("\nformat ");
+    const std::size_t eol = format == std::string::npos ? format : bytes.find('\n', format + 1);
+    if (eol == std::string::npos)
+      return;
+    bytes.insert(eol + 1, "comment SPACE=RAS\ncomment bullseye mesh, RAS millimetres\n");
+  } else {
+    return;
+  }
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
+}  // namespace
+
+TriangleMesh tubeMesh(const std::vector<Eigen::Vector3d>& centres, const std::vector<double>& radii,
+                      int sides) {
+  if (centres.size() < 2)
+    throw std::invalid_argument("tubeMesh: needs at least 2 centres");
+  if (radii.size() != 1 && radii.size() != centres.size())
+    throw std::invalid_argument("tubeMesh: one radius, or one per centre");
+  if (sides < 3)
+    throw std::invalid_argument("tubeMesh: needs at least 3 sides");
+  const std::size_t n = centres.size();
+  const auto ring = static_cast<std::size_t>(sides);
+  TriangleMesh mesh;
+  Eigen::Vector3d previous_tangent = (centres[1] - centres[0]).normalized();
+  Eigen::Vector3d u = anyPerpendicular(previous_tangent);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d forward = centres[std::min(i + 1, n - 1)] - centres[i == 0 ? 0 : i - 1];
+    const Eigen::Vector3d tangent = forward.norm() > 0.0 ? forward.normalized() : previous_tangent;
+    // Parallel transport of u from the previous tangent to this one.
+    u = Eigen::Quaterniond::FromTwoVectors(previous_tangent, tangent) * u;
+    u = (u - u.dot(tangent) * tangent).normalized();
+    const Eigen::Vector3d v = tangent.cross(u);
+    previous_tangent = tangent;
+    const double r = radii.size() == 1 ? radii[0] : radii[i];
+    for (std::size_t k = 0; k < ring; ++k) {
+      const double a = 2.0 * M_PI * static_cast<double>(k) / static_cast<double>(ring);
+      mesh.vertices.push_back(centres[i] + r * (std::cos(a) * u + std::sin(a) * v));
+    }
+  }
+  auto at = [ring](std::size_t i, std::size_t k) { return static_cast<int>(i * ring + k % ring); };
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    for (std::size_t k = 0; k < ring; ++k) {
+      mesh.triangles.push_back({at(i, k), at(i + 1, k + 1), at(i + 1, k)});
+      mesh.triangles.push_back({at(i, k), at(i, k + 1), at(i + 1, k + 1)});
+    }
+  }
+  // End caps, fanned from a centre vertex, facing out of the tube.
+  const int first = static_cast<int>(mesh.vertices.size());
+  mesh.vertices.push_back(centres.front());
+  const int last = first + 1;
+  mesh.vertices.push_back(centres.back());
+  for (std::size_t k = 0; k < ring; ++k) {
+    mesh.triangles.push_back({first, at(0, k + 1), at(0, k)});
+    mesh.triangles.push_back({last, at(n - 1, k), at(n - 1, k + 1)});
+  }
+  return mesh;
+}
+
+ColouredMesh validSurfaceMesh(const TriangleMesh& airway, const json& evaluation) {
+  ColouredMesh out;
+  if (!evaluation.is_object() || !evaluation.contains("valid_triangles") ||
+      !evaluation["valid_triangles"].is_array())
+    throw InputError("results.json: evaluation.valid_triangles: missing or not a list");
+  const Eigen::Vector3d p1 =
+      vector3(evaluation.value("insertion_point_ras", json()), "evaluation.insertion_point_ras");
+  Eigen::Vector3d n1 =
+      vector3(evaluation.value("insertion_normal_ras", json()), "evaluation.insertion_normal_ras");
+  if (n1.norm() > 0.0)
+    n1.normalize();
+  const double r = evaluation.value("robustness_radius_mm", 0.0);
+  std::unordered_map<int, int> remap;
+  for (const json& id : evaluation["valid_triangles"]) {
+    if (!id.is_number_integer() || id.get<long>() < 0 ||
+        static_cast<std::size_t>(id.get<long>()) >= airway.triangles.size())
+      throw InputError("results.json: evaluation.valid_triangles: triangle " + id.dump() +
+                       " is not in the airway mesh (" + std::to_string(airway.triangles.size()) +
+                       " triangles)");
+    std::array<int, 3> t{};
+    for (int k = 0; k < 3; ++k) {
+      const int old = airway.triangles[id.get<std::size_t>()][static_cast<std::size_t>(k)];
+      const auto [it, inserted] = remap.emplace(old, static_cast<int>(out.mesh.vertices.size()));
+      if (inserted)
+        out.mesh.vertices.push_back(airway.vertices[static_cast<std::size_t>(old)]);
+      t[static_cast<std::size_t>(k)] = it->second;
+    }
+    out.mesh.triangles.push_back(t);
+  }
+  out.colours.reserve(out.mesh.vertices.size());
+  for (const Eigen::Vector3d& v : out.mesh.vertices) {
+    const Eigen::Vector3d d = v - p1;
+    const double in_plane = (d - d.dot(n1) * n1).norm();
+    const double t = r > 0.0 ? in_plane / r : 2.0;
+    Rgb c;
+    if (t <= 1.0) {  // green -> yellow inside the guaranteed disc
+      c = {static_cast<std::uint8_t>(40 + 215 * t), 200, 60};
+    } else {  // orange beyond R
+      c = {245, 140, 30};
+    }
+    out.colours.push_back(c);
+  }
+  return out;
+}
+
+void writeMeshFile(const fs::path& file, const TriangleMesh& mesh,
+                   const std::vector<Rgb>& colours) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  // Coloured PLY is ASCII: assimp 5.2 crashes reading back its own binary PLY with colours.
+  const char* format = ext == ".stl"   ? "stlb"
+                       : ext == ".ply" ? (colours.empty() ? "plyb" : "ply")
+                       : ext == ".glb" ? "glb2"
+                                       : nullptr;
+  if (!format)
+    throw InputError(file.string() + ": unknown mesh format (use .stl, .ply or .glb)");
+  if (mesh.triangles.empty())
+    throw InputError(file.string() + ": the mesh has no triangles");
+  if (!colours.empty() && colours.size() != mesh.vertices.size())
+    throw std::invalid_argument(file.string() + ": one colour per vertex expected");
+  if (file.has_parent_path())
+    fs::create_directories(file.parent_path());
+  const fs::path partial = file.parent_path() / ("." + file.stem().string() + ".partial-" +
+                                                 std::to_string(::getpid()) + ext);
+  const std::unique_ptr<aiScene> scene = makeScene(mesh, colours);
+  Assimp::Exporter exporter;
+  if (exporter.Export(scene.get(), format, partial.string()) != aiReturn_SUCCESS) {
+    std::error_code ec;
+    fs::remove(partial, ec);
+    throw std::runtime_error(file.string() +
+                             ": cannot write the mesh: " + exporter.GetErrorString());
+  }
+  markSpaceRas(partial, ext);
+  fs::rename(partial, file);
+}
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scene.hpp"
+
+namespace bullseye::pipeline {
+
+// What the planning views need, loaded from a results.json ("bullseye-results/1")
+// and the case it names: the insertion surface exactly as the planner built it (U's
+// triangle ids index it), lung and vessel meshes from the label maps, the CT and the
+// label volumes, and one TargetScene per target.
+struct RenderInputOptions {
+  // The case file; empty takes results["case_file"].
+  std::filesystem::path case_file;
+  bool load_volumes = true;     // CT and label maps (the slice view needs them)
+  bool build_meshes = true;     // lung and vessel meshes (the overview needs them)
+  double lung_edge_mm = 2.0;    // decimation target of the lung mesh
+  double vessel_edge_mm = 1.0;  // decimation target of the vessel mesh
+};
+
+struct RenderInputs {
+  render::AnatomyScene anatomy;
+  std::vector<render::TargetScene> targets;
+  double load_seconds = 0.0;
+};
+
+// Throws bullseye::InputError naming `source` and the field for a malformed result,
+// and whatever loading the case throws (InputError naming the file).
+RenderInputs loadRenderInputs(const nlohmann::json& results, const RenderInputOptions& options = {},
+                              const std::string& source = "results.json");
+
+// One entry of results["targets"] as a scene (no anatomy needed).
+render::TargetScene targetSceneFromJson(const nlohmann::json& target, const std::string& where);
+
+}  // namespace bullseye::pipeline

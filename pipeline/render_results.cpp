@@ -1,0 +1,126 @@
+#include "render_results.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "errors.hpp"
+#include "image.hpp"
+#include "staged_output.hpp"
+
+namespace bullseye::pipeline {
+
+using nlohmann::json;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double millisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+const std::vector<std::string>& renderViewNames() {
+  static const std::vector<std::string> names = {"bullseye", "overview", "slices", "chart"};
+  return names;
+}
+
+std::vector<std::string> parseRenderViews(const std::string& list) {
+  std::vector<std::string> views;
+  std::stringstream stream(list);
+  std::string view;
+  while (std::getline(stream, view, ',')) {
+    if (view.empty())
+      continue;
+    const auto& known = renderViewNames();
+    if (std::find(known.begin(), known.end(), view) == known.end())
+      throw InputError("--views: unknown view '" + view +
+                       "' (expected bullseye, overview, slices or chart)");
+    if (std::find(views.begin(), views.end(), view) == views.end())
+      views.push_back(view);
+  }
+  if (views.empty())
+    throw InputError("--views: no view given");
+  return views;
+}
+
+std::string safeFileStem(const std::string& name) {
+  std::string out;
+  for (char c : name) {
+    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '-' || c == '_' || c == '.';
+    out += keep ? c : '_';
+  }
+  return out.empty() ? "target" : out;
+}
+
+json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
+                  const std::filesystem::path& dir) {
+  if (options.width < 16 || options.height < 16 || options.width > 8192 || options.height > 8192)
+    throw InputError("render size " + std::to_string(options.width) + "x" +
+                     std::to_string(options.height) + " is outside 16..8192 pixels");
+  const auto start = Clock::now();
+  std::map<std::string, double> ms;
+  ms["load"] = inputs.load_seconds * 1000.0;
+  const auto context_start = Clock::now();
+  const auto context =
+      render::OffscreenContext::create(options.width, options.height, options.platform);
+  ms["context"] = millisecondsSince(context_start);
+
+  StagedOutput staged(dir);
+  json targets = json::array();
+  std::map<std::string, int> stems;
+  for (const render::TargetScene& target : inputs.targets) {
+    std::string stem = safeFileStem(target.name);
+    if (const int seen = stems[stem]++; seen > 0)
+      stem += "-" + std::to_string(seen + 1);
+    json views = json::object();
+    for (const std::string& view : options.views) {
+      const auto view_start = Clock::now();
+      render::RgbImage image;
+      if (view == "bullseye")
+        image = render::renderBullseye(*context, inputs.anatomy, target, options.bullseye);
+      else if (view == "overview")
+        image = render::renderOverview(*context, inputs.anatomy, target, options.overview);
+      else if (view == "slices")
+        image = render::renderSlices(*context, inputs.anatomy, target, options.slices);
+      else if (view == "chart")
+        image = render::renderConvergence(*context, target, options.chart);
+      else
+        throw InputError("unknown view '" + view + "'");
+      const std::string file = stem + "_" + view + ".png";
+      render::writePng(image, staged.dir() / file);
+      ms[view] += millisecondsSince(view_start);
+      views[view] = file;
+    }
+    targets.push_back({{"name", target.name}, {"views", views}});
+  }
+  ms["total"] = millisecondsSince(start) + ms["load"];
+  json index = {{"format", "bullseye-renders/1"},
+                {"size", {options.width, options.height}},
+                {"gl_renderer", context->info().renderer},
+                {"targets", targets},
+                {"milliseconds", ms}};
+  writeFileAtomically(staged.dir() / "index.json", index.dump(2) + "\n");
+  staged.commit();
+  return index;
+}
+
+json renderResults(const json& results, const RenderOptions& options,
+                   const std::filesystem::path& dir) {
+  RenderOptions effective = options;
+  const bool needs_volumes =
+      std::find(options.views.begin(), options.views.end(), "slices") != options.views.end();
+  const bool needs_meshes =
+      std::find(options.views.begin(), options.views.end(), "overview") != options.views.end();
+  effective.inputs.load_volumes = options.inputs.load_volumes && needs_volumes;
+  effective.inputs.build_meshes = options.inputs.build_meshes && needs_meshes;
+  const RenderInputs inputs = loadRenderInputs(results, effective.inputs);
+  return renderInputs(inputs, effective, dir);
+}
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,67 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "env/voxel_grid.hpp"
+#include "geometry/plan.hpp"
+#include "geometry/triangle_mesh.hpp"
+
+namespace bullseye::render {
+
+// What the views of a case draw, in RAS millimetres, with no VTK type in sight.
+// Loaded from a case and its results.json by pipeline/render_inputs.hpp, or built
+// directly (tests). Meshes and volumes are shared, read-only, between targets.
+
+// One funnel disc: centred on the plan, perpendicular to `tangent`.
+struct FunnelDisc {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tangent = Eigen::Vector3d::UnitZ();  // forward, insertion -> target
+  double radius_mm = 0.0;
+};
+
+// Best R over time; `points` are (seconds, best R mm) in increasing time.
+struct HistorySeries {
+  std::string label;
+  std::vector<std::pair<double, double>> points;
+};
+
+// The anatomy of the case. Any mesh may be empty and any volume absent: the views
+// draw what there is.
+struct AnatomyScene {
+  std::shared_ptr<const TriangleMesh> airway_wall;  // insertion surface S: U indexes it
+  std::shared_ptr<const TriangleMesh> lung;         // pleural boundary
+  std::shared_ptr<const TriangleMesh> vessels;
+  std::shared_ptr<const ScalarVolume> ct;  // HU
+  std::shared_ptr<const LabelVolume> airway_labels;
+  std::shared_ptr<const LabelVolume> vessel_labels;
+  std::shared_ptr<const LabelVolume> lung_labels;
+};
+
+// One target's plan and its funnel evaluation. Without a plan only `name`, `target`,
+// `status` and `history` are used and the views say "no plan found".
+struct TargetScene {
+  std::string name;
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  std::string status;  // as in results.json, for the caption
+  std::optional<Plan> plan;
+
+  double robustness_radius_mm = 0.0;                               // R
+  Eigen::Vector3d insertion_point = Eigen::Vector3d::Zero();       // p_1
+  Eigen::Vector3d insertion_normal = Eigen::Vector3d::UnitZ();     // n_1
+  Eigen::Vector3d insertion_direction = Eigen::Vector3d::UnitZ();  // needle heading at q_1
+  std::vector<int> valid_triangles;                                // U, into airway_wall
+  std::vector<double> boundary_distance_mm;                        // per valid triangle
+  std::vector<FunnelDisc> funnel;                                  // insertion -> target
+
+  std::vector<HistorySeries> history;
+
+  bool hasPlan() const { return plan.has_value() && !plan->empty(); }
+};
+
+}  // namespace bullseye::render

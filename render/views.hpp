@@ -1,0 +1,76 @@
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "image.hpp"
+#include "offscreen_context.hpp"
+#include "scene.hpp"
+
+namespace bullseye::render {
+
+// The four planning views. Each renders at the context's size, draws into a fresh
+// VTK window on it, and is deterministic: the camera comes from the data only, no
+// multisampling, so two renders of one scene give identical pixels. Every view of a
+// target without a plan shows the anatomy around the target and "no plan found".
+// Throws RenderError when the GL context cannot render.
+
+// Sequential bullseye colour map: distance to the funnel boundary 0 (pale yellow,
+// the edge of U) to `max` (dark blue, most robust).
+struct BullseyeColourMap {
+  std::array<double, 3> low = {1.0, 1.0, 0.85};     // at 0 mm
+  std::array<double, 3> mid = {0.25, 0.71, 0.77};   // at half the range
+  std::array<double, 3> high = {0.03, 0.11, 0.35};  // at the largest distance
+  std::array<double, 3> colour(double distance_mm, double max_mm) const;
+};
+
+// 1. The airway wall around p_1 seen along the insertion direction from the lumen,
+// as the bronchoscope sees it (parallel projection, up = superior projected).
+struct BullseyeViewOptions {
+  BullseyeColourMap colours;
+  double extent_factor = 3.5;  // half the shown width = max(factor * R, min_half_extent)
+  double min_half_extent_mm = 10.0;
+  std::array<double, 3> wall_colour = {0.72, 0.72, 0.72};
+  std::array<double, 3> circle_colour = {0.85, 0.1, 0.45};
+  std::array<double, 3> background = {0.06, 0.06, 0.08};
+};
+RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& anatomy,
+                        const TargetScene& target, const BullseyeViewOptions& options = {});
+
+// 2. 3D overview (paper Fig. 6): translucent lung, airways, vessels, target, plan,
+// funnel and U; perspective camera framing plan and target; R/A/S marker.
+struct OverviewViewOptions {
+  BullseyeColourMap colours;
+  double lung_opacity = 0.12;
+  double funnel_opacity = 0.35;
+  double context_factor = 1.6;           // framed radius = factor * radius of plan + target
+  double tilt_toward_target_deg = 35.0;  // view direction off the plan's normal plane
+  double min_frame_radius_mm = 25.0;
+  double no_plan_frame_radius_mm = 60.0;  // around the target when there is no plan
+  double plan_tube_radius_mm = 0.6;
+  double target_radius_mm = 2.5;
+  std::array<double, 3> background = {1.0, 1.0, 1.0};
+};
+RgbImage renderOverview(const OffscreenContext& context, const AnatomyScene& anatomy,
+                        const TargetScene& target, const OverviewViewOptions& options = {});
+
+// 3. Axial, coronal and sagittal slices through the target, side by side, resampled
+// in RAS. Radiological convention: patient right on the image left (axial, coronal),
+// anterior on the left (sagittal); each panel edge carries its direction letter.
+struct SliceViewOptions {
+  double window_hu = 1500.0;
+  double level_hu = -600.0;
+  double min_field_of_view_mm = 100.0;  // side of each square panel, mm
+  double plan_margin_factor = 1.4;      // field of view >= factor * plan extent
+};
+RgbImage renderSlices(const OffscreenContext& context, const AnatomyScene& anatomy,
+                      const TargetScene& target, const SliceViewOptions& options = {});
+
+// 4. Best R over time (seconds, mm), one line per history series.
+struct ChartViewOptions {
+  std::string title = "Convergence: best robustness radius R";
+};
+RgbImage renderConvergence(const OffscreenContext& context, const TargetScene& target,
+                           const ChartViewOptions& options = {});
+
+}  // namespace bullseye::render

@@ -1,0 +1,171 @@
+#include <fstream>
+#include <sstream>
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <gtest/gtest.h>
+#include <assimp/Importer.hpp>
+
+#include "exports.hpp"
+#include "mesh_io.hpp"
+#include "pipeline_test_support.hpp"
+#include "test_report_support.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json readJson(const fs::path& file) {
+  std::ifstream in(file);
+  return json::parse(in);
+}
+
+std::string readText(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Checks the keys markups-schema-v1.0.3 requires and the frame/units bullseye writes.
+void expectMarkups(const json& doc, const std::string& type, std::size_t min_points) {
+  ASSERT_TRUE(doc.contains("@schema"));
+  EXPECT_NE(doc["@schema"].get<std::string>().find("markups-schema-v1.0.3.json"),
+            std::string::npos);
+  ASSERT_TRUE(doc.contains("markups") && doc["markups"].is_array());
+  ASSERT_EQ(doc["markups"].size(), 1u);
+  const json& m = doc["markups"][0];
+  EXPECT_EQ(m.at("type"), type);
+  EXPECT_EQ(m.at("coordinateSystem"), "RAS");
+  EXPECT_EQ(m.at("coordinateUnits"), "mm");
+  ASSERT_TRUE(m.at("controlPoints").is_array());
+  EXPECT_GE(m["controlPoints"].size(), min_points);
+  for (const json& p : m["controlPoints"]) {
+    EXPECT_TRUE(p.at("id").is_string());
+    EXPECT_TRUE(p.at("label").is_string());
+    ASSERT_EQ(p.at("position").size(), 3u);
+    for (const json& x : p["position"])
+      EXPECT_TRUE(x.is_number());
+    EXPECT_EQ(p.at("positionStatus"), "defined");
+  }
+}
+
+void expectSameCounts(const fs::path& file, const TriangleMesh& original) {
+  const TriangleMesh back = readTriangleMesh(file);
+  EXPECT_EQ(back.vertices.size(), original.vertices.size()) << file;
+  EXPECT_EQ(back.triangles.size(), original.triangles.size()) << file;
+}
+
+TEST(Exports, TubeIsClosedAndFacesOutward) {
+  const std::vector<Eigen::Vector3d> centres = {{0, 0, 0}, {0, 0, 1}, {0, 0.1, 2}, {0, 0.3, 3}};
+  const TriangleMesh tube = tubeMesh(centres, {0.5}, 12);
+  EXPECT_EQ(tube.vertices.size(), 4u * 12u + 2u);
+  EXPECT_EQ(tube.triangles.size(), 3u * 24u + 24u);
+  const MeshAdjacency adjacency(tube);
+  EXPECT_EQ(adjacency.openEdgeCount(), 0u);
+  EXPECT_EQ(adjacency.nonManifoldEdgeCount(), 0u);
+  // Outward winding gives a positive enclosed volume (divergence theorem), close to
+  // that of the cylinder pieces.
+  double volume = 0.0;
+  for (std::size_t t = 0; t < tube.triangles.size(); ++t)
+    volume += tube.corner(t, 0).dot(tube.corner(t, 1).cross(tube.corner(t, 2))) / 6.0;
+  EXPECT_GT(volume, 0.0);
+  EXPECT_NEAR(volume, M_PI * 0.25 * 3.0, 0.2);
+}
+
+TEST(Exports, MeshesRoundTripThroughAssimp) {
+  testing::TempDir dir("exports-meshes");
+  const TriangleMesh grid = testing::gridTestMesh();
+  writeMeshFile(dir / "grid.ply", grid);
+  expectSameCounts(dir / "grid.ply", grid);
+  writeMeshFile(dir / "grid.stl", grid);
+  expectSameCounts(dir / "grid.stl", grid);
+  writeMeshFile(dir / "grid.glb", grid);
+  expectSameCounts(dir / "grid.glb", grid);
+  EXPECT_EQ(readText(dir / "grid.stl").substr(0, 9), "SPACE=RAS");
+  EXPECT_NE(readText(dir / "grid.ply").find("comment SPACE=RAS\n"), std::string::npos);
+
+  const std::vector<Eigen::Vector3d> centres = {{0, 0, 0}, {0, 0, 2}, {0, 1, 4}};
+  const TriangleMesh tube = tubeMesh(centres, {1.0, 0.5, 0.02}, 16);
+  writeMeshFile(dir / "tube.ply", tube);
+  expectSameCounts(dir / "tube.ply", tube);
+  writeMeshFile(dir / "tube.glb", tube);
+  expectSameCounts(dir / "tube.glb", tube);
+  // STL stores each triangle with its own corners and normal: faces survive.
+  writeMeshFile(dir / "tube.stl", tube);
+  EXPECT_EQ(readTriangleMesh(dir / "tube.stl").triangles.size(), tube.triangles.size());
+
+  testing::expectInputError([&] { writeMeshFile(dir / "grid.xyz", grid); }, {"grid.xyz", "format"});
+}
+
+TEST(Exports, ValidSurfaceKeepsColoursPerVertex) {
+  testing::TempDir dir("exports-u");
+  const TriangleMesh grid = testing::gridTestMesh();
+  const json target = testing::sampleTarget("t", 3.0, 2.0);
+  const ColouredMesh u = validSurfaceMesh(grid, target["evaluation"]);
+  EXPECT_EQ(u.mesh.triangles.size(), 20u);
+  ASSERT_EQ(u.colours.size(), u.mesh.vertices.size());
+  writeMeshFile(dir / "u.ply", u.mesh, u.colours);
+  expectSameCounts(dir / "u.ply", u.mesh);
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile((dir / "u.ply").string(), 0);
+  ASSERT_NE(scene, nullptr) << importer.GetErrorString();
+  ASSERT_EQ(scene->mNumMeshes, 1u);
+  const aiMesh* m = scene->mMeshes[0];
+  ASSERT_TRUE(m->HasVertexColors(0));
+  // Vertex colours survive (within 8-bit rounding), in the file's vertex order.
+  ASSERT_EQ(m->mNumVertices, u.colours.size());
+  for (unsigned i = 0; i < m->mNumVertices; ++i) {
+    EXPECT_NEAR(m->mColors[0][i].r * 255.0f, u.colours[i][0], 1.0f);
+    EXPECT_NEAR(m->mColors[0][i].g * 255.0f, u.colours[i][1], 1.0f);
+  }
+  json bad = target["evaluation"];
+  bad["valid_triangles"].push_back(100000);
+  testing::expectInputError([&] { validSurfaceMesh(grid, bad); }, {"valid_triangles", "100000"});
+}
+
+TEST(Exports, WritesMarkupsAndMeshesForEveryPlannedTarget) {
+  testing::TempDir dir("exports-all");
+  const TriangleMesh grid = testing::gridTestMesh();
+  const json results = testing::sampleResults();
+  const auto files = writeExports(dir / "exports", results, &grid);
+  for (const char* name :
+       {"airway.ply", "best.points.mrk.json", "best.plan.mrk.json", "best.plan-tube.ply",
+        "best.funnel.ply", "best.valid-surface.ply", "unreachable.points.mrk.json"}) {
+    EXPECT_TRUE(fs::exists(dir / "exports" / name)) << name;
+  }
+  EXPECT_FALSE(fs::exists(dir / "exports" / "unreachable.plan.mrk.json"));
+  expectSameCounts(dir / "exports" / "airway.ply", grid);
+
+  const json points = readJson(dir / "exports" / "best.points.mrk.json");
+  expectMarkups(points, "Fiducial", 2);
+  const json& target = points["markups"][0]["controlPoints"][0]["position"];
+  const Eigen::Vector3d expected = testing::sampleTestPlan().target();
+  EXPECT_NEAR(target[0].get<double>(), expected.x(), 1e-9);
+  EXPECT_NEAR(target[2].get<double>(), expected.z(), 1e-9);
+
+  const json curve = readJson(dir / "exports" / "best.plan.mrk.json");
+  expectMarkups(curve, "Curve", 20);  // 50 mm, a point every 2 mm
+  const json& last = curve["markups"][0]["controlPoints"].back()["position"];
+  EXPECT_NEAR(last[1].get<double>(), expected.y(), 1e-6);
+
+  const TriangleMesh funnel = readTriangleMesh(dir / "exports" / "best.funnel.ply");
+  EXPECT_GT(funnel.triangles.size(), 100u);
+}
+
+TEST(Exports, FileNamesAreSafeAndUnique) {
+  testing::TempDir dir("exports-names");
+  json results = testing::sampleResults();
+  results["targets"][0]["name"] = "../../etc/x";
+  results["targets"][1]["name"] = "../../etc/x";
+  const auto files = writeExports(dir.path(), results, nullptr);
+  for (const auto& f : files)
+    EXPECT_EQ(f.parent_path(), dir.path()) << f;
+  EXPECT_TRUE(fs::exists(dir / "______etc_x.points.mrk.json"));
+  EXPECT_TRUE(fs::exists(dir / "______etc_x-2.points.mrk.json"));
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline

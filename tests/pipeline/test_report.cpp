@@ -1,0 +1,186 @@
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "image.hpp"
+#include "pipeline_test_support.hpp"
+#include "report.hpp"
+#include "test_report_support.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+using nlohmann::json;
+using testing::sampleResults;
+
+std::string readText(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string reportFor(const json& results, const ReportImages& images = {}) {
+  return renderReportHtml(buildReportModel(results, images));
+}
+
+TEST(Report, EscapesEveryUserString) {
+  json results = sampleResults("<script>alert(1)</script>");
+  results["targets"][0]["name"] = "<img src=x onerror=alert(2)>";
+  results["targets"][1]["target_source"] = "label \"a&b\".nii.gz";
+  results["case_file"] = "/tmp/<b>case</b>.yaml";
+  const std::string html = reportFor(results);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<img src=x"), std::string::npos);
+  EXPECT_EQ(html.find("<b>case</b>"), std::string::npos);
+  EXPECT_NE(html.find("&lt;script&gt;alert(1)&lt;/script&gt;"), std::string::npos);
+  EXPECT_NE(html.find("&lt;img src=x onerror=alert(2)&gt;"), std::string::npos);
+  EXPECT_NE(html.find("&quot;a&amp;b&quot;"), std::string::npos);
+}
+
+TEST(Report, TemplateUsesRawOutputOnlyForItsOwnCss) {
+  const std::string& tmpl = reportTemplate();
+  std::smatch m;
+  std::string rest = tmpl;
+  std::vector<std::string> raw;
+  const std::regex triple("\\{\\{\\{\\s*([^}]+?)\\s*\\}\\}\\}|\\{\\{&\\s*([^}]+?)\\s*\\}\\}");
+  while (std::regex_search(rest, m, triple)) {
+    raw.push_back(m[1].matched ? m[1].str() : m[2].str());
+    rest = m.suffix();
+  }
+  ASSERT_EQ(raw.size(), 1u);
+  EXPECT_EQ(raw[0], "report_css");
+}
+
+TEST(Report, SaysResearchUseAndFrame) {
+  const std::string html = reportFor(sampleResults());
+  EXPECT_NE(html.find("For research use only. Not for clinical use."), std::string::npos);
+  EXPECT_NE(html.find("Coordinates: RAS, mm"), std::string::npos);
+  EXPECT_NE(html.find("phantom-test"), std::string::npos);
+  EXPECT_NE(html.find("abc123def456"), std::string::npos);  // commit
+  EXPECT_NE(html.find("@media print"), std::string::npos);  // CSS inline
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+}
+
+TEST(Report, SummaryRowsMostRobustFirst) {
+  const json model = buildReportModel(sampleResults(), {});
+  ASSERT_EQ(model["summary"].size(), 4u);
+  EXPECT_EQ(model["summary"][0]["name"], "best");
+  EXPECT_EQ(model["summary"][1]["name"], "middle");
+  EXPECT_EQ(model["summary"][2]["name"], "low-r");
+  EXPECT_EQ(model["summary"][3]["name"], "unreachable");
+  EXPECT_EQ(model["summary"][0]["radius_mm"], "4.20");
+  EXPECT_EQ(model["summary"][0]["length_mm"], "50.0");
+  EXPECT_EQ(model["summary"][0]["min_radius_mm"], "150.0");
+  EXPECT_EQ(model["summary"][0]["min_clearance_mm"], "0.60");
+  // The same order in the HTML.
+  const std::string html = renderReportHtml(model);
+  const auto best = html.find(">best</a>");
+  const auto middle = html.find(">middle</a>");
+  const auto low = html.find(">low-r</a>");
+  const auto none = html.find(">unreachable</a>");
+  ASSERT_NE(best, std::string::npos);
+  EXPECT_LT(best, middle);
+  EXPECT_LT(middle, low);
+  EXPECT_LT(low, none);
+}
+
+TEST(Report, WarnsInWords) {
+  const json model = buildReportModel(sampleResults(), {});
+  auto warnings = [&](const std::string& name) {
+    for (const json& t : model["targets"])
+      if (t["name"] == name)
+        return t["warnings"].dump();
+    return std::string();
+  };
+  EXPECT_NE(warnings("unreachable").find("No plan found"), std::string::npos);
+  EXPECT_NE(warnings("low-r").find("Low robustness: R = 1.50 mm is below 2.00 mm"),
+            std::string::npos);
+  EXPECT_NE(warnings("best").find("Small clearance"), std::string::npos);
+  EXPECT_EQ(warnings("middle"), "[]");
+  ReportOptions strict;
+  strict.low_radius_mm = 5.0;
+  const json strict_model = buildReportModel(sampleResults(), {}, strict);
+  EXPECT_NE(strict_model["targets"][1]["warnings"].dump().find("below 5.00 mm"), std::string::npos);
+}
+
+TEST(Report, ShowsPlanSectionsAndInsertion) {
+  const std::string html = reportFor(sampleResults());
+  EXPECT_NE(html.find("Plan sections"), std::string::npos);
+  EXPECT_NE(html.find("straight"), std::string::npos);
+  EXPECT_NE(html.find("(0.0000, 0.0000, 1.0000)"), std::string::npos);  // direction
+  EXPECT_NE(html.find("No plan for this target."), std::string::npos);
+}
+
+TEST(Report, RejectsOtherDocuments) {
+  testing::expectInputError(
+      [] {
+        buildReportModel(json{{"format", "x"}}, {}, {}, "r.json");
+      },
+      {"r.json", "format"});
+}
+
+TEST(Report, EmbedsIndexedImagesAndMarksMissingOnes) {
+  testing::TempDir dir("report-images");
+  render::RgbImage image;
+  image.width = 4;
+  image.height = 3;
+  image.pixels.assign(4 * 3 * 3, 200);
+  render::writePng(image, dir / "best_bullseye.png");
+  testing::writeFile(dir / "fake.png", "not a png");
+  const json index = {{"format", "bullseye-renders/1"},
+                      {"size", {4, 3}},
+                      {"targets",
+                       {{{"name", "best"},
+                         {"views",
+                          {{"bullseye", "best_bullseye.png"},
+                           {"overview", "fake.png"},
+                           {"slices", "../outside.png"},
+                           {"chart", "absent.png"}}}}}}};
+  testing::writeFile(dir / "index.json", index.dump());
+  const ReportImages images = loadReportImages(dir.path());
+  ASSERT_NE(images.find("best", "bullseye"), nullptr);
+  EXPECT_EQ(images.find("best", "overview"), nullptr);
+  EXPECT_EQ(images.find("best", "slices"), nullptr);
+  EXPECT_EQ(images.find("best", "chart"), nullptr);
+  const std::string html = reportFor(sampleResults(), images);
+  EXPECT_NE(html.find("src=\"data:image/png;base64,iVBORw0KGgo"), std::string::npos);
+  EXPECT_NE(html.find("image not rendered"), std::string::npos);
+
+  const ReportImages none = loadReportImages(dir / "no-such-folder");
+  EXPECT_TRUE(none.data_uris.empty());
+  EXPECT_FALSE(none.note.empty());
+}
+
+TEST(Report, Base64MatchesRfc4648) {
+  EXPECT_EQ(base64Encode(""), "");
+  EXPECT_EQ(base64Encode("f"), "Zg==");
+  EXPECT_EQ(base64Encode("fo"), "Zm8=");
+  EXPECT_EQ(base64Encode("foo"), "Zm9v");
+  EXPECT_EQ(base64Encode("foob"), "Zm9vYg==");
+  EXPECT_EQ(base64Encode("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(base64Encode("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(base64Encode(std::string("\xff\x00\x80", 3)), "/wCA");
+}
+
+TEST(Report, WriteReportFolderWritesReportAndExports) {
+  testing::TempDir dir("report-folder");
+  const TriangleMesh mesh = testing::gridTestMesh();
+  ReportFolderOptions options;
+  options.airway = &mesh;
+  const ReportFolderResult out = writeReportFolder(dir.path(), sampleResults(), options);
+  EXPECT_EQ(out.report, dir / "report.html");
+  EXPECT_TRUE(std::filesystem::exists(out.report));
+  EXPECT_NE(readText(out.report).find("image not rendered"), std::string::npos);
+  EXPECT_FALSE(out.exports.empty());
+  for (const auto& file : out.exports)
+    EXPECT_TRUE(std::filesystem::exists(file)) << file;
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline

@@ -1,0 +1,184 @@
+// Loads the HTML report in headless Chromium (Debian package `chromium`): no console
+// message, no network request, and a screenshot for a person to look at
+// (build/test-output/report-browser/report.png). Skips when Chromium is absent.
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "image.hpp"
+#include "pipeline_test_support.hpp"
+#include "report.hpp"
+#include "test_report_support.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const char* kChromium = "/usr/bin/chromium";
+
+std::string readText(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct BrowserRun {
+  int status = -1;
+  std::string log;                         // chromium's stderr
+  std::vector<std::string> page_requests;  // URLs the page itself asked the network for
+  std::vector<std::string> console;        // console messages
+};
+
+// One headless load with a fresh profile, a screenshot and a net log.
+BrowserRun loadInChromium(const fs::path& html, const fs::path& screenshot, const fs::path& work) {
+  const fs::path profile = work / "profile";
+  fs::remove_all(profile);
+  const fs::path netlog = work / "netlog.json";
+  const fs::path log = work / "chromium.log";
+  const std::string command =
+      std::string("timeout 120 ") + kChromium +
+      " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
+      " --disable-background-networking --disable-component-update --disable-sync"
+      " --user-data-dir='" +
+      profile.string() +
+      "' --enable-logging=stderr --v=0"
+      " --log-net-log='" +
+      netlog.string() + "' --screenshot='" + screenshot.string() +
+      "' --window-size=1280,2000 'file://" + fs::absolute(html).string() + "' > '" + log.string() +
+      "' 2>&1";
+  BrowserRun run;
+  run.status = std::system(command.c_str());
+  run.log = readText(log);
+  std::istringstream lines(run.log);
+  for (std::string line; std::getline(lines, line);)
+    if (line.find(":CONSOLE") != std::string::npos)
+      run.console.push_back(line);
+  // Requests made for the page carry its (file://) network isolation key; the
+  // browser's own background requests do not.
+  const json net = json::parse(readText(netlog), nullptr, false);
+  if (!net.is_discarded() && net.contains("events")) {
+    const int start_job = net["constants"]["logEventTypes"].value("URL_REQUEST_START_JOB", -1);
+    for (const json& e : net["events"]) {
+      if (e.value("type", -2) != start_job || !e.contains("params"))
+        continue;
+      const json& p = e["params"];
+      const std::string url = p.value("url", "");
+      const std::string key = p.value("network_isolation_key", "");
+      if (key.find("file://") == std::string::npos)
+        continue;
+      if (url.rfind("file://", 0) == 0 || url.rfind("data:", 0) == 0)
+        continue;
+      run.page_requests.push_back(url);
+    }
+  }
+  return run;
+}
+
+// Every src/href value in the document: data URIs and in-page anchors only.
+std::vector<std::string> externalReferences(const std::string& html) {
+  std::vector<std::string> bad;
+  const std::regex attribute(
+      "\\b(src|href|action|srcset|poster|data)\\s*=\\s*(\"([^\"]*)\"|'([^']*)'|([^\\s>]+))",
+      std::regex::icase);
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), attribute);
+       it != std::sregex_iterator(); ++it) {
+    const std::string value = (*it)[3].matched   ? (*it)[3].str()
+                              : (*it)[4].matched ? (*it)[4].str()
+                                                 : (*it)[5].str();
+    if (value.rfind("data:image/png;base64,", 0) == 0 || value.rfind("#", 0) == 0)
+      continue;
+    bad.push_back((*it)[1].str() + "=" + value.substr(0, 80));
+  }
+  const std::regex css_url("url\\s*\\(", std::regex::icase);
+  if (std::regex_search(html, css_url))
+    bad.push_back("CSS url(...)");
+  if (html.find("@import") != std::string::npos)
+    bad.push_back("CSS @import");
+  return bad;
+}
+
+class ReportInBrowser : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kChromium))
+      GTEST_SKIP() << kChromium << " not found: install the Debian package `chromium` "
+                   << "(scripts/install-deps does) to run the browser check";
+  }
+};
+
+TEST_F(ReportInBrowser, LoadsWithoutConsoleMessagesOrNetworkAndScreenshots) {
+  const fs::path work = fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "report-browser";
+  fs::remove_all(work);
+  fs::create_directories(work / "renders");
+  // A report with one rendered view and the escaping probe as its case id.
+  render::RgbImage image;
+  image.width = 160;
+  image.height = 120;
+  image.pixels.resize(160 * 120 * 3);
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x) {
+      const double d = std::hypot(x - 80.0, y - 60.0);
+      const bool ring = static_cast<int>(d / 12.0) % 2 == 0;
+      const std::size_t i = (static_cast<std::size_t>(y) * 160 + static_cast<std::size_t>(x)) * 3;
+      image.pixels[i] = ring ? 40 : 240;
+      image.pixels[i + 1] = ring ? 170 : 240;
+      image.pixels[i + 2] = ring ? 70 : 240;
+    }
+  render::writePng(image, work / "renders" / "best_bullseye.png");
+  testing::writeFile(
+      work / "renders" / "index.json",
+      json({{"format", "bullseye-renders/1"},
+            {"size", {160, 120}},
+            {"targets", {{{"name", "best"}, {"views", {{"bullseye", "best_bullseye.png"}}}}}}})
+          .dump());
+  ReportFolderOptions options;
+  options.renders = work / "renders";
+  options.exports = false;
+  const auto written =
+      writeReportFolder(work, testing::sampleResults("<script>alert(1)</script>"), options);
+  const std::string html = readText(written.report);
+  EXPECT_EQ(externalReferences(html), std::vector<std::string>{});
+
+  const BrowserRun run = loadInChromium(written.report, work / "report.png", work);
+  ASSERT_EQ(run.status, 0) << run.log;
+  EXPECT_EQ(run.console, std::vector<std::string>{}) << "console messages";
+  EXPECT_EQ(run.page_requests, std::vector<std::string>{}) << "network requests";
+  const render::RgbImage shot = render::readPng(work / "report.png");
+  EXPECT_EQ(shot.width, 1280);
+  EXPECT_GT(shot.height, 0);
+  // Not blank: the red research-use banner is on screen.
+  int red = 0;
+  for (int y = 0; y < std::min(shot.height, 200); ++y)
+    for (int x = 0; x < shot.width; x += 4) {
+      const auto p = shot.at(x, y);
+      red += p[0] > 150 && p[1] < 60 && p[2] < 60;
+    }
+  EXPECT_GT(red, 100) << "no research-use banner in " << (work / "report.png");
+}
+
+// The checks above must be able to fail: a page with a remote image and a console
+// error is caught by both.
+TEST_F(ReportInBrowser, DetectorsCatchAConsoleErrorAndARemoteImage) {
+  const fs::path work = fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "report-browser-control";
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const std::string page =
+      "<!DOCTYPE html><html><body><img src=\"http://bullseye-test.invalid/x.png\">"
+      "<script>console.error('control')</script></body></html>";
+  testing::writeFile(work / "control.html", page);
+  EXPECT_FALSE(externalReferences(page).empty());
+  const BrowserRun run = loadInChromium(work / "control.html", work / "control.png", work);
+  ASSERT_EQ(run.status, 0) << run.log;
+  EXPECT_FALSE(run.console.empty());
+  ASSERT_EQ(run.page_requests.size(), 1u);
+  EXPECT_EQ(run.page_requests[0], "http://bullseye-test.invalid/x.png");
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline

@@ -1,0 +1,229 @@
+// Golden images of the four planning views on the seed-1 phantom, with a fixed,
+// hand-built plan and funnel (independent of the planner and the funnel code, so a
+// change there does not move the pictures; the full pipeline is tested in
+// test_render_results.cpp). Baselines: tests/golden/*.png, 256x256;
+// scripts/update-golden rewrites them deliberately.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+
+#include "offscreen_context.hpp"
+#include "phantom.hpp"
+#include "render/golden_compare.hpp"
+#include "render_inputs.hpp"
+#include "views.hpp"
+
+namespace bullseye::render {
+namespace {
+
+using testing::checkGolden;
+using testing::compareImages;
+using testing::GoldenTolerance;
+
+constexpr int kSize = 256;
+
+struct GoldenWorld {
+  std::unique_ptr<OffscreenContext> context;
+  pipeline::RenderInputs inputs;
+  TargetScene target;   // with the fixed plan
+  TargetScene no_plan;  // the same target, no plan found
+};
+
+// A straight plan from the airway wall point nearest the target, U = the facing
+// triangles within 4.5 mm of p_1 (bullseye distance 4.5 - offset), R = 3 mm.
+TargetScene fixedTarget(const AnatomyScene& anatomy, const Eigen::Vector3d& target_ras) {
+  const TriangleMesh& wall = *anatomy.airway_wall;
+  std::size_t nearest = 0;
+  double best = 1e300;
+  for (std::size_t t = 0; t < wall.triangleCount(); ++t) {
+    const double d = (wall.centroid(t) - target_ras).norm();
+    if (d < best) {
+      best = d;
+      nearest = t;
+    }
+  }
+  TargetScene scene;
+  scene.name = "nodule-1";
+  scene.status = "found";
+  scene.target = target_ras;
+  scene.insertion_point = wall.centroid(nearest);
+  scene.insertion_normal = wall.normal(nearest);
+  const Eigen::Vector3d heading = (target_ras - scene.insertion_point).normalized();
+  scene.insertion_direction = heading;
+  Eigen::Matrix3d rotation;
+  const Eigen::Vector3d x = heading.unitOrthogonal();
+  rotation.col(0) = x;
+  rotation.col(1) = heading.cross(x);
+  rotation.col(2) = heading;
+  Arc arc;
+  arc.start = Pose(rotation, scene.insertion_point);
+  arc.length = (target_ras - scene.insertion_point).norm();
+  scene.plan = Plan({arc});
+  scene.robustness_radius_mm = 3.0;
+  const double u_radius = 4.5;
+  for (std::size_t t = 0; t < wall.triangleCount(); ++t) {
+    const Eigen::Vector3d offset = wall.centroid(t) - scene.insertion_point;
+    const double lateral = (offset - offset.dot(heading) * heading).norm();
+    if (offset.norm() < u_radius && wall.normal(t).dot(heading) > 0.0) {
+      scene.valid_triangles.push_back(static_cast<int>(t));
+      scene.boundary_distance_mm.push_back(u_radius - lateral);
+    }
+  }
+  const double extension = 10.0;
+  const int discs = 40;
+  for (int i = 0; i <= discs; ++i) {
+    const double s = -extension + (arc.length + extension) * i / discs;
+    FunnelDisc disc;
+    disc.centre = scene.insertion_point + s * heading;
+    disc.tangent = heading;
+    disc.radius_mm = u_radius * (1.0 - std::max(0.0, s) / arc.length) + 0.05 * std::min(0.0, s);
+    scene.funnel.push_back(disc);
+  }
+  scene.history.push_back(
+      {"nodule-1", {{0.01, 0.4}, {0.05, 1.5}, {0.2, 2.2}, {0.6, 3.0}, {1.0, 3.0}}});
+  return scene;
+}
+
+GoldenWorld& world() {
+  static GoldenWorld* w = [] {
+    unsetenv("DISPLAY");
+    auto* out = new GoldenWorld;
+    const std::filesystem::path dir =
+        std::filesystem::path(BULLSEYE_TEST_OUTPUT_DIR) / "golden-phantom";
+    pipeline::PhantomOptions options;
+    options.seed = 1;
+    options.write_dicom = false;
+    options.write_nrrd = false;
+    const pipeline::Phantom phantom = pipeline::generatePhantom(options);
+    pipeline::writePhantom(phantom, dir, options);
+    const nlohmann::json results = {{"format", "bullseye-results/1"},
+                                    {"case_file", (dir / "case.yaml").string()},
+                                    {"targets", nlohmann::json::array()}};
+    out->inputs = pipeline::loadRenderInputs(results);
+    out->target = fixedTarget(out->inputs.anatomy, phantom.nodule_list.front().centre);
+    out->no_plan = out->target;
+    out->no_plan.plan.reset();
+    out->no_plan.status = "no_plan";
+    out->no_plan.valid_triangles.clear();
+    out->no_plan.boundary_distance_mm.clear();
+    out->no_plan.funnel.clear();
+    out->context = OffscreenContext::create(kSize, kSize);
+    return out;
+  }();
+  return *w;
+}
+
+TEST(Golden, Bullseye) {
+  GoldenWorld& w = world();
+  const RgbImage image = renderBullseye(*w.context, w.inputs.anatomy, w.target);
+  const std::string problem = checkGolden("bullseye", image);
+  EXPECT_TRUE(problem.empty()) << problem;
+}
+
+TEST(Golden, BullseyeWithoutPlan) {
+  GoldenWorld& w = world();
+  const RgbImage image = renderBullseye(*w.context, w.inputs.anatomy, w.no_plan);
+  const std::string problem = checkGolden("bullseye_no_plan", image);
+  EXPECT_TRUE(problem.empty()) << problem;
+}
+
+TEST(Golden, Overview) {
+  GoldenWorld& w = world();
+  const RgbImage image = renderOverview(*w.context, w.inputs.anatomy, w.target);
+  const std::string problem = checkGolden("overview", image);
+  EXPECT_TRUE(problem.empty()) << problem;
+}
+
+TEST(Golden, Slices) {
+  GoldenWorld& w = world();
+  const RgbImage image = renderSlices(*w.context, w.inputs.anatomy, w.target);
+  const std::string problem = checkGolden("slices", image);
+  EXPECT_TRUE(problem.empty()) << problem;
+}
+
+TEST(Golden, SlicesFromLabelMapsWhenThereIsNoCt) {
+  GoldenWorld& w = world();
+  AnatomyScene labels_only = w.inputs.anatomy;
+  labels_only.ct.reset();
+  const RgbImage image = renderSlices(*w.context, labels_only, w.target);
+  const std::string problem = checkGolden("slices_labels", image);
+  EXPECT_TRUE(problem.empty()) << problem;
+}
+
+TEST(Golden, Chart) {
+  GoldenWorld& w = world();
+  const RgbImage image = renderConvergence(*w.context, w.target);
+  const std::string problem = checkGolden("chart", image);
+  EXPECT_TRUE(problem.empty()) << problem;
+}
+
+TEST(GoldenProperties, TwoRendersAreIdentical) {
+  GoldenWorld& w = world();
+  EXPECT_EQ(renderBullseye(*w.context, w.inputs.anatomy, w.target).pixels,
+            renderBullseye(*w.context, w.inputs.anatomy, w.target).pixels);
+  EXPECT_EQ(renderOverview(*w.context, w.inputs.anatomy, w.target).pixels,
+            renderOverview(*w.context, w.inputs.anatomy, w.target).pixels);
+  EXPECT_EQ(renderSlices(*w.context, w.inputs.anatomy, w.target).pixels,
+            renderSlices(*w.context, w.inputs.anatomy, w.target).pixels);
+  EXPECT_EQ(renderConvergence(*w.context, w.target).pixels,
+            renderConvergence(*w.context, w.target).pixels);
+}
+
+// The comparison must catch the regressions it exists for.
+TEST(GoldenProperties, AChangedColourMapFails) {
+  if (testing::updatingGoldens())
+    GTEST_SKIP() << "updating baselines";
+  GoldenWorld& w = world();
+  BullseyeViewOptions options;
+  options.colours.high = {0.35, 0.0, 0.05};  // dark red instead of dark blue
+  options.colours.mid = {0.85, 0.35, 0.2};
+  const RgbImage image = renderBullseye(*w.context, w.inputs.anatomy, w.target, options);
+  const RgbImage baseline = readPng(testing::goldenPath("bullseye"));
+  EXPECT_FALSE(compareImages(baseline, image).matches(GoldenTolerance{}))
+      << compareImages(baseline, image).describe();
+}
+
+TEST(GoldenProperties, AMovedCameraFails) {
+  if (testing::updatingGoldens())
+    GTEST_SKIP() << "updating baselines";
+  GoldenWorld& w = world();
+  BullseyeViewOptions zoomed;
+  zoomed.extent_factor = 3.8;  // 9% wider field of view
+  const RgbImage bullseye = renderBullseye(*w.context, w.inputs.anatomy, w.target, zoomed);
+  EXPECT_FALSE(compareImages(readPng(testing::goldenPath("bullseye")), bullseye).matches({}));
+
+  OverviewViewOptions turned;
+  turned.tilt_toward_target_deg = 38.0;  // 3 degrees
+  const RgbImage overview = renderOverview(*w.context, w.inputs.anatomy, w.target, turned);
+  EXPECT_FALSE(compareImages(readPng(testing::goldenPath("overview")), overview).matches({}));
+}
+
+TEST(GoldenProperties, ToleranceAcceptsSmallNoiseButNotAOnePixelShift) {
+  GoldenWorld& w = world();
+  const RgbImage image = renderBullseye(*w.context, w.inputs.anatomy, w.target);
+  RgbImage noisy = image;
+  for (std::size_t i = 0; i < noisy.pixels.size(); i += 7)
+    noisy.pixels[i] = static_cast<std::uint8_t>(std::min(255, noisy.pixels[i] + 10));
+  EXPECT_TRUE(compareImages(image, noisy).matches({}));
+  RgbImage shifted = image;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 1; x < image.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        shifted.pixels[static_cast<std::size_t>((y * image.width + x) * 3 + c)] =
+            image.pixels[static_cast<std::size_t>((y * image.width + x - 1) * 3 + c)];
+  EXPECT_FALSE(compareImages(image, shifted).matches({}));
+}
+
+TEST(GoldenProperties, NoPlanDiffersFromThePlanView) {
+  GoldenWorld& w = world();
+  const RgbImage with = renderOverview(*w.context, w.inputs.anatomy, w.target);
+  const RgbImage without = renderOverview(*w.context, w.inputs.anatomy, w.no_plan);
+  EXPECT_FALSE(compareImages(with, without).matches({}));
+}
+
+}  // namespace
+}  // namespace bullseye::render

@@ -1,0 +1,94 @@
+// The whole path: phantom -> iteration-budget plan -> results.json -> PNGs + index.json.
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "case_file.hpp"
+#include "environment_builder.hpp"
+#include "errors.hpp"
+#include "image.hpp"
+#include "phantom.hpp"
+#include "planning_job.hpp"
+#include "render_results.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+const nlohmann::json& plannedResults() {
+  static const nlohmann::json results = [] {
+    unsetenv("DISPLAY");
+    const fs::path dir = fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "render-results-phantom";
+    PhantomOptions phantom_options;
+    phantom_options.write_dicom = false;
+    phantom_options.write_nrrd = false;
+    writePhantom(generatePhantom(phantom_options), dir, phantom_options);
+    const CaseFile case_file = loadCaseFile(dir / "case.yaml");
+    const BuiltEnvironment built = buildEnvironment(case_file);
+    PlanJobOptions options = planJobOptionsFromCase(case_file);
+    options.max_iterations = 3000;
+    options.budget_s = 1000.0;
+    options.threads = 1;
+    options.seed = 1;
+    return resultsJson(case_file, built, options, planTargets(built, options));
+  }();
+  return results;
+}
+
+TEST(RenderResults, WritesEveryViewOfEveryTargetAndAnIndex) {
+  const fs::path out = fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "render-results";
+  RenderOptions options;
+  options.width = 160;
+  options.height = 128;
+  const nlohmann::json index = renderResults(plannedResults(), options, out);
+  EXPECT_EQ(index["format"], "bullseye-renders/1");
+  EXPECT_EQ(index["size"], nlohmann::json::array({160, 128}));
+  ASSERT_EQ(index["targets"].size(), plannedResults()["targets"].size());
+  for (const auto& target : index["targets"]) {
+    ASSERT_EQ(target["views"].size(), 4U);
+    for (const std::string view : {"bullseye", "overview", "slices", "chart"}) {
+      const std::string file = target["views"][view];
+      EXPECT_EQ(file, safeFileStem(target["name"]) + "_" + view + ".png");
+      const render::RgbImage image = render::readPng(out / file);
+      EXPECT_EQ(image.width, 160);
+      EXPECT_EQ(image.height, 128);
+    }
+  }
+  for (const std::string key : {"load", "context", "bullseye", "overview", "slices", "chart"})
+    EXPECT_TRUE(index["milliseconds"].contains(key)) << key;
+  EXPECT_TRUE(fs::exists(out / "index.json"));
+  // No staging folder is left beside the output.
+  for (const auto& entry : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(entry.path().filename().string().find(".render-results.partial"), std::string::npos);
+}
+
+TEST(RenderResults, ATargetWithoutAPlanStillRenders) {
+  nlohmann::json results = plannedResults();
+  results["targets"][0]["plan"] = nullptr;
+  results["targets"][0]["evaluation"] = nullptr;
+  results["targets"][0]["status"] = "no_plan";
+  RenderOptions options;
+  options.width = 96;
+  options.height = 96;
+  options.views = {"bullseye", "chart"};
+  const nlohmann::json index =
+      renderResults(results, options, fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "render-no-plan");
+  EXPECT_EQ(index["targets"][0]["views"].size(), 2U);
+}
+
+TEST(RenderResults, BadInputsAreClearErrors) {
+  EXPECT_THROW(parseRenderViews("bullseye,3d"), InputError);
+  EXPECT_EQ(parseRenderViews("chart,bullseye,chart"),
+            (std::vector<std::string>{"chart", "bullseye"}));
+  EXPECT_THROW(renderResults(nlohmann::json{{"format", "other"}}, {}, "/tmp/unused"), InputError);
+  nlohmann::json broken = plannedResults();
+  broken["targets"][0]["evaluation"]["valid_triangles"] = "many";
+  EXPECT_THROW(loadRenderInputs(broken), InputError);
+  EXPECT_EQ(safeFileStem("left lobe/1"), "left_lobe_1");
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline
