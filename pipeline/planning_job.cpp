@@ -95,7 +95,9 @@ std::unique_ptr<RobustnessEvaluator> makeEvaluator(const PlanJobOptions& o,
                                                    const PlannerOptions& planner) {
   if (o.evaluator == EvaluatorKind::Funnel)
     return std::make_unique<FunnelEvaluator>(env, o.evaluation);
-  return std::make_unique<SamplingEvaluator>(env, target, o.planner, planner, o.sampling);
+  SamplingEvaluationOptions sampling = o.sampling;
+  sampling.search_budget_s = std::min(sampling.search_budget_s, o.budget_s);
+  return std::make_unique<SamplingEvaluator>(env, target, o.planner, planner, sampling);
 }
 
 }  // namespace

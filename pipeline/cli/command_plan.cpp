@@ -15,6 +15,8 @@
 #include "errors.hpp"
 #include "plan_json.hpp"
 #include "planning_job.hpp"
+#include "render_results.hpp"
+#include "report.hpp"
 #include "staged_output.hpp"
 
 namespace bullseye::cli {
@@ -56,13 +58,6 @@ class ProgressPrinter {
   bool verbose_;
   std::vector<double> last_;
 };
-
-std::string safeFileName(const std::string& name) {
-  std::string out;
-  for (char c : name)
-    out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
-  return out.empty() ? "target" : out;
-}
 
 int runPlan(const PlanCommandOptions& o) {
   const pipeline::CaseFile case_file = pipeline::loadCaseFile(o.case_file);
@@ -117,17 +112,40 @@ int runPlan(const PlanCommandOptions& o) {
       continue;
     }
     pipeline::writePlanFile(
-        output.dir() / "plans" / (safeFileName(outcome.target.name) + ".plan.json"),
+        output.dir() / "plans" / (pipeline::safeFileStem(outcome.target.name) + ".plan.json"),
         {env.environment.needle, outcome.target.ras, *outcome.search.best_plan});
   }
-  pipeline::writeFileAtomically(
-      output.dir() / "results.json",
-      pipeline::resultsJson(case_file, env, options, outcomes).dump(1) + "\n");
+  const nlohmann::json results = pipeline::resultsJson(case_file, env, options, outcomes);
+  pipeline::writeFileAtomically(output.dir() / "results.json", results.dump(1) + "\n");
+  bool rendered = false;
+  if (!o.no_render) {
+    if (!o.quiet)
+      std::cerr << "Rendering ...\n";
+    try {
+      pipeline::RenderOptions render;
+      render.inputs.case_file = case_file.source;
+      pipeline::renderResults(results, render, output.dir() / "renders");
+      rendered = true;
+    } catch (const render::RenderError& e) {
+      // The plans stand without pictures; say so and go on.
+      log->warn("rendering failed: {}", e.what());
+      std::cerr << "bullseye: warning: no images rendered: " << e.what() << '\n';
+    }
+  }
+  if (!o.no_report) {
+    pipeline::ReportFolderOptions report;
+    if (rendered)
+      report.renders = output.dir() / "renders";
+    report.airway = &env.environment.surface->mesh();
+    pipeline::writeReportFolder(output.dir(), results, report);
+  }
   log->flush();
   spdlog::drop(log->name());
   output.commit();
 
   std::cout << "Results: " << (output.destination() / "results.json").string() << '\n';
+  if (!o.no_report)
+    std::cout << "Report:  " << (output.destination() / "report.html").string() << '\n';
   for (const auto& outcome : outcomes) {
     std::cout << "  " << outcome.target.name << ": ";
     if (outcome.search.best_plan) {

@@ -61,8 +61,10 @@ RobustnessEvaluator::Score SamplingEvaluator::score(const Plan& plan, double ela
 
   std::set<int> reached;
   const std::set<int> goals(eligible.begin(), eligible.end());
+  const double cap =
+      std::max(0.0, std::min(options_.max_seconds, options_.search_budget_s - elapsed_s));
   PatienceTermination stop(std::max(options_.min_patience_s, options_.patience_factor * elapsed_s),
-                           options_.max_seconds, options_.max_iterations);
+                           cap, options_.max_iterations);
   // Run in short slices so the patience rule is checked between them.
   for (long slice_end = 500;; slice_end += 500) {
     Termination slice = Termination::iterations(slice_end);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
 #include "planning/anytime_search.hpp"
 
@@ -12,6 +13,9 @@ struct SamplingEvaluationOptions {
   double min_patience_s = 0.05;  // floor for plans found almost at once
   double max_seconds = 30.0;     // hard cap per evaluated plan
   long max_iterations = 200000;  // and in iterations
+  // The budget of the search being evaluated: an evaluation never runs past it
+  // (elapsed_s + evaluation <= search_budget_s), so a time-boxed search stays boxed.
+  double search_budget_s = std::numeric_limits<double>::infinity();
 };
 
 // The sampling-based robustness evaluation of the paper's section V, the baseline
