@@ -29,6 +29,7 @@ add_library(bullseye_pipeline STATIC
   plan_json.cpp
   result_json.cpp
   planning_job.cpp
+  experiment.cpp
   render_inputs.cpp
   render_results.cpp
   report_images.cpp
@@ -70,6 +71,7 @@ add_executable(bullseye
   cli/command_phantom.cpp
   cli/command_inspect.cpp
   cli/command_plan.cpp
+  cli/command_experiment.cpp
   cli/command_evaluate.cpp
   cli/command_verify.cpp
   cli/command_render.cpp

@@ -87,8 +87,6 @@ PlanJobOptions planJobOptionsFromCase(const CaseFile& c) {
   return o;
 }
 
-namespace {
-
 std::unique_ptr<RobustnessEvaluator> makeEvaluator(const PlanJobOptions& o,
                                                    const std::shared_ptr<const Environment>& env,
                                                    const Eigen::Vector3d& target,
@@ -99,8 +97,6 @@ std::unique_ptr<RobustnessEvaluator> makeEvaluator(const PlanJobOptions& o,
   sampling.search_budget_s = std::min(sampling.search_budget_s, o.budget_s);
   return std::make_unique<SamplingEvaluator>(env, target, o.planner, planner, sampling);
 }
-
-}  // namespace
 
 std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const PlanJobOptions& options,
                                        const TargetProgress& progress) {

@@ -37,6 +37,12 @@ struct PlanJobOptions {
 // Throws InputError naming the case file and the key for a bad value.
 PlanJobOptions planJobOptionsFromCase(const CaseFile& case_file);
 
+// The evaluator of `options` for one target (the sampling evaluation re-plans
+// with the same planner kind and stays inside options.budget_s).
+std::unique_ptr<RobustnessEvaluator> makeEvaluator(
+    const PlanJobOptions& options, const std::shared_ptr<const Environment>& environment,
+    const Eigen::Vector3d& target, const PlannerOptions& planner);
+
 struct TargetOutcome {
   Target target;
   TargetSearchResult search;

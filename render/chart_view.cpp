@@ -57,9 +57,9 @@ RgbImage renderConvergence(const OffscreenContext& context, const TargetScene& t
   vtkNew<vtkChartXY> chart;
   view->GetScene()->AddItem(chart);
   std::string title = options.title + "\n" + target.name;
-  if (!target.hasPlan())
+  if (options.show_result && !target.hasPlan())
     title += "  -  no plan found";
-  else
+  else if (options.show_result)
     title += "  -  final R = " + formatMm(target.robustness_radius_mm) + " mm";
   chart->SetTitle(title);
   styleText(chart->GetTitleProperties(), fontPx(height, 0.03), true);

@@ -69,6 +69,7 @@ RgbImage renderSlices(const OffscreenContext& context, const AnatomyScene& anato
 // 4. Best R over time (seconds, mm), one line per history series.
 struct ChartViewOptions {
   std::string title = "Convergence: best robustness radius R";
+  bool show_result = true;  // append the target's final R (or "no plan found") to the title
 };
 RgbImage renderConvergence(const OffscreenContext& context, const TargetScene& target,
                            const ChartViewOptions& options = {});

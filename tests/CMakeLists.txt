@@ -97,6 +97,9 @@ if(NOT BULLSEYE_CORE_ONLY)
   bullseye_add_test(NAME test_planning_job LABELS integration
     SOURCES pipeline/test_planning_job.cpp
     LIBS bullseye_pipeline)
+  bullseye_add_test(NAME test_experiment LABELS integration
+    SOURCES pipeline/test_experiment.cpp
+    LIBS bullseye_pipeline)
   bullseye_add_test(NAME test_medrad_planning LABELS "integration;slow"
     SOURCES pipeline/test_medrad_planning.cpp
     LIBS bullseye_pipeline)

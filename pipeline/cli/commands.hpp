@@ -10,6 +10,7 @@ void addDoctorCommand(CLI::App& app);
 void addPhantomCommand(CLI::App& app);
 void addInspectCommand(CLI::App& app);
 void addEvaluateCommand(CLI::App& app);
+void addExperimentCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 // Commands whose exit status depends on the outcome set exit_code.
 void addPlanCommand(CLI::App& app, int& exit_code);

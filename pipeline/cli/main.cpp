@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   bullseye::cli::addPhantomCommand(app);
   bullseye::cli::addInspectCommand(app);
   bullseye::cli::addEvaluateCommand(app);
+  bullseye::cli::addExperimentCommand(app);
   bullseye::cli::addRenderCommand(app);
   int exit_code = bullseye::cli::kExitOk;
   bullseye::cli::addPlanCommand(app, exit_code);

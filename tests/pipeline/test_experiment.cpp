@@ -1,0 +1,102 @@
+#include "experiment.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "phantom.hpp"
+#include "pipeline_test_support.hpp"
+#include "plan_json.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::vector<std::string>> readCsv(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');)
+      cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
+  testing::TempDir dir("experiment");
+  writePhantom(generatePhantom({}), dir / "phantom", PhantomOptions{});
+  const CaseFile c = loadCaseFile(dir.path() / "phantom" / "case.yaml");
+  ExperimentOptions options;
+  options.random_targets = 3;
+  options.runs = 2;
+  options.budget_s = 1.0;
+  options.time_points = 5;
+  const fs::path out = dir / "experiment";
+  EXPECT_EQ(runExperiment(c, options, out), 4U * 3U * 2U);
+
+  // One run file per variant x target x run, each a finished search.
+  std::size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(out / "runs")) {
+    const nlohmann::json run = readJsonFile(entry.path());
+    EXPECT_EQ(run["budget_s"].get<double>(), 1.0);
+    EXPECT_GE(run["best_radius_mm"].get<double>(), 0.0);
+    ++files;
+  }
+  EXPECT_EQ(files, 24U);
+
+  // runs.csv: every run on the common time grid, best R never decreasing in time.
+  const auto runs = readCsv(out / "runs.csv");
+  ASSERT_EQ(runs.size(), 1U + 24U * 5U);
+  EXPECT_EQ(runs[0], (std::vector<std::string>{"variant", "target", "run", "time_s", "best_r_mm"}));
+  std::set<std::string> variants;
+  for (std::size_t i = 1; i < runs.size(); ++i) {
+    ASSERT_EQ(runs[i].size(), 5U);
+    variants.insert(runs[i][0]);
+    if ((i - 1) % 5 != 0) {
+      EXPECT_GE(std::stod(runs[i][4]), std::stod(runs[i - 1][4])) << i;
+    }
+  }
+  EXPECT_EQ(variants, (std::set<std::string>{"rrt-funnel", "rrt-sampling", "aorrt-funnel",
+                                             "aorrt-sampling"}));
+
+  // summary.csv: one row per variant; its mean is the mean of the runs' final R.
+  const auto summary = readCsv(out / "summary.csv");
+  ASSERT_EQ(summary.size(), 5U);
+  for (std::size_t i = 1; i < summary.size(); ++i) {
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t k = 1; k < runs.size(); ++k) {
+      if (runs[k][0] == summary[i][0] && (k - 1) % 5 == 4) {
+        sum += std::stod(runs[k][4]);
+        ++n;
+      }
+    }
+    EXPECT_EQ(n, 6);
+    EXPECT_NEAR(std::stod(summary[i][3]), sum / n, 1e-3) << summary[i][0];
+    EXPECT_GE(std::stod(summary[i][6]), 0.0);
+    EXPECT_LE(std::stod(summary[i][6]), 1.0);
+  }
+  std::ifstream md(out / "summary.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Funnel / sampling ratio"), std::string::npos);
+  EXPECT_NE(text.find("7.4 mm"), std::string::npos);
+
+  // Interrupted experiments continue: nothing left to do, and a lost run is redone.
+  EXPECT_EQ(runExperiment(c, options, out), 0U);
+  fs::remove(fs::directory_iterator(out / "runs")->path());
+  EXPECT_EQ(runExperiment(c, options, out), 1U);
+}
+
+TEST(Experiment, BadVariantIsAnInputError) {
+  testing::expectInputError([] { parseExperimentVariants("rrt-funnel,rrt-magic"); }, {"magic"});
+  testing::expectInputError([] { parseExperimentVariants("bogus"); }, {"--variants", "bogus"});
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline
