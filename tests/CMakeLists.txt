@@ -85,6 +85,12 @@ if(NOT BULLSEYE_CORE_ONLY)
     COMMAND "${CMAKE_COMMAND}" -E env --unset=DISPLAY
             $<TARGET_FILE:bullseye> doctor --out "${PROJECT_BINARY_DIR}/test-output/doctor.png")
   set_tests_properties(cli_doctor_writes_png PROPERTIES LABELS integration)
+  # No EGL vendor at all (glvnd finds none): one clear line and exit 1, no PNG.
+  add_test(NAME cli_doctor_without_egl_is_a_clear_error
+    COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=${CMAKE_COMMAND};-E;env;__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json;$<TARGET_FILE:bullseye>;doctor;--out;${PROJECT_BINARY_DIR}/test-output/no-egl/doctor.png"
+            -DEXPECT_CODE=1 "-DEXPECT_TEXT=cannot create an off-screen OpenGL context"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+  set_tests_properties(cli_doctor_without_egl_is_a_clear_error PROPERTIES LABELS integration)
 
   # --- pipeline (ITK ingest, VTK surfaces, case files, phantom) ------------------
   bullseye_add_test(NAME test_pipeline LABELS integration
