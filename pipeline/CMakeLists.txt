@@ -28,6 +28,7 @@ add_library(bullseye_pipeline STATIC
   staged_output.cpp
   plan_json.cpp
   result_json.cpp
+  parallel_for.cpp
   planning_job.cpp
   experiment.cpp
   render_inputs.cpp

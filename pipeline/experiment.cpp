@@ -8,10 +8,10 @@
 #include <map>
 #include <mutex>
 #include <sstream>
-#include <thread>
 
 #include "errors.hpp"
 #include "geometry/random.hpp"
+#include "parallel_for.hpp"
 #include "plan_json.hpp"
 #include "render_results.hpp"
 #include "staged_output.hpp"
@@ -147,75 +147,52 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
       pending.push_back(j);
   }
 
-  std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> done{0};
   std::mutex mutex;
-  std::exception_ptr error;
-  auto worker = [&] {
-    for (std::size_t k = next++; k < pending.size(); k = next++) {
-      try {
-        const Job& j = pending[k];
-        const ExperimentVariant& variant = options.variants[j.variant];
-        const Target& target = built.targets[j.target];
-        PlanJobOptions o;
-        o.planner = variant.planner;
-        o.evaluator = variant.evaluator;
-        o.budget_s = options.budget_s;
-        PlannerOptions planner_options;
-        // The same stream for every variant of a target and run: common random numbers.
-        planner_options.seed = Random::derive(Random::derive(options.seed, j.target),
-                                              static_cast<std::uint64_t>(j.run));
-        PlanningProblem problem{env, target.ras, o.evaluation.surface.max_insertion_angle_deg, {}};
-        auto planner = makePlanner(variant.planner, problem, planner_options);
-        auto evaluator = makeEvaluator(o, env, target.ras, planner_options);
-        const TargetSearchResult result =
-            runAnytimeSearch(*planner, *evaluator, Termination::after(options.budget_s));
-        json history = json::array();
-        for (const HistoryPoint& h : result.history)
-          history.push_back({h.seconds, h.best_radius_mm});
-        const json record = {
-            {"variant", variant.name},
-            {"target", target.name},
-            {"target_ras", toJson(target.ras)},
-            {"run", j.run},
-            {"seed", planner_options.seed},
-            {"budget_s", options.budget_s},
-            {"status", toString(result.status)},
-            {"plans_found", result.plans_found},
-            {"first_plan_seconds",
-             result.first_plan_seconds < 0.0 ? json(nullptr) : json(result.first_plan_seconds)},
-            {"seconds", result.seconds},
-            {"best_radius_mm", result.best_radius_mm},
-            {"history", history}};
-        writeFileAtomically(runFile(j), record.dump() + "\n");
-        const std::size_t count = ++done;
-        if (progress) {
-          const std::lock_guard<std::mutex> lock(mutex);
-          progress(count, pending.size(),
-                   variant.name + " " + target.name + " run " + std::to_string(j.run) + ": R " +
-                       fixed(result.best_radius_mm) + " mm, " + std::to_string(result.plans_found) +
-                       " plans");
-        }
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (!error)
-          error = std::current_exception();
-        next = pending.size();
-      }
+  parallelFor(pending.size(), options.threads, [&](std::size_t k) {
+    const Job& j = pending[k];
+    const ExperimentVariant& variant = options.variants[j.variant];
+    const Target& target = built.targets[j.target];
+    PlanJobOptions o;
+    o.planner = variant.planner;
+    o.evaluator = variant.evaluator;
+    o.budget_s = options.budget_s;
+    PlannerOptions planner_options;
+    // The same stream for every variant of a target and run: common random numbers.
+    planner_options.seed =
+        Random::derive(Random::derive(options.seed, j.target), static_cast<std::uint64_t>(j.run));
+    PlanningProblem problem{env, target.ras, o.evaluation.surface.max_insertion_angle_deg, {}};
+    auto planner = makePlanner(variant.planner, problem, planner_options);
+    auto evaluator = makeEvaluator(o, env, target.ras, planner_options);
+    const TargetSearchResult result =
+        runAnytimeSearch(*planner, *evaluator, Termination::after(options.budget_s));
+    json history = json::array();
+    for (const HistoryPoint& h : result.history)
+      history.push_back({h.seconds, h.best_radius_mm});
+    const json record = {
+        {"variant", variant.name},
+        {"target", target.name},
+        {"target_ras", toJson(target.ras)},
+        {"run", j.run},
+        {"seed", planner_options.seed},
+        {"budget_s", options.budget_s},
+        {"status", toString(result.status)},
+        {"plans_found", result.plans_found},
+        {"first_plan_seconds",
+         result.first_plan_seconds < 0.0 ? json(nullptr) : json(result.first_plan_seconds)},
+        {"seconds", result.seconds},
+        {"best_radius_mm", result.best_radius_mm},
+        {"history", history}};
+    writeFileAtomically(runFile(j), record.dump() + "\n");
+    const std::size_t count = ++done;
+    if (progress) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      progress(count, pending.size(),
+               variant.name + " " + target.name + " run " + std::to_string(j.run) + ": R " +
+                   fixed(result.best_radius_mm) + " mm, " + std::to_string(result.plans_found) +
+                   " plans");
     }
-  };
-  const unsigned hardware = std::max(1U, std::thread::hardware_concurrency());
-  const std::size_t wanted =
-      options.threads > 0 ? static_cast<std::size_t>(options.threads) : hardware;
-  const std::size_t count = std::max<std::size_t>(1, std::min(wanted, pending.size()));
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < count; ++t)
-    pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool)
-    t.join();
-  if (error)
-    std::rethrow_exception(error);
+  });
 
   // Aggregate every run (new and resumed).
   std::ostringstream runs_csv;

@@ -1,15 +1,14 @@
 #include "planning_job.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <ctime>
 #include <mutex>
 #include <stdexcept>
-#include <thread>
 
 #include "errors.hpp"
 #include "geometry/random.hpp"
+#include "parallel_for.hpp"
 #include "plan_json.hpp"
 #include "result_json.hpp"
 
@@ -103,52 +102,27 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
   // The planners share one immutable environment; it outlives every worker.
   const std::shared_ptr<const Environment> env(&built.environment, [](const Environment*) {});
   std::vector<TargetOutcome> outcomes(built.targets.size());
-  std::atomic<std::size_t> next{0};
   std::mutex progress_mutex;
-  std::mutex error_mutex;
-  std::exception_ptr error;
-
-  auto worker = [&] {
-    for (std::size_t i = next++; i < outcomes.size(); i = next++) {
-      try {
-        const Target& target = built.targets[i];
-        PlannerOptions planner_options = options.planner_options;
-        planner_options.seed = Random::derive(options.seed, i);
-        PlanningProblem problem{
-            env, target.ras, options.evaluation.surface.max_insertion_angle_deg, {}};
-        auto planner = makePlanner(options.planner, problem, planner_options);
-        auto evaluator = makeEvaluator(options, env, target.ras, planner_options);
-        const long iterations =
-            options.max_iterations > 0 ? options.max_iterations : std::numeric_limits<long>::max();
-        const Termination termination = Termination::after(options.budget_s, iterations);
-        SearchProgress report;
-        if (progress) {
-          report = [&, i](double seconds, long plans, double best) {
-            const std::lock_guard<std::mutex> lock(progress_mutex);
-            progress(i, seconds, plans, best);
-          };
-        }
-        outcomes[i] = {target, runAnytimeSearch(*planner, *evaluator, termination, report)};
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error)
-          error = std::current_exception();
-        next = outcomes.size();
-      }
+  parallelFor(outcomes.size(), options.threads, [&](std::size_t i) {
+    const Target& target = built.targets[i];
+    PlannerOptions planner_options = options.planner_options;
+    planner_options.seed = Random::derive(options.seed, i);
+    PlanningProblem problem{
+        env, target.ras, options.evaluation.surface.max_insertion_angle_deg, {}};
+    auto planner = makePlanner(options.planner, problem, planner_options);
+    auto evaluator = makeEvaluator(options, env, target.ras, planner_options);
+    const long iterations =
+        options.max_iterations > 0 ? options.max_iterations : std::numeric_limits<long>::max();
+    const Termination termination = Termination::after(options.budget_s, iterations);
+    SearchProgress report;
+    if (progress) {
+      report = [&, i](double seconds, long plans, double best) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(i, seconds, plans, best);
+      };
     }
-  };
-  const unsigned hardware = std::max(1U, std::thread::hardware_concurrency());
-  const std::size_t wanted =
-      options.threads > 0 ? static_cast<std::size_t>(options.threads) : hardware;
-  const std::size_t count = std::max<std::size_t>(1, std::min(wanted, outcomes.size()));
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < count; ++t)
-    pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool)
-    t.join();
-  if (error)
-    std::rethrow_exception(error);
+    outcomes[i] = {target, runAnytimeSearch(*planner, *evaluator, termination, report)};
+  });
   return outcomes;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -36,6 +38,24 @@ class TempDir {
 inline void writeFile(const std::filesystem::path& file, const std::string& text) {
   std::ofstream out(file, std::ios::binary);
   out << text;
+}
+
+// A Med-RAD patient's case file (cases/medrad-patientN.yaml) with BULLSEYE_MEDRAD_DIR
+// pointing at the data: $BULLSEYE_MEDRAD_DIR, else ../shared/data/medrad-lungs beside
+// the repository. Empty when the patient's data is absent (the caller skips).
+inline std::filesystem::path medradCase(int patient) {
+  namespace fs = std::filesystem;
+  const char* env = std::getenv("BULLSEYE_MEDRAD_DIR");
+  const fs::path dir =
+      env != nullptr && *env != '\0'
+          ? fs::path(env)
+          : (fs::path(BULLSEYE_SOURCE_DIR) / ".." / "shared" / "data" / "medrad-lungs")
+                .lexically_normal();
+  if (!fs::exists(dir / ("Patient" + std::to_string(patient)) / "bronchialTree.nii.gz"))
+    return {};
+  ::setenv("BULLSEYE_MEDRAD_DIR", dir.c_str(), 1);
+  return fs::path(BULLSEYE_SOURCE_DIR) / "cases" /
+         ("medrad-patient" + std::to_string(patient) + ".yaml");
 }
 
 // Runs `f`, expects an InputError whose message contains every `parts`.

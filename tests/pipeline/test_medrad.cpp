@@ -6,29 +6,20 @@
 
 #include "case_file.hpp"
 #include "environment_builder.hpp"
+#include "pipeline_test_support.hpp"
 
 namespace bullseye::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path medradDir() {
-  if (const char* env = std::getenv("BULLSEYE_MEDRAD_DIR"); env && *env)
-    return env;
-  return (fs::path(BULLSEYE_SOURCE_DIR) / ".." / "shared" / "data" / "medrad-lungs")
-      .lexically_normal();
-}
-
 class MedRad : public ::testing::TestWithParam<int> {};
 
 TEST_P(MedRad, LoadsWithSurfaceAndFreeNoduleTarget) {
-  const fs::path dir = medradDir() / ("Patient" + std::to_string(GetParam()));
-  if (!fs::exists(dir / "bronchialTree.nii.gz")) {
-    GTEST_SKIP() << "Med-RAD data not found at " << dir << " (set BULLSEYE_MEDRAD_DIR)";
-  }
-  ::setenv("BULLSEYE_MEDRAD_DIR", medradDir().c_str(), 1);
-  const CaseFile c = loadCaseFile(fs::path(BULLSEYE_SOURCE_DIR) / "cases" /
-                                  ("medrad-patient" + std::to_string(GetParam()) + ".yaml"));
+  const fs::path case_file = testing::medradCase(GetParam());
+  if (case_file.empty())
+    GTEST_SKIP() << "Med-RAD data not found (set BULLSEYE_MEDRAD_DIR)";
+  const CaseFile c = loadCaseFile(case_file);
   const BuiltEnvironment env = buildEnvironment(c);
   EXPECT_GT(env.surface.triangles, 10000u);
   EXPECT_GT(env.surface.outward_fraction, 0.95);

@@ -6,6 +6,7 @@
 
 #include "case_file.hpp"
 #include "environment_builder.hpp"
+#include "pipeline_test_support.hpp"
 #include "planning_job.hpp"
 #include "robustness/guarantee_check.hpp"
 
@@ -14,24 +15,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Med-RAD: plan each patient's targets briefly and check the guarantee.
-fs::path medradDir() {
-  if (const char* env = std::getenv("BULLSEYE_MEDRAD_DIR"); env && *env)
-    return env;
-  return (fs::path(BULLSEYE_SOURCE_DIR) / ".." / "shared" / "data" / "medrad-lungs")
-      .lexically_normal();
-}
-
 class MedRadPlanning : public ::testing::TestWithParam<int> {};
 
 TEST_P(MedRadPlanning, PlansAndTheGuaranteeHolds) {
-  const fs::path dir = medradDir() / ("Patient" + std::to_string(GetParam()));
-  if (!fs::exists(dir / "bronchialTree.nii.gz")) {
-    GTEST_SKIP() << "Med-RAD data not found at " << dir << " (set BULLSEYE_MEDRAD_DIR)";
-  }
-  ::setenv("BULLSEYE_MEDRAD_DIR", medradDir().c_str(), 1);
-  const CaseFile c = loadCaseFile(fs::path(BULLSEYE_SOURCE_DIR) / "cases" /
-                                  ("medrad-patient" + std::to_string(GetParam()) + ".yaml"));
+  const fs::path case_file = testing::medradCase(GetParam());
+  if (case_file.empty())
+    GTEST_SKIP() << "Med-RAD data not found (set BULLSEYE_MEDRAD_DIR)";
+  const CaseFile c = loadCaseFile(case_file);
   EnvironmentBuildOptions exact;
   exact.clearance = ClearanceKind::KdTree;
   const BuiltEnvironment env = buildEnvironment(c);
