@@ -27,7 +27,10 @@ TEST(SamplingEvaluator, IsAtLeastTheFunnelOnAnOpenWall) {
   PlannerOptions planner;
   planner.seed = 3;
   SamplingEvaluationOptions generous;
-  generous.min_patience_s = 1.0;
+  // An iteration budget only: the result must not depend on the machine's speed
+  // (under a sanitizer a time-based patience reached fewer triangles).
+  generous.min_patience_s = 1e9;
+  generous.max_seconds = 1e9;
   generous.max_iterations = 400000;
   SamplingEvaluator sampling(env, target, PlannerKind::Rrt, planner, generous);
   const double sampling_r = sampling.score(plan, 0.1).radius_mm;
