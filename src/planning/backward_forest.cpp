@@ -208,6 +208,38 @@ std::optional<FoundPlan> BackwardForest::extend(const Candidate& candidate, doub
   return std::nullopt;
 }
 
+PlannerStatus BackwardForest::grow(const Termination& termination,
+                                   const std::function<Metric()>& make_metric,
+                                   const Acceptance& accept,
+                                   const NeedlePlanner::PlanCallback& on_plan,
+                                   PlannerStatistics& statistics) {
+  if (feasibility_ != PlannerStatus::Found)
+    return feasibility_;
+  long iteration = statistics.iterations;
+  long reported = statistics.plans;
+  for (; !termination.reached(iteration); ++iteration) {
+    if (trees_ == 0 || random_.chance(options_.new_tree_probability))
+      addRoot();
+    const Sample sample = drawSample();
+    const auto candidate = nearest(sample.point, make_metric());
+    if (!candidate)
+      continue;
+    // A surface sample is connected in one go: the arc ends on the wall.
+    const double length = sample.on_surface ? candidate->arc.length + 0.5 : options_.max_step_mm;
+    auto found = extend(*candidate, length);
+    if (!found || !accept(*found))
+      continue;
+    found->iteration = iteration;
+    found->seconds = termination.elapsedSeconds();
+    ++reported;
+    on_plan(*found);
+  }
+  statistics = statistics_;
+  statistics.iterations = iteration;
+  statistics.plans = reported;
+  return reported > 0 ? PlannerStatus::Found : PlannerStatus::Timeout;
+}
+
 Plan BackwardForest::planTo(int node, const SteeringArc& last, double length) const {
   std::vector<Arc> backward;
   backward.push_back(

@@ -65,6 +65,17 @@ class BackwardForest {
   // longer reach the surface within the needle length (pruned).
   std::optional<FoundPlan> extend(const Candidate& candidate, double length);
 
+  // The search loop both planners share, from iteration `statistics.iterations`
+  // until `termination`: with probability p (or when there is none) a new tree,
+  // a sample, the nearest node under the metric `make_metric()` returns (called
+  // after the sample is drawn), an extension (all the way for a surface sample,
+  // max_step_mm otherwise), and each plan that `accept` keeps reported to
+  // `on_plan`. Updates `statistics`; Found once any plan was reported.
+  using Acceptance = std::function<bool(const FoundPlan&)>;
+  PlannerStatus grow(const Termination& termination, const std::function<Metric()>& make_metric,
+                     const Acceptance& accept, const NeedlePlanner::PlanCallback& on_plan,
+                     PlannerStatistics& statistics);
+
  private:
   Plan planTo(int node, const SteeringArc& arc, double length) const;
   void addNode(const Node& node);
