@@ -13,6 +13,7 @@
 
 #include "offscreen_context.hpp"
 #include "phantom.hpp"
+#include "pipeline/pipeline_test_support.hpp"
 #include "render/golden_compare.hpp"
 #include "render_inputs.hpp"
 #include "views.hpp"
@@ -92,8 +93,10 @@ GoldenWorld& world() {
   static GoldenWorld* w = [] {
     unsetenv("DISPLAY");
     auto* out = new GoldenWorld;
-    const std::filesystem::path dir =
-        std::filesystem::path(BULLSEYE_TEST_OUTPUT_DIR) / "golden-phantom";
+    // CTest runs each test case in its own process, in parallel: each needs its own
+    // phantom folder, or one process rewrites the files another is reading.
+    static const pipeline::testing::TempDir phantom_dir("golden-phantom");
+    const std::filesystem::path& dir = phantom_dir.path();
     pipeline::PhantomOptions options;
     options.seed = 1;
     options.write_dicom = false;

@@ -10,6 +10,7 @@
 #include "errors.hpp"
 #include "image.hpp"
 #include "phantom.hpp"
+#include "pipeline/pipeline_test_support.hpp"
 #include "planning_job.hpp"
 #include "render_results.hpp"
 
@@ -21,7 +22,9 @@ namespace fs = std::filesystem;
 const nlohmann::json& plannedResults() {
   static const nlohmann::json results = [] {
     unsetenv("DISPLAY");
-    const fs::path dir = fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "render-results-phantom";
+    // One folder per test process: CTest runs the cases of this file in parallel.
+    static const testing::TempDir phantom_dir("render-results-phantom");
+    const fs::path& dir = phantom_dir.path();
     PhantomOptions phantom_options;
     phantom_options.write_dicom = false;
     phantom_options.write_nrrd = false;
