@@ -182,6 +182,13 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
          result.first_plan_seconds < 0.0 ? json(nullptr) : json(result.first_plan_seconds)},
         {"seconds", result.seconds},
         {"best_radius_mm", result.best_radius_mm},
+        // Both evaluators are capped by the clearance at the start point (the
+        // sampling one by its eligible disc, the funnel by its first disc), so
+        // it is kept to explain the numbers.
+        {"best_start_clearance_mm",
+         result.best_plan
+             ? json(env->clearance->clearance(result.best_plan->insertionPose().position))
+             : json(nullptr)},
         {"history", history}};
     writeFileAtomically(runFile(j), record.dump() + "\n");
     const std::size_t count = ++done;
@@ -199,19 +206,20 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
   runs_csv << "variant,target,run,time_s,best_r_mm\n";
   std::ostringstream summary_csv;
   summary_csv << "variant,targets,runs,mean_best_r_mm,sd_best_r_mm,mean_run_sd_mm,success_rate,"
-                 "median_first_plan_s,plans_per_second\n";
+                 "median_first_plan_s,plans_per_second,mean_start_clearance_mm\n";
   std::map<std::string, double> mean_by_variant;
   std::ostringstream table;
   table << "| variant | targets x runs | mean best R at " << fixed(options.budget_s, 0)
         << " s (mm) | sd over targets (mm) | mean sd over runs (mm) | success | median first plan "
-           "(s) | plans/s |\n"
-        << "|---|---|---|---|---|---|---|---|\n";
+           "(s) | plans/s | clearance at the best start (mm) |\n"
+        << "|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t v = 0; v < options.variants.size(); ++v) {
     const std::string& name = options.variants[v].name;
     std::vector<double> per_target_mean;
     std::vector<double> per_target_sd;
     std::vector<double> first_plans;
     std::vector<double> rates;
+    std::vector<double> start_clearances;
     int successes = 0;
     int total = 0;
     for (std::size_t t = 0; t < built.targets.size(); ++t) {
@@ -235,6 +243,9 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
           first_plans.push_back(record["first_plan_seconds"].get<double>());
         rates.push_back(record["plans_found"].get<double>() /
                         std::max(1e-9, record["seconds"].get<double>()));
+        const json clearance = record.value("best_start_clearance_mm", json(nullptr));
+        if (clearance.is_number())
+          start_clearances.push_back(clearance.get<double>());
       }
       per_target_mean.push_back(mean(finals));
       per_target_sd.push_back(sd(finals));
@@ -244,11 +255,13 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
     summary_csv << name << ',' << built.targets.size() << ',' << options.runs << ','
                 << fixed(mean(per_target_mean), 4) << ',' << fixed(sd(per_target_mean), 4) << ','
                 << fixed(mean(per_target_sd), 4) << ',' << fixed(success, 3) << ','
-                << fixed(median(first_plans), 4) << ',' << fixed(mean(rates), 2) << '\n';
+                << fixed(median(first_plans), 4) << ',' << fixed(mean(rates), 2) << ','
+                << fixed(mean(start_clearances), 4) << '\n';
     table << "| " << name << " | " << built.targets.size() << " x " << options.runs << " | "
           << fixed(mean(per_target_mean)) << " | " << fixed(sd(per_target_mean)) << " | "
           << fixed(mean(per_target_sd)) << " | " << fixed(100.0 * success, 0) << "% | "
-          << fixed(median(first_plans), 3) << " | " << fixed(mean(rates), 1) << " |\n";
+          << fixed(median(first_plans), 3) << " | " << fixed(mean(rates), 1) << " | "
+          << fixed(mean(start_clearances)) << " |\n";
   }
   std::ostringstream md;
   md << "# Experiment: " << c.case_id << "\n\nResearch use only. " << built.targets.size()

@@ -1,7 +1,9 @@
 #include "inspect_report.hpp"
 
+#include <algorithm>
 #include <iomanip>
 #include <sstream>
+#include <vector>
 
 namespace bullseye::pipeline {
 
@@ -9,6 +11,25 @@ namespace {
 
 nlohmann::json vec(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
+}
+
+// Clearance at the centroid of every insertion-surface triangle, sorted. Both
+// robustness evaluations are bounded by the clearance at the start point, so this
+// says how large R can get on a case before any planning.
+std::vector<double> sortedWallClearances(const BuiltEnvironment& env) {
+  const TriangleMesh& mesh = env.environment.surface->mesh();
+  std::vector<double> values(mesh.triangleCount());
+  for (std::size_t t = 0; t < values.size(); ++t)
+    values[t] = env.environment.clearance->clearance(mesh.centroid(t));
+  std::sort(values.begin(), values.end());
+  return values;
+}
+
+double quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty())
+    return 0.0;
+  const auto i = static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1) + 0.5);
+  return sorted[std::min(i, sorted.size() - 1)];
 }
 
 }  // namespace
@@ -42,7 +63,8 @@ nlohmann::json inspectJson(const CaseFile& c, const BuiltEnvironment& env) {
   j["obstacles"] = {{"voxels", env.obstacle_voxels},
                     {"volume_ml", env.obstacle_volume_ml},
                     {"fissures_are_obstacles", c.obstacles.fissures_are_obstacles},
-                    {"safety_margin_mm", c.obstacles.safety_margin_mm}};
+                    {"safety_margin_mm", c.obstacles.safety_margin_mm},
+                    {"min_vessel_diameter_mm", c.obstacles.min_vessel_diameter_mm}};
   j["clearance"] = {{"kind", env.environment.clearance->name()},
                     {"resolution_mm", env.environment.clearance->resolution()}};
   const SurfaceSummary& s = env.surface;
@@ -59,6 +81,11 @@ nlohmann::json inspectJson(const CaseFile& c, const BuiltEnvironment& env) {
                   {"bounds_min_ras", vec(s.bounds_min)},
                   {"bounds_max_ras", vec(s.bounds_max)},
                   {"centroid_ras", vec(s.centroid)}};
+  const std::vector<double> wall = sortedWallClearances(env);
+  j["surface"]["clearance_mm"] = {{"median", quantile(wall, 0.5)},
+                                  {"p90", quantile(wall, 0.9)},
+                                  {"p99", quantile(wall, 0.99)},
+                                  {"max", quantile(wall, 1.0)}};
   nlohmann::json targets = nlohmann::json::array();
   for (const auto& t : env.targets) {
     targets.push_back({{"name", t.name},
@@ -104,6 +131,10 @@ std::string inspectText(const CaseFile& c, const BuiltEnvironment& env) {
   o << "obstacles: " << env.obstacle_voxels << " voxels, " << env.obstacle_volume_ml
     << " mL in the domain" << (c.obstacles.fissures_are_obstacles ? " (fissures included)" : "")
     << "\n";
+  if (c.obstacles.min_vessel_diameter_mm > 0.0) {
+    o << "  vessels thinner than " << c.obstacles.min_vessel_diameter_mm
+      << " mm are not obstacles\n";
+  }
   o << "clearance: " << env.environment.clearance->name() << ", resolution "
     << env.environment.clearance->resolution() << " mm\n";
   const SurfaceSummary& s = env.surface;
@@ -115,6 +146,10 @@ std::string inspectText(const CaseFile& c, const BuiltEnvironment& env) {
     << ", normals out of the lumen " << 100.0 * s.outward_fraction << "%"
     << (s.flipped ? " (winding flipped)" : "") << "\n"
     << "  source: " << s.source << "\n";
+  const std::vector<double> wall = sortedWallClearances(env);
+  o << "  clearance at the triangle centroids: median " << quantile(wall, 0.5) << ", 90% "
+    << quantile(wall, 0.9) << ", 99% " << quantile(wall, 0.99) << ", max " << quantile(wall, 1.0)
+    << " mm\n";
   o << "targets (" << env.targets.size() << "):\n";
   for (const auto& t : env.targets) {
     o << "  " << t.name << " at (" << t.ras.x() << ", " << t.ras.y() << ", " << t.ras.z()

@@ -46,6 +46,17 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     const nlohmann::json run = readJsonFile(entry.path());
     EXPECT_EQ(run["budget_s"].get<double>(), 1.0);
     EXPECT_GE(run["best_radius_mm"].get<double>(), 0.0);
+    if (run["plans_found"].get<long>() > 0) {
+      ASSERT_TRUE(run["best_start_clearance_mm"].is_number()) << entry.path();
+      // The sampling evaluation only looks at triangles within p_1's clearance.
+      if (run["variant"].get<std::string>().find("sampling") != std::string::npos) {
+        EXPECT_LE(run["best_radius_mm"].get<double>(),
+                  run["best_start_clearance_mm"].get<double>() + 1e-9)
+            << entry.path();
+      }
+    } else {
+      EXPECT_TRUE(run["best_start_clearance_mm"].is_null()) << entry.path();
+    }
     ++files;
   }
   EXPECT_EQ(files, 24U);
@@ -81,6 +92,8 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     EXPECT_NEAR(std::stod(summary[i][3]), sum / n, 1e-3) << summary[i][0];
     EXPECT_GE(std::stod(summary[i][6]), 0.0);
     EXPECT_LE(std::stod(summary[i][6]), 1.0);
+    ASSERT_EQ(summary[i].size(), 10U);
+    EXPECT_GT(std::stod(summary[i][9]), 0.0) << "mean clearance at the best starts";
   }
   std::ifstream md(out / "summary.md");
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
