@@ -394,7 +394,8 @@ class CaseReader {
       planner(root["planner"], c);
     if (root["obstacles"]) {
       const YAML::Node o = root["obstacles"];
-      checkKeys(o, "obstacles", {"fissures_are_obstacles", "safety_margin_mm"});
+      checkKeys(o, "obstacles",
+                {"fissures_are_obstacles", "safety_margin_mm", "min_vessel_diameter_mm"});
       if (o["fissures_are_obstacles"]) {
         c.obstacles.fissures_are_obstacles =
             boolean(o["fissures_are_obstacles"], "obstacles.fissures_are_obstacles");
@@ -402,6 +403,9 @@ class CaseReader {
       if (o["safety_margin_mm"])
         c.obstacles.safety_margin_mm =
             nonNegative(o["safety_margin_mm"], "obstacles.safety_margin_mm");
+      if (o["min_vessel_diameter_mm"])
+        c.obstacles.min_vessel_diameter_mm =
+            nonNegative(o["min_vessel_diameter_mm"], "obstacles.min_vessel_diameter_mm");
     }
     if (c.obstacles.fissures_are_obstacles && !c.fissures) {
       fail("obstacles.fissures_are_obstacles", "is true but segmentations.fissures is not given");

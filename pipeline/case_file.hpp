@@ -46,6 +46,9 @@ enum class ResampleMode { None, Nearest };
 struct ObstacleOptions {
   bool fissures_are_obstacles = false;
   double safety_margin_mm = 0.0;
+  // Vessels thinner than this are not obstacles (0: every segmented vessel is). The
+  // paper keeps only the major vessels; thin ones may be crossed.
+  double min_vessel_diameter_mm = 0.0;
 };
 
 struct CaseLimits {

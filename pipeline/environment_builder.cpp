@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "env/distance_field.hpp"
+#include "env/morphology.hpp"
 #include "env/volume_ops.hpp"
 #ifdef BULLSEYE_HAVE_NANOFLANN
 #include "env/kdtree_clearance.hpp"
@@ -235,7 +236,9 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
       const bool use = jobs[j].role != "fissures" || c.obstacles.fissures_are_obstacles;
       if (is_target || !use)
         continue;
-      const LabelVolume cropped = cropVolume(jobs[j].volume, lo, hi);
+      LabelVolume cropped = cropVolume(jobs[j].volume, lo, hi);
+      if (jobs[j].role == "vessels" && c.obstacles.min_vessel_diameter_mm > 0.0)
+        cropped = openWithBall(cropped, 0.5 * c.obstacles.min_vessel_diameter_mm, options.threads);
       for (std::size_t i = 0; i < cropped.data.size(); ++i) {
         if (cropped.data[i] != 0)
           obstacles.data[i] = 1;

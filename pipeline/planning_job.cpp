@@ -177,6 +177,7 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
             {"surface_area_mm2", built.surface.area_mm2},
             {"surface_open_edges", built.surface.open_edges},
             {"obstacle_volume_ml", built.obstacle_volume_ml},
+            {"min_vessel_diameter_mm", case_file.obstacles.min_vessel_diameter_mm},
             {"ingest_seconds", built.total_seconds}}},
           {"targets", targets}};
 }

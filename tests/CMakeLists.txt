@@ -35,6 +35,7 @@ bullseye_add_test(NAME test_env LABELS unit
   SOURCES
     env/test_volume_ops.cpp
     env/test_distance_field.cpp
+    env/test_morphology.cpp
     env/test_kdtree_clearance.cpp
     env/test_insertion_surface.cpp
   LIBS bullseye_core)

@@ -27,6 +27,7 @@ TEST(CaseFile, MinimalCaseGetsThePapersDefaults) {
   EXPECT_DOUBLE_EQ(c.needle.diameter_mm, 1.0);
   EXPECT_FALSE(c.obstacles.fissures_are_obstacles);
   EXPECT_DOUBLE_EQ(c.obstacles.safety_margin_mm, 0.0);
+  EXPECT_DOUBLE_EQ(c.obstacles.min_vessel_diameter_mm, 0.0);
   EXPECT_EQ(c.resample, ResampleMode::None);
   EXPECT_EQ(c.limits.max_voxels, 400'000'000u);
   EXPECT_EQ(c.output, std::filesystem::path("/data/cases/output/demo"));
@@ -47,7 +48,8 @@ TEST(CaseFile, ReadsEveryKey) {
       "needle: {r_min_mm: 80, max_length_mm: 120, diameter_mm: 0.8}\n"
       "planner: {algorithm: aorrt, budget_s: 30, seed: 3, threads: 2, evaluator: sampling,"
       " new_tree_probability: 0.1, goal_bias: 0.05}\n"
-      "obstacles: {fissures_are_obstacles: true, safety_margin_mm: 0.5}\n"
+      "obstacles: {fissures_are_obstacles: true, safety_margin_mm: 0.5, "
+      "min_vessel_diameter_mm: 2.5}\n"
       "output: out\n"
       "limits: {max_voxels: 1000}\n";
   const CaseFile c = parseCaseFile(text, "/d/c");
@@ -69,6 +71,7 @@ TEST(CaseFile, ReadsEveryKey) {
   EXPECT_EQ(c.planner.at("algorithm"), "aorrt");
   EXPECT_EQ(c.planner.at("goal_bias"), "0.05");
   EXPECT_TRUE(c.obstacles.fissures_are_obstacles);
+  EXPECT_DOUBLE_EQ(c.obstacles.min_vessel_diameter_mm, 2.5);
   EXPECT_EQ(c.limits.max_voxels, 1000u);
 }
 
@@ -101,6 +104,11 @@ TEST(CaseFile, WrongTypesAndRangesNameTheKey) {
         parseCaseFile(std::string(kMinimal) + "obstacles: {fissures_are_obstacles: 3}\n", "/");
       },
       {"obstacles.fissures_are_obstacles", "true or false"});
+  expectInputError(
+      [&] {
+        parseCaseFile(std::string(kMinimal) + "obstacles: {min_vessel_diameter_mm: -2}\n", "/");
+      },
+      {"obstacles.min_vessel_diameter_mm"});
   expectInputError([] { parseCaseFile("case_id: x\n", "/"); }, {"segmentations", "required"});
   expectInputError([] { parseCaseFile("case_id: [x\n", "/"); }, {"not valid YAML"});
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "image_io.hpp"
+#include "inspect_report.hpp"
 #include "phantom.hpp"
 #include "pipeline_test_support.hpp"
 
@@ -215,6 +216,49 @@ TEST_F(PhantomCase, InsertionSurfaceFromAMeshFileIsReorientedOutOfTheLumen) {
   EXPECT_EQ(m.surface.triangles, a.surface.triangles);
   EXPECT_NEAR(m.surface.area_mm2, a.surface.area_mm2, 1e-3 * a.surface.area_mm2);
   EXPECT_GT(m.surface.outward_fraction, 0.9);
+}
+
+// Only the major vessels as obstacles (the paper's choice): thin branches go, thick
+// ones stay.
+TEST_F(PhantomCase, ThinVesselsAreNotObstaclesWhenAskedFor) {
+  const BuiltEnvironment all = build(caseText(""));
+  const BuiltEnvironment major = build(caseText("", "obstacles: {min_vessel_diameter_mm: 5}\n"));
+  EXPECT_LT(major.obstacle_voxels, all.obstacle_voxels);
+  int thin = 0, thin_freed = 0, thick = 0;
+  for (const PhantomBranch& v : phantom_->vessel_branches) {
+    const Eigen::Vector3d middle = 0.5 * (v.start + v.end);
+    if (all.environment.isFree(middle))
+      continue;  // the thinnest branches are narrower than the 1.6 mm voxels
+    if (v.radius_mm <= 1.7) {
+      ++thin;
+      thin_freed += major.environment.isFree(middle) ? 1 : 0;
+    } else if (v.radius_mm >= 3.5) {
+      ++thick;
+      EXPECT_FALSE(major.environment.isFree(middle)) << "a " << v.radius_mm << " mm vessel";
+    }
+  }
+  ASSERT_GT(thin, 0);
+  ASSERT_GT(thick, 0);
+  // The pleura or a thick neighbour may still be near some thin branches.
+  EXPECT_GT(thin_freed, thin * 8 / 10) << thin_freed << " of " << thin;
+}
+
+// The wall's clearance bounds R before any planning: inspect reports its spread.
+TEST_F(PhantomCase, InspectReportsTheClearanceAtTheWall) {
+  const CaseFile c = loadCaseFile(ph() / "case.yaml");
+  const BuiltEnvironment env = buildEnvironment(c);
+  const nlohmann::json wall = inspectJson(c, env)["surface"]["clearance_mm"];
+  const double median = wall["median"].get<double>();
+  EXPECT_GT(median, 0.0);
+  EXPECT_LE(median, wall["p90"].get<double>());
+  EXPECT_LE(wall["p90"].get<double>(), wall["p99"].get<double>());
+  EXPECT_LE(wall["p99"].get<double>(), wall["max"].get<double>());
+  // No wall point is farther from every obstacle than the farthest one.
+  const TriangleMesh& mesh = env.environment.surface->mesh();
+  for (std::size_t t = 0; t < mesh.triangleCount(); t += 97)
+    EXPECT_LE(env.environment.clearance->clearance(mesh.centroid(t)), wall["max"].get<double>());
+  EXPECT_NE(inspectText(c, env).find("clearance at the triangle centroids: median"),
+            std::string::npos);
 }
 
 }  // namespace
