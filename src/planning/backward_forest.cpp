@@ -106,6 +106,7 @@ void BackwardForest::addNode(const Node& node) {
 void BackwardForest::addRoot() {
   Node root;
   root.pose = Pose(frameWithHeading(random_.unitVector()), problem_.target);
+  root.tree = static_cast<int>(trees_);
   addNode(root);
   ++trees_;
   statistics_.trees = trees_;
@@ -180,6 +181,7 @@ std::optional<FoundPlan> BackwardForest::extend(const Candidate& candidate, doub
       FoundPlan found;
       found.plan = planTo(candidate.node, candidate.arc, s_hit);
       found.surface_triangle = hit->triangle;
+      found.tree = from.tree;
       ++statistics_.plans;
       return found;
     }
@@ -196,6 +198,7 @@ std::optional<FoundPlan> BackwardForest::extend(const Candidate& candidate, doub
   node.arc = candidate.arc;
   node.arc.length = length;
   node.cost = from.cost + length;
+  node.tree = from.tree;
   // Prune what can no longer reach the surface within the needle length.
   const double to_goal =
       restricted_goals_ ? std::max(0.0, (node.pose.position - goal_centre_).norm() - goal_radius_)

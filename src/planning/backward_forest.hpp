@@ -23,6 +23,7 @@ class BackwardForest {
     int parent = -1;    // -1 for a root
     SteeringArc arc;    // from the parent's pose to this one
     double cost = 0.0;  // path length from the root
+    int tree = 0;       // index of its root's tree, in creation order
   };
 
   BackwardForest(const PlanningProblem& problem, const PlannerOptions& options);

@@ -16,26 +16,34 @@ PlannerStatus NeedleRrt::solve(const Termination& termination, const PlanCallbac
 }
 
 NeedleAoRrt::NeedleAoRrt(const PlanningProblem& problem, const PlannerOptions& options)
-    : forest_(problem, options), options_(options), best_cost_(forest_.maxLength()) {}
+    : forest_(problem, options), options_(options) {}
+
+double NeedleAoRrt::costBound(int tree) const {
+  const auto t = static_cast<std::size_t>(tree);
+  return t < best_cost_.size() ? best_cost_[t] : forest_.maxLength();
+}
 
 PlannerStatus NeedleAoRrt::solve(const Termination& termination, const PlanCallback& on_plan) {
-  // Samples live in (point, cost) space below the best plan's cost; only shorter
-  // plans than the best so far are kept.
+  // Samples live in (point, cost) space; a node is extended only below its own
+  // tree's best cost, so each tree's plans get shorter while new trees still report
+  // their first connection.
   const auto metric = [this]() -> BackwardForest::Metric {
-    const double sampled_cost = forest_.random().uniform(0.0, best_cost_);
-    const double best = best_cost_;
+    const double sampled_cost = forest_.random().uniform(0.0, forest_.maxLength());
     const double weight = options_.cost_weight;
-    return [best, sampled_cost, weight](const BackwardForest::Node& node, const SteeringArc& arc) {
-      if (node.cost + arc.length >= best)
+    return [this, sampled_cost, weight](const BackwardForest::Node& node, const SteeringArc& arc) {
+      if (node.cost + arc.length >= costBound(node.tree))
         return std::numeric_limits<double>::infinity();
       return arc.length + weight * std::abs(node.cost - sampled_cost);
     };
   };
   const auto shorter = [this](const FoundPlan& found) {
     const double cost = found.plan.totalLength();
-    if (cost >= best_cost_)
+    if (cost >= costBound(found.tree))
       return false;
-    best_cost_ = cost;
+    const auto t = static_cast<std::size_t>(found.tree);
+    if (best_cost_.size() <= t)
+      best_cost_.resize(t + 1, forest_.maxLength());
+    best_cost_[t] = cost;
     return true;
   };
   return forest_.grow(termination, metric, shorter, on_plan, statistics_);

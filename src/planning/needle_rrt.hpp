@@ -1,5 +1,7 @@
 #pragma once
 
+#include <vector>
+
 #include "planning/backward_forest.hpp"
 
 namespace bullseye {
@@ -23,9 +25,15 @@ class NeedleRrt : public NeedlePlanner {
 };
 
 // AO-RRT (Hauser and Zhou, 2016) adapted to the needle: nodes carry their path length
-// as cost; samples are drawn in (point, cost) space below the best plan's cost, the
-// nearest node minimises arc length + cost_weight * |node cost - sampled cost|, and
-// nothing at or above the best cost is extended, so plans get shorter over time.
+// as cost; samples are drawn in (point, cost) space, the nearest node minimises arc
+// length + cost_weight * |node cost - sampled cost|, and nothing at or above the
+// best cost is extended, so plans get shorter over time.
+//
+// The cost bound is per tree. IV-D makes every tree started at the target its own
+// planning process, repeated as time permits; each is an AO-RRT that reports its
+// first connection and then only shorter ones. One bound shared by all trees would
+// report only plans shorter than every earlier one (under one per second on
+// Med-RAD), and the shortest plans hug the vessels, so R would barely move.
 class NeedleAoRrt : public NeedlePlanner {
  public:
   NeedleAoRrt(const PlanningProblem& problem, const PlannerOptions& options);
@@ -37,7 +45,8 @@ class NeedleAoRrt : public NeedlePlanner {
   BackwardForest forest_;
   PlannerOptions options_;
   PlannerStatistics statistics_;
-  double best_cost_;
+  double costBound(int tree) const;  // the tree's best plan length, else the needle length
+  std::vector<double> best_cost_;    // per tree
 };
 
 }  // namespace bullseye

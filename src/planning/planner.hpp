@@ -58,6 +58,7 @@ class Termination {
 struct FoundPlan {
   Plan plan;  // insertion pose on the surface -> target
   int surface_triangle = -1;
+  int tree = -1;         // which tree of the backward forest (IV-D) found it, from 0
   long iteration = 0;    // search iteration that found it
   double seconds = 0.0;  // since solve() started
 };

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <map>
 #include <memory>
+#include <vector>
 
 #include "planning/anytime_search.hpp"
 #include "planning/planner.hpp"
@@ -152,16 +154,26 @@ INSTANTIATE_TEST_SUITE_P(BothPlanners, PlannerContract,
                            return toString(p.param);
                          });
 
-TEST(AoRrt, PlansGetShorter) {
+// Each tree is its own AO-RRT (IV-D): within a tree plans only get shorter, and
+// new trees still report their first connection.
+TEST(AoRrt, PlansGetShorterWithinEachTree) {
   const auto env = wallWithVessels();
   auto planner =
       makePlanner(PlannerKind::AoRrt, PlanningProblem{env, kTarget, 90.0, {}}, PlannerOptions{});
-  std::vector<double> lengths;
-  planner->solve(Termination::iterations(5000),
-                 [&](const FoundPlan& p) { lengths.push_back(p.plan.totalLength()); });
-  ASSERT_GE(lengths.size(), 2U);
-  for (std::size_t i = 1; i < lengths.size(); ++i)
-    EXPECT_LT(lengths[i], lengths[i - 1]);
+  std::map<int, std::vector<double>> lengths;
+  planner->solve(Termination::iterations(5000), [&](const FoundPlan& p) {
+    ASSERT_GE(p.tree, 0);
+    lengths[p.tree].push_back(p.plan.totalLength());
+  });
+  ASSERT_GE(lengths.size(), 2U) << "plans from one tree only";
+  EXPECT_LT(lengths.rbegin()->first, planner->statistics().trees);
+  std::size_t improved = 0;
+  for (const auto& [tree, in_tree] : lengths) {
+    for (std::size_t i = 1; i < in_tree.size(); ++i)
+      EXPECT_LT(in_tree[i], in_tree[i - 1]) << "tree " << tree;
+    improved += in_tree.size() - 1;
+  }
+  EXPECT_GE(improved, 1U) << "no tree ever found a shorter plan";
 }
 
 }  // namespace
