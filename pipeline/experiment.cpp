@@ -141,6 +141,12 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
       return false;  // a damaged file is redone
     }
   };
+  auto lumenOrNull = [&](const TargetSearchResult& result) {
+    if (!result.best_plan)
+      return json(nullptr);
+    const double width = env->surface->lumenWidth(result.best_plan->insertionPose().position);
+    return std::isfinite(width) ? json(width) : json(nullptr);
+  };
   std::vector<Job> pending;
   for (const Job& j : jobs) {
     if (!finished(j))
@@ -189,6 +195,9 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
          result.best_plan
              ? json(env->clearance->clearance(result.best_plan->insertionPose().position))
              : json(nullptr)},
+        // On a bronchus the valid surface cannot reach around it farther than its
+        // lumen allows, which caps the funnel's R too.
+        {"best_start_lumen_mm", lumenOrNull(result)},
         {"history", history}};
     writeFileAtomically(runFile(j), record.dump() + "\n");
     const std::size_t count = ++done;
@@ -205,14 +214,15 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
   std::ostringstream runs_csv;
   runs_csv << "variant,target,run,time_s,best_r_mm\n";
   std::ostringstream summary_csv;
-  summary_csv << "variant,targets,runs,mean_best_r_mm,sd_best_r_mm,mean_run_sd_mm,success_rate,"
-                 "median_first_plan_s,plans_per_second,mean_start_clearance_mm\n";
+  summary_csv
+      << "variant,targets,runs,mean_best_r_mm,sd_best_r_mm,mean_run_sd_mm,success_rate,"
+         "median_first_plan_s,plans_per_second,mean_start_clearance_mm,median_start_lumen_mm\n";
   std::map<std::string, double> mean_by_variant;
   std::ostringstream table;
   table << "| variant | targets x runs | mean best R at " << fixed(options.budget_s, 0)
         << " s (mm) | sd over targets (mm) | mean sd over runs (mm) | success | median first plan "
-           "(s) | plans/s | clearance at the best start (mm) |\n"
-        << "|---|---|---|---|---|---|---|---|---|\n";
+           "(s) | plans/s | clearance at the best start (mm) | airway width there (median, mm) |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t v = 0; v < options.variants.size(); ++v) {
     const std::string& name = options.variants[v].name;
     std::vector<double> per_target_mean;
@@ -220,6 +230,7 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
     std::vector<double> first_plans;
     std::vector<double> rates;
     std::vector<double> start_clearances;
+    std::vector<double> start_lumens;
     int successes = 0;
     int total = 0;
     for (std::size_t t = 0; t < built.targets.size(); ++t) {
@@ -246,6 +257,9 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
         const json clearance = record.value("best_start_clearance_mm", json(nullptr));
         if (clearance.is_number())
           start_clearances.push_back(clearance.get<double>());
+        const json lumen = record.value("best_start_lumen_mm", json(nullptr));
+        if (lumen.is_number())
+          start_lumens.push_back(lumen.get<double>());
       }
       per_target_mean.push_back(mean(finals));
       per_target_sd.push_back(sd(finals));
@@ -256,12 +270,13 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
                 << fixed(mean(per_target_mean), 4) << ',' << fixed(sd(per_target_mean), 4) << ','
                 << fixed(mean(per_target_sd), 4) << ',' << fixed(success, 3) << ','
                 << fixed(median(first_plans), 4) << ',' << fixed(mean(rates), 2) << ','
-                << fixed(mean(start_clearances), 4) << '\n';
+                << fixed(mean(start_clearances), 4) << ',' << fixed(median(start_lumens), 4)
+                << '\n';
     table << "| " << name << " | " << built.targets.size() << " x " << options.runs << " | "
           << fixed(mean(per_target_mean)) << " | " << fixed(sd(per_target_mean)) << " | "
           << fixed(mean(per_target_sd)) << " | " << fixed(100.0 * success, 0) << "% | "
           << fixed(median(first_plans), 3) << " | " << fixed(mean(rates), 1) << " | "
-          << fixed(mean(start_clearances)) << " |\n";
+          << fixed(mean(start_clearances)) << " | " << fixed(median(start_lumens)) << " |\n";
   }
   std::ostringstream md;
   md << "# Experiment: " << c.case_id << "\n\nResearch use only. " << built.targets.size()

@@ -146,6 +146,15 @@ InsertionSurface::~InsertionSurface() = default;
 InsertionSurface::InsertionSurface(InsertionSurface&&) noexcept = default;
 InsertionSurface& InsertionSurface::operator=(InsertionSurface&&) noexcept = default;
 
+double InsertionSurface::lumenWidth(const Eigen::Vector3d& wall_point, double max_mm) const {
+  const ClosestPoint on_wall = closestPoint(wall_point);
+  const Eigen::Vector3d inward = -normal(on_wall.triangle);
+  // Start just inside the lumen, so the ray does not hit the wall it leaves.
+  constexpr double kLeave = 1e-6;
+  const auto hit = firstHit(on_wall.point + kLeave * inward, on_wall.point + max_mm * inward);
+  return hit ? (hit->point - on_wall.point).norm() : std::numeric_limits<double>::infinity();
+}
+
 std::optional<InsertionSurface::SegmentHit> InsertionSurface::firstHit(
     const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
   requireFinite(a, "segment start");

@@ -42,6 +42,12 @@ class InsertionSurface {
   };
   ClosestPoint closestPoint(const Eigen::Vector3d& p) const;
 
+  // The airway's width at a wall point: from the closest point of the surface,
+  // against its triangle's normal (into the lumen), to the next wall; +infinity
+  // when none lies within max_mm. On a bronchus this is its lumen diameter, which
+  // bounds how far an insertion can stray around it and what a bronchoscope must fit.
+  double lumenWidth(const Eigen::Vector3d& wall_point, double max_mm = 100.0) const;
+
   // Every triangle with a point within `radius` of p, in increasing index order.
   std::vector<int> trianglesWithin(const Eigen::Vector3d& p, double radius) const;
 

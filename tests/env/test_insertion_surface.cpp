@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 
 #include "env/triangle_primitives.hpp"
 #include "env_fixtures.hpp"
+#include "support/test_meshes.hpp"
 
 namespace bullseye {
 namespace {
@@ -250,6 +252,26 @@ TEST(InsertionSurface, AnalyticQueriesOnASquare) {
   EXPECT_EQ(surface.trianglesWithin({0.9, 0.1, 0.0}, 0.0), (std::vector<int>{0}));
   EXPECT_EQ(surface.boundsMin(), Eigen::Vector3d(0, 0, 0));
   EXPECT_EQ(surface.boundsMax(), Eigen::Vector3d(1, 1, 0));
+}
+
+// Across a cylindrical airway of radius a the lumen is 2a wide (less the faceting
+// of 60 sides); an open plane has no opposite wall.
+TEST(InsertionSurface, LumenWidthIsTheAirwayDiameter) {
+  const double a = 3.0;
+  const double half = M_PI * a;
+  const InsertionSurface airway(testing::airwayCylinder(a, half, 2.0 * half / 60.0));
+  const double faceting = 2.0 * a * (1.0 - std::cos(M_PI / 60.0));
+  for (double x : {-5.0, 0.3, 4.1}) {
+    for (double phi : {0.1, 1.3, 2.9, -2.2}) {
+      const Eigen::Vector3d on_wall(x, a * std::sin(phi), a * std::cos(phi));
+      EXPECT_NEAR(airway.lumenWidth(on_wall), 2.0 * a, faceting + 1e-6) << x << " " << phi;
+      // A point just outside the wall measures the same airway.
+      EXPECT_NEAR(airway.lumenWidth(1.02 * on_wall), 2.0 * a, faceting + 0.07);
+    }
+  }
+  EXPECT_TRUE(std::isinf(airway.lumenWidth(Eigen::Vector3d(0.0, 0.0, a), 5.0)));
+  const InsertionSurface wall(testing::flatWall(10.0, 1.0));
+  EXPECT_TRUE(std::isinf(wall.lumenWidth(Eigen::Vector3d(0.2, 0.3, 0.0))));
 }
 
 TEST(InsertionSurface, MoveKeepsTheQueries) {

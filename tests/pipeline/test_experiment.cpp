@@ -48,6 +48,7 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     EXPECT_GE(run["best_radius_mm"].get<double>(), 0.0);
     if (run["plans_found"].get<long>() > 0) {
       ASSERT_TRUE(run["best_start_clearance_mm"].is_number()) << entry.path();
+      ASSERT_TRUE(run["best_start_lumen_mm"].is_number()) << entry.path();
       // The sampling evaluation only looks at triangles within p_1's clearance.
       if (run["variant"].get<std::string>().find("sampling") != std::string::npos) {
         EXPECT_LE(run["best_radius_mm"].get<double>(),
@@ -92,8 +93,9 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     EXPECT_NEAR(std::stod(summary[i][3]), sum / n, 1e-3) << summary[i][0];
     EXPECT_GE(std::stod(summary[i][6]), 0.0);
     EXPECT_LE(std::stod(summary[i][6]), 1.0);
-    ASSERT_EQ(summary[i].size(), 10U);
+    ASSERT_EQ(summary[i].size(), 11U);
     EXPECT_GT(std::stod(summary[i][9]), 0.0) << "mean clearance at the best starts";
+    EXPECT_GT(std::stod(summary[i][10]), 0.0) << "median airway width at the best starts";
   }
   std::ifstream md(out / "summary.md");
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
