@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
 
 #include <vtkCellArray.h>
 #include <vtkDiscreteFlyingEdges3D.h>
@@ -50,35 +53,50 @@ TriangleMesh extractLabelSurface(const LabelVolume& label, const LabelSurfaceOpt
     throw InputError("label map has no non-zero voxel: no surface to extract");
   const GridGeometry& grid = label.grid;
 
-  // A binary copy of the label's bounding box with one background voxel all round,
-  // so the surface closes. VTK works in index space scaled by the spacing; the
-  // grid's origin and direction are applied to the points afterwards.
+  if (options.sample_step < 1 || options.sample_step > 32)
+    throw std::invalid_argument("label surface sample_step must be in 1..32");
+
+  // A binary copy of the label's bounding box (in blocks of step^3 voxels) with one
+  // background voxel all round, so the surface closes. VTK works in index space
+  // scaled by the spacing; the grid's origin and direction are applied to the
+  // points afterwards.
   constexpr int kPad = 1;
-  const Eigen::Vector3i lo = bounds->first.array() - kPad;
-  const Eigen::Vector3i dims = (bounds->second - bounds->first).array() + 2 * kPad;
+  const int step = options.sample_step;
+  const Eigen::Vector3i first = bounds->first;
+  const Eigen::Vector3i extent = bounds->second - bounds->first;
+  const Eigen::Vector3i dims = ((extent.array() + step - 1) / step + 2 * kPad).matrix();
   const std::size_t count = static_cast<std::size_t>(dims.x()) *
                             static_cast<std::size_t>(dims.y()) * static_cast<std::size_t>(dims.z());
+  // Voxels inside the label per block (a block holds at most step^3 <= 32768).
+  std::vector<std::uint16_t> inside(count, 0);
+  for (int k = 0; k < extent.z(); ++k) {
+    const std::size_t ck = static_cast<std::size_t>(kPad + k / step);
+    for (int j = 0; j < extent.y(); ++j) {
+      const std::size_t cj = static_cast<std::size_t>(kPad + j / step);
+      for (int i = 0; i < extent.x(); ++i) {
+        if (label.at(first.x() + i, first.y() + j, first.z() + k) == 0)
+          continue;
+        const std::size_t ci = static_cast<std::size_t>(kPad + i / step);
+        ++inside[ci + static_cast<std::size_t>(dims.x()) *
+                          (cj + static_cast<std::size_t>(dims.y()) * ck)];
+      }
+    }
+  }
   vtkNew<vtkUnsignedCharArray> scalars;
   scalars->SetNumberOfComponents(1);
   scalars->SetNumberOfTuples(static_cast<vtkIdType>(count));
   unsigned char* out = scalars->GetPointer(0);
-  std::fill(out, out + count, static_cast<unsigned char>(0));
-  for (int k = kPad; k < dims.z() - kPad; ++k) {
-    for (int j = kPad; j < dims.y() - kPad; ++j) {
-      for (int i = kPad; i < dims.x() - kPad; ++i) {
-        const std::size_t dst =
-            static_cast<std::size_t>(i) +
-            static_cast<std::size_t>(dims.x()) *
-                (static_cast<std::size_t>(j) +
-                 static_cast<std::size_t>(dims.y()) * static_cast<std::size_t>(k));
-        out[dst] = label.at(lo.x() + i, lo.y() + j, lo.z() + k) != 0 ? 1 : 0;
-      }
-    }
-  }
+  const long block = static_cast<long>(step) * step * step;
+  for (std::size_t c = 0; c < count; ++c)
+    out[c] = 2L * inside[c] > block ? 1 : 0;
+  // A coarse voxel sits at the centre of its block.
+  const Eigen::Vector3d origin_index =
+      first.cast<double>() - Eigen::Vector3d::Constant(kPad * step - 0.5 * (step - 1));
   vtkNew<vtkImageData> image;
   image->SetDimensions(dims.x(), dims.y(), dims.z());
-  image->SetSpacing(grid.spacing.x(), grid.spacing.y(), grid.spacing.z());
-  image->SetOrigin(lo.x() * grid.spacing.x(), lo.y() * grid.spacing.y(), lo.z() * grid.spacing.z());
+  image->SetSpacing(step * grid.spacing.x(), step * grid.spacing.y(), step * grid.spacing.z());
+  image->SetOrigin(origin_index.x() * grid.spacing.x(), origin_index.y() * grid.spacing.y(),
+                   origin_index.z() * grid.spacing.z());
   image->GetPointData()->SetScalars(scalars);
 
   vtkNew<vtkDiscreteFlyingEdges3D> contour;

@@ -17,6 +17,12 @@ struct LabelSurfaceOptions {
   double smoothing_pass_band = 0.1;
   double target_edge_mm = 0.75;  // decimate toward this mean edge length; 0 = keep all
   double max_reduction = 0.9;
+  // Contour a coarser grid: every block of step^3 voxels becomes one voxel, inside
+  // when most of its voxels are, so the surface is not biased in or out but parts
+  // thinner than about half a block vanish. For context meshes (the lung in the
+  // overview) whose target edge is several voxels: step 2 cuts a Med-RAD lung's
+  // extraction from about 35 s to a few.
+  int sample_step = 1;
 };
 
 struct LabelSurfaceStats {

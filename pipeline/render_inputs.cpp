@@ -1,6 +1,8 @@
 #include "render_inputs.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
 
 #include "airway_surface.hpp"
@@ -118,8 +120,9 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
   }
   const CaseFile case_file = loadCaseFile(case_path);
   // The insertion surface exactly as the planner built it: U's ids index it.
-  const BuiltEnvironment built = buildEnvironment(case_file);
-  const std::shared_ptr<const InsertionSurface> surface = built.environment.surface;
+  std::shared_ptr<const InsertionSurface> surface = options.surface;
+  if (!surface)
+    surface = buildEnvironment(case_file).environment.surface;
   inputs.anatomy.airway_wall = std::shared_ptr<const TriangleMesh>(surface, &surface->mesh());
 
   ImageReadOptions read;
@@ -131,6 +134,9 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
       LabelSurfaceOptions lung_mesh;
       lung_mesh.target_edge_mm = options.lung_edge_mm;
       lung_mesh.max_reduction = 0.97;
+      // A translucent context surface at ~2 mm edges: contour ~1.5-2 mm voxels.
+      lung_mesh.sample_step = std::max(
+          1, static_cast<int>(std::floor(options.lung_edge_mm / lung->grid.spacing.maxCoeff())));
       inputs.anatomy.lung = share(extractLabelSurface(*lung, lung_mesh));
       LabelSurfaceOptions vessel_mesh;
       vessel_mesh.target_edge_mm = options.vessel_edge_mm;

@@ -1,11 +1,13 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "env/insertion_surface.hpp"
 #include "scene.hpp"
 
 namespace bullseye::pipeline {
@@ -17,6 +19,10 @@ namespace bullseye::pipeline {
 struct RenderInputOptions {
   // The case file; empty takes results["case_file"].
   std::filesystem::path case_file;
+  // The insertion surface the planner built for this result, when the caller has
+  // it (plan, demo): rebuilding it from the case would cost a whole ingest (about
+  // 10 s on Med-RAD). Null: rebuild it from the case.
+  std::shared_ptr<const InsertionSurface> surface;
   bool load_volumes = true;     // CT and label maps (the slice view needs them)
   bool build_meshes = true;     // lung and vessel meshes (the overview needs them)
   double lung_edge_mm = 2.0;    // decimation target of the lung mesh

@@ -100,6 +100,7 @@ if(NOT BULLSEYE_CORE_ONLY)
       pipeline/test_image_io.cpp
       pipeline/test_phantom.cpp
       pipeline/test_environment_builder.cpp
+      pipeline/test_airway_surface.cpp
     LIBS bullseye_pipeline)
   bullseye_add_test(NAME test_planning_job LABELS integration
     SOURCES pipeline/test_planning_job.cpp

@@ -120,6 +120,7 @@ int runDemo(const DemoCommandOptions& o) {
   render_options.width = o.image_size;
   render_options.height = o.image_size;
   render_options.inputs.case_file = staging / "phantom" / "case.yaml";
+  render_options.inputs.surface = env.environment.surface;
   try {
     pipeline::renderResults(results, render_options, staging / "renders");
     std::cerr << "  rendered (" << secondsSince(start) << " s)\n";

@@ -124,6 +124,7 @@ int runPlan(const PlanCommandOptions& o) {
     try {
       pipeline::RenderOptions render;
       render.inputs.case_file = case_file.source;
+      render.inputs.surface = env.environment.surface;
       pipeline::renderResults(results, render, output.dir() / "renders");
       rendered = true;
     } catch (const render::RenderError& e) {

@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 
 #include "case_file.hpp"
 #include "environment_builder.hpp"
@@ -19,8 +20,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const nlohmann::json& plannedResults() {
-  static const nlohmann::json results = [] {
+struct Planned {
+  nlohmann::json results;
+  std::shared_ptr<const InsertionSurface> surface;  // the planner's
+};
+
+const Planned& planned() {
+  static const Planned p = [] {
     unsetenv("DISPLAY");
     // One folder per test process: CTest runs the cases of this file in parallel.
     static const testing::TempDir phantom_dir("render-results-phantom");
@@ -36,9 +42,14 @@ const nlohmann::json& plannedResults() {
     options.budget_s = 1000.0;
     options.threads = 1;
     options.seed = 1;
-    return resultsJson(case_file, built, options, planTargets(built, options));
+    return Planned{resultsJson(case_file, built, options, planTargets(built, options)),
+                   built.environment.surface};
   }();
-  return results;
+  return p;
+}
+
+const nlohmann::json& plannedResults() {
+  return planned().results;
 }
 
 TEST(RenderResults, WritesEveryViewOfEveryTargetAndAnIndex) {
@@ -66,6 +77,28 @@ TEST(RenderResults, WritesEveryViewOfEveryTargetAndAnIndex) {
   // No staging folder is left beside the output.
   for (const auto& entry : fs::directory_iterator(out.parent_path()))
     EXPECT_EQ(entry.path().filename().string().find(".render-results.partial"), std::string::npos);
+}
+
+// plan and demo hand the renderer their own surface instead of rebuilding the case:
+// the pictures must not change.
+TEST(RenderResults, ThePlannersSurfaceGivesTheSameImagesAsRebuildingIt) {
+  RenderOptions options;
+  options.width = 128;
+  options.height = 128;
+  options.views = {"bullseye", "overview"};
+  const fs::path out = fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "render-reused-surface";
+  const nlohmann::json rebuilt = renderResults(plannedResults(), options, out / "rebuilt");
+  options.inputs.surface = planned().surface;
+  const nlohmann::json reused = renderResults(plannedResults(), options, out / "reused");
+  ASSERT_EQ(rebuilt["targets"].size(), reused["targets"].size());
+  for (std::size_t t = 0; t < rebuilt["targets"].size(); ++t) {
+    for (const std::string view : {"bullseye", "overview"}) {
+      const std::string file = rebuilt["targets"][t]["views"][view];
+      EXPECT_EQ(render::readPng(out / "rebuilt" / file).pixels,
+                render::readPng(out / "reused" / file).pixels)
+          << file;
+    }
+  }
 }
 
 TEST(RenderResults, ATargetWithoutAPlanStillRenders) {
