@@ -134,7 +134,8 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
       LabelSurfaceOptions lung_mesh;
       lung_mesh.target_edge_mm = options.lung_edge_mm;
       lung_mesh.max_reduction = 0.97;
-      // A translucent context surface at ~2 mm edges: contour ~1.5-2 mm voxels.
+      // A translucent context surface at ~2 mm edges: contour blocks no wider than
+      // that edge (2 x 2 x 2 on Med-RAD, single voxels on the small phantom).
       lung_mesh.sample_step = std::max(
           1, static_cast<int>(std::floor(options.lung_edge_mm / lung->grid.spacing.maxCoeff())));
       inputs.anatomy.lung = share(extractLabelSurface(*lung, lung_mesh));
