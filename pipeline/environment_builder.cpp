@@ -16,6 +16,7 @@
 #include "env/volume_ops.hpp"
 #ifdef BULLSEYE_HAVE_NANOFLANN
 #include "env/kdtree_clearance.hpp"
+#include "geometry/mesh_refinement.hpp"
 #endif
 #include "errors.hpp"
 #include "image_io.hpp"
@@ -295,6 +296,11 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
            "wall?";
       throw InputError(s.str());
     }
+    // R must not depend on the mesher: cap the triangle size, tied to the voxel size.
+    const double max_edge = options.surface_max_edge_mm > 0.0
+                                ? options.surface_max_edge_mm
+                                : 2.0 * airways.grid.spacing.minCoeff();
+    m = subdivideLongEdges(std::move(m), max_edge);
     const std::size_t raw = out.surface.raw_triangles;
     const std::string source = out.surface.source;
     out.surface = summarizeMesh(m);

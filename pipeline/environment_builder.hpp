@@ -33,6 +33,9 @@ struct EnvironmentBuildOptions {
   double crop_margin_mm = 5.0;
   double grid_tolerance_mm = 1e-3;  // spacing/origin (mm) and direction cosines
   LabelSurfaceOptions surface;
+  // Longest edge of the insertion surface the funnel search and R see (whatever
+  // meshed it): longer edges are bisected. 0 = twice the airway map's finest spacing.
+  double surface_max_edge_mm = 0.0;
   double normal_probe_mm = 0.5;       // raised to 0.6 x the coarsest spacing on coarse grids
   double min_outward_fraction = 0.8;  // below this after orientation: refuse the mesh
   int threads = 0;                    // 0 = hardware concurrency

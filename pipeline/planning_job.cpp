@@ -94,6 +94,7 @@ std::unique_ptr<RobustnessEvaluator> makeEvaluator(const PlanJobOptions& o,
     return std::make_unique<FunnelEvaluator>(env, o.evaluation);
   SamplingEvaluationOptions sampling = o.sampling;
   sampling.search_budget_s = std::min(sampling.search_budget_s, o.budget_s);
+  sampling.max_insertion_angle_deg = o.evaluation.surface.max_insertion_angle_deg;
   return std::make_unique<SamplingEvaluator>(env, target, o.planner, planner, sampling);
 }
 

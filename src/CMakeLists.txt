@@ -8,6 +8,7 @@ set(BULLSEYE_CORE_GEOMETRY_SOURCES
   geometry/plan.cpp
   geometry/steering.cpp
   geometry/triangle_mesh.cpp
+  geometry/mesh_refinement.cpp
   geometry/needle_parameters.cpp
 )
 
@@ -30,6 +31,7 @@ find_package(Threads REQUIRED)
 set(BULLSEYE_CORE_ROBUSTNESS_SOURCES
   robustness/funnel_growth.cpp
   robustness/funnel.cpp
+  robustness/landing_certificate.cpp
   robustness/valid_insertion_surface.cpp
   robustness/robustness_metric.cpp
   robustness/plan_evaluation.cpp

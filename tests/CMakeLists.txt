@@ -28,6 +28,7 @@ bullseye_add_test(NAME test_geometry LABELS unit
     geometry/test_plan.cpp
     geometry/test_steering.cpp
     geometry/test_triangle_mesh.cpp
+    geometry/test_mesh_refinement.cpp
   LIBS bullseye_core)
 
 # --- env (pure Eigen) --------------------------------------------------------
@@ -45,6 +46,7 @@ bullseye_add_test(NAME test_robustness LABELS unit
   SOURCES
     robustness/test_funnel_growth.cpp
     robustness/test_funnel.cpp
+    robustness/test_funnel_certificate.cpp
     robustness/test_valid_surface.cpp
   LIBS bullseye_core)
 

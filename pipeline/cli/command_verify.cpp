@@ -1,3 +1,4 @@
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -10,6 +11,7 @@
 #include "errors.hpp"
 #include "plan_json.hpp"
 #include "robustness/guarantee_check.hpp"
+#include "robustness/plan_evaluation.hpp"
 
 namespace bullseye::cli {
 
@@ -18,6 +20,7 @@ namespace {
 struct VerifyOptions {
   std::string result;
   int samples = 200;
+  int rim_samples = 100;
   long long seed = 1;
 };
 
@@ -28,8 +31,10 @@ int runVerify(const VerifyOptions& o) {
   }
   const pipeline::CaseFile case_file =
       pipeline::loadCaseFile(result.at("case_file").get<std::string>());
-  // The witnesses are checked against an independent clearance: the exact k-d tree
-  // over obstacle voxels, not the interpolated field the funnel used.
+  // The file's U and R are recomputed from its plan in the environment the planner
+  // used (the distance field); the witnesses are checked against an independent
+  // clearance: the exact k-d tree over obstacle voxels.
+  const pipeline::BuiltEnvironment planned = pipeline::buildEnvironment(case_file);
   pipeline::EnvironmentBuildOptions build;
   build.clearance = pipeline::ClearanceKind::KdTree;
   const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, build);
@@ -41,7 +46,12 @@ int runVerify(const VerifyOptions& o) {
         " in the result, but the case now gives " +
         std::to_string(env.environment.surface->triangleCount()) + " (the case changed)");
   }
-  const double angle = result.at("options").value("max_insertion_angle_deg", 90.0);
+  const nlohmann::json& recorded = result.at("options");
+  const double angle = recorded.value("max_insertion_angle_deg", 90.0);
+  EvaluationOptions evaluation;
+  evaluation.surface.max_insertion_angle_deg = angle;
+  evaluation.funnel.extension_mm = recorded.value("extension_mm", evaluation.funnel.extension_mm);
+  evaluation.funnel.step_mm = recorded.value("funnel_step_mm", evaluation.funnel.step_mm);
 
   int failures = 0;
   for (const auto& target : result.at("targets")) {
@@ -52,19 +62,41 @@ int runVerify(const VerifyOptions& o) {
     }
     const pipeline::PlanFile plan =
         pipeline::planFromJson(target.at("plan"), o.result + ": " + name + ".plan");
+    const nlohmann::json& claimed = target.at("evaluation");
+    // What the file claims, recomputed: the same U and R, or the target fails.
+    const PlanEvaluation again = evaluatePlan(plan.plan, planned.environment, evaluation);
+    const auto claimed_triangles = claimed.at("valid_triangles").get<std::vector<int>>();
+    const double claimed_radius = claimed.at("robustness_radius_mm").get<double>();
+    bool consistent = true;
+    if (again.surface.valid_triangles != claimed_triangles) {
+      std::cout << name << ": U differs from the file: " << claimed_triangles.size()
+                << " triangles in the file, " << again.surface.valid_triangles.size()
+                << " recomputed from its plan\n";
+      consistent = false;
+    }
+    if (std::abs(again.radius.radius_mm - claimed_radius) > 1e-6) {
+      std::cout << name << ": R differs from the file: " << claimed_radius << " mm in the file, "
+                << again.radius.radius_mm << " mm recomputed from its plan\n";
+      consistent = false;
+    }
     ValidInsertionSurface valid;
-    valid.valid_triangles = target.at("evaluation").at("valid_triangles").get<std::vector<int>>();
+    valid.valid_triangles = claimed_triangles;
     GuaranteeCheckOptions options;
     options.samples = o.samples;
+    options.rim_samples = o.rim_samples;
     options.seed = static_cast<std::uint64_t>(o.seed);
     options.max_insertion_angle_deg = angle;
     options.safety_margin_mm = result.value("safety_margin_mm", 0.0);
+    options.extension_mm = evaluation.funnel.extension_mm;
     const GuaranteeReport report =
         checkGuarantee(plan.plan, valid, *env.environment.surface, *env.environment.clearance,
                        env.environment.needle, options);
-    std::cout << name << ": " << report.witnessed << " of " << report.sampled
-              << " sampled points of U have a witness (" << std::fixed << std::setprecision(1)
-              << 100.0 * report.fraction() << "%), worst witness clearance " << std::setprecision(3)
+    std::cout << name << ": R " << std::fixed << std::setprecision(3) << claimed_radius << " mm"
+              << (consistent ? " (recomputed: same U and R)" : "") << "; " << report.witnessed
+              << " of " << report.sampled << " sampled points of U have a witness ("
+              << std::setprecision(1) << 100.0 * report.fraction() << "%; rim "
+              << report.rim_witnessed << " of " << report.rim_sampled
+              << "), worst witness clearance " << std::setprecision(3)
               << report.worst_witness_clearance_mm << " mm\n";
     for (const WitnessSample& s : report.samples) {
       if (!s.found) {
@@ -74,7 +106,7 @@ int runVerify(const VerifyOptions& o) {
                   << s.rejected.collision << " collision, " << s.rejected.too_long << " too long\n";
       }
     }
-    if (report.witnessed != report.sampled)
+    if (report.witnessed != report.sampled || !consistent)
       ++failures;
   }
   if (failures > 0) {
@@ -90,12 +122,16 @@ void addVerifyCommand(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<VerifyOptions>();
   CLI::App* cmd = app.add_subcommand(
       "verify",
-      "Check the funnel's guarantee empirically: a witness plan from sampled points of U");
+      "Check a result: recompute U and R from its plans, and find a witness plan from "
+      "sampled points of U (by area and on its rim)");
   cmd->add_option("result", o->result, "Result file written by evaluate or plan")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--samples", o->samples, "Points of U to sample per target")
+  cmd->add_option("--samples", o->samples, "Points of U to sample per target (by area)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--rim-samples", o->rim_samples,
+                  "More points on U's rim (the triangles next to its frontier)")
+      ->check(CLI::Range(0, 1000000));
   cmd->add_option("--seed", o->seed, "Sampling seed")->check(CLI::NonNegativeNumber);
   cmd->callback([o, &exit_code] { exit_code = runVerify(*o); });
 }

@@ -17,6 +17,14 @@ class ClearanceField {
  public:
   virtual ~ClearanceField() = default;
   virtual double clearance(const Eigen::Vector3d& ras) const = 0;
+  // For a decision "is the clearance at least `needed`?": a value that is never above
+  // the clearance and is exactly as good as clearance() whenever it is below
+  // `needed`, so it decides the same way; above `needed` it may be a cheaper, looser
+  // lower bound. Fields whose clearance() is cheap return it.
+  virtual double clearanceAtLeast(const Eigen::Vector3d& ras, double needed) const {
+    (void)needed;
+    return clearance(ras);
+  }
   // Finest grid spacing of the underlying obstacle voxels, mm: the resolution
   // collision checks and funnel steps are derived from.
   virtual double resolution() const = 0;

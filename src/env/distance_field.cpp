@@ -166,6 +166,7 @@ DistanceFieldClearance::DistanceFieldClearance(ScalarVolume distances)
   const GridGeometry& grid = distances_.grid;
   index_map_ = GridIndexMap(grid);
   resolution_ = grid.spacing.minCoeff();
+  spacing_ = grid.spacing;
   last_cell_ = (grid.size - Eigen::Vector3i::Constant(2)).cwiseMax(0);
   const std::size_t strides[3] = {
       1, static_cast<std::size_t>(grid.size.x()),
@@ -174,7 +175,7 @@ DistanceFieldClearance::DistanceFieldClearance(ScalarVolume distances)
     step_[a] = grid.size[a] > 1 ? strides[a] : 0;
 }
 
-double DistanceFieldClearance::clearance(const Eigen::Vector3d& ras) const {
+double DistanceFieldClearance::interpolated(const Eigen::Vector3d& ras) const {
   const Eigen::Vector3d ijk = index_map_.indexFromRas(ras);
   if (!index_map_.withinCentres(ijk))
     return 0.0;
@@ -183,7 +184,7 @@ double DistanceFieldClearance::clearance(const Eigen::Vector3d& ras) const {
   for (int a = 0; a < 3; ++a) {
     const double x = std::max(ijk[a], 0.0);
     cell[a] = std::min(static_cast<int>(x), last_cell_[a]);
-    t[a] = x - cell[a];
+    t[a] = step_[a] == 0 ? 0.0 : x - cell[a];
   }
   const float* v = &distances_.data[distances_.grid.linearIndex(cell[0], cell[1], cell[2])];
   const std::size_t sx = step_[0];
@@ -195,6 +196,139 @@ double DistanceFieldClearance::clearance(const Eigen::Vector3d& ras) const {
   const double c01 = lerp(v[sz], v[sz + sx], t[0]);
   const double c11 = lerp(v[sz + sy], v[sz + sy + sx], t[0]);
   return lerp(lerp(c00, c10, t[1]), lerp(c01, c11, t[1]), t[2]);
+}
+
+DistanceFieldClearance::Bound DistanceFieldClearance::bound(const Eigen::Vector3d& ras) const {
+  Bound result;
+  const Eigen::Vector3d ijk = index_map_.indexFromRas(ras);
+  if (!index_map_.withinCentres(ijk))
+    return result;
+  result.inside = true;
+  // Inside an obstacle voxel (its nearest centre is one) the clearance is 0, as the
+  // k-d tree's: the voxel is solid, not a point.
+  const Eigen::Vector3i nearest = GridIndexMap::nearestVoxel(ijk).cwiseMax(0).cwiseMin(
+      distances_.grid.size - Eigen::Vector3i::Ones());
+  if (distances_.at(nearest.x(), nearest.y(), nearest.z()) == 0.0F)
+    return result;
+  int cell[3];
+  double t[3];
+  for (int a = 0; a < 3; ++a) {
+    const double x = std::max(ijk[a], 0.0);
+    cell[a] = std::min(static_cast<int>(x), last_cell_[a]);
+    t[a] = step_[a] == 0 ? 0.0 : std::min(1.0, x - cell[a]);
+  }
+  const float* v = &distances_.data[distances_.grid.linearIndex(cell[0], cell[1], cell[2])];
+  const std::size_t offsets[8] = {0,
+                                  step_[0],
+                                  step_[1],
+                                  step_[1] + step_[0],
+                                  step_[2],
+                                  step_[2] + step_[0],
+                                  step_[2] + step_[1],
+                                  step_[2] + step_[1] + step_[0]};
+  double spread = 0.0;  // S = sum_a t_a (1 - t_a) h_a^2 = sum_j w_j B_j^2
+  double farthest2 = 0.0;
+  double near[3];
+  double far[3];
+  for (int a = 0; a < 3; ++a) {
+    const double h = spacing_[a];
+    spread += t[a] * (1.0 - t[a]) * h * h;
+    near[a] = t[a] * h;
+    far[a] = (1.0 - t[a]) * h;
+    const double longest = std::max(near[a], far[a]);
+    farthest2 += longest * longest;
+  }
+  const auto lerp = [](double a, double b, double s) { return a + (b - a) * s; };
+  const double c00 = lerp(v[offsets[0]], v[offsets[1]], t[0]);
+  const double c10 = lerp(v[offsets[2]], v[offsets[3]], t[0]);
+  const double c01 = lerp(v[offsets[4]], v[offsets[5]], t[0]);
+  const double c11 = lerp(v[offsets[6]], v[offsets[7]], t[0]);
+  const double value = lerp(lerp(c00, c10, t[1]), lerp(c01, c11, t[1]), t[2]);
+  if (spread <= 0.0) {
+    result.certified = value;  // at a voxel centre (or on a grid line between two): exact
+    return result;
+  }
+  const double lipschitz = std::sqrt(spread);
+  double error = lipschitz;
+  const double lower = value - lipschitz;
+  const double farthest = std::sqrt(farthest2);
+  if (lower > farthest)
+    error = std::min(error, spread / (2.0 * (lower - farthest)));
+  result.error_bound = error;
+  result.certified = std::max(0.0, value - error);
+  return result;
+}
+
+double DistanceFieldClearance::refine(const Eigen::Vector3d& ras, const Bound& b) const {
+  if (!b.inside || b.error_bound <= kExactRefinementErrorMm ||
+      b.certified >= kExactRefinementWithinMm)
+    return b.certified;
+  // f(x) <= f(c_j) + |x - c_j| for every corner: the search radius.
+  const Eigen::Vector3d ijk = index_map_.indexFromRas(ras);
+  double upper = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < 8; ++j) {
+    int corner[3];
+    double distance2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const int base = std::min(static_cast<int>(std::max(ijk[a], 0.0)), last_cell_[a]);
+      corner[a] = std::min(base + ((j >> a) & 1), distances_.grid.size[a] - 1);
+      const double along = (ijk[a] - corner[a]) * spacing_[a];
+      distance2 += along * along;
+    }
+    upper = std::min(upper, static_cast<double>(distances_.at(corner[0], corner[1], corner[2])) +
+                                std::sqrt(distance2));
+  }
+  // The stored distances are floats: widen the search past their rounding so the
+  // nearest centre is never missed (none found keeps the certified bound).
+  const double exact = exactWithin(ras, upper * (1.0 + 1e-6) + 1e-9);
+  return exact < std::numeric_limits<double>::infinity() ? exact : b.certified;
+}
+
+double DistanceFieldClearance::clearance(const Eigen::Vector3d& ras) const {
+  return refine(ras, bound(ras));
+}
+
+double DistanceFieldClearance::clearanceAtLeast(const Eigen::Vector3d& ras, double needed) const {
+  const Bound b = bound(ras);
+  return b.certified >= needed ? b.certified : refine(ras, b);
+}
+
+double DistanceFieldClearance::exactWithin(const Eigen::Vector3d& ras, double search_mm) const {
+  const Eigen::Vector3d ijk = index_map_.indexFromRas(ras);
+  const GridGeometry& grid = distances_.grid;
+  int lo[3];
+  int hi[3];
+  for (int a = 0; a < 3; ++a) {
+    const double reach = search_mm / spacing_[a];
+    lo[a] = std::max(0, static_cast<int>(std::ceil(ijk[a] - reach)));
+    hi[a] = std::min(grid.size[a] - 1, static_cast<int>(std::floor(ijk[a] + reach)));
+  }
+  double best2 = search_mm * search_mm;
+  bool found = false;
+  for (int k = lo[2]; k <= hi[2]; ++k) {
+    const double dz = (k - ijk[2]) * spacing_[2];
+    const double dz2 = dz * dz;
+    if (dz2 > best2)
+      continue;
+    for (int j = lo[1]; j <= hi[1]; ++j) {
+      const double dy = (j - ijk[1]) * spacing_[1];
+      const double dyz2 = dz2 + dy * dy;
+      if (dyz2 > best2)
+        continue;
+      const float* row = &distances_.data[grid.linearIndex(0, j, k)];
+      for (int i = lo[0]; i <= hi[0]; ++i) {
+        if (row[i] != 0.0F)
+          continue;
+        const double dx = (i - ijk[0]) * spacing_[0];
+        const double d2 = dyz2 + dx * dx;
+        if (d2 <= best2) {
+          best2 = d2;
+          found = true;
+        }
+      }
+    }
+  }
+  return found ? std::sqrt(best2) : std::numeric_limits<double>::infinity();
 }
 
 std::unique_ptr<ClearanceField> makeDistanceFieldClearance(const LabelVolume& obstacles,

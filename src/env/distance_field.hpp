@@ -26,18 +26,31 @@ namespace bullseye {
 // Throws std::invalid_argument for an invalid mask or a negative thread count.
 ScalarVolume euclideanDistanceTransform(const LabelVolume& obstacles, int threads = 0);
 
-// Clearance by trilinear interpolation of a distance volume (typically the output
-// of euclideanDistanceTransform). Points beyond the outermost voxel centres get 0.
+// Clearance from a distance volume (typically the output of
+// euclideanDistanceTransform), as a certified lower bound of the exact distance to
+// the nearest obstacle voxel centre: every certified decision (plan collision,
+// funnel disc, surface clearance) reads it, so it must never overstate.
 //
-// Accuracy: exact at voxel centres; between them the interpolant is not the true
-// distance to the nearest obstacle centre. Near an obstacle it overestimates (the
-// distance to one centre is a convex cone), by about sum(spacing^2) / (8 r) at
-// clearance r: measured on 0.55 x 0.62 x 0.70 mm voxels, <= 0.16 mm anywhere,
-// <= 0.11 mm beyond 1 mm, <= 0.06 mm beyond 2 mm. Where the nearest obstacle
-// switches (medial axis) it underestimates, by less than half a voxel diagonal.
-// A collision test at the needle radius (0.5 mm) should therefore carry a safety
-// margin of about 0.15 mm to be as strict as the exact nearest-centre rule
-// (tests/env/test_distance_field.cpp asserts these bounds).
+// Trilinear interpolation I(x) of the exact voxel-centre distances f is exact at the
+// centres but, between them, lies above f near an obstacle (the distance to one
+// centre is a convex cone). Two proven bounds on I(x) - f(x), with t_a the
+// fractional cell position, h_a the spacing, S = sum_a t_a (1 - t_a) h_a^2 and
+// B_j the distance from x to cell corner j (docs/funnel.md section 6):
+// - Lipschitz (f is 1-Lipschitz, Jensen): I - f <= sqrt(S);
+// - curvature (the nearest obstacle's cone has Hessian <= 1/distance):
+//   I - f <= S / (2 (A - max_j B_j)) with A = I - sqrt(S) a lower bound of f, when
+//   A > max_j B_j.
+// clearance() returns I minus the smaller bound. Where that bound is loose
+// (above kExactRefinementErrorMm) and the clearance is small (below
+// kExactRefinementWithinMm, where decisions are made), it instead scans the obstacle
+// voxels within the upper bound min_j (f(c_j) + B_j) and returns the exact
+// distance. So the result is never above the exact nearest-centre distance, and is
+// within kExactRefinementErrorMm of it below kExactRefinementWithinMm (the
+// curvature bound, about sum(h^2) / (8 f), beyond: <= 0.06 mm past 3 mm on Med-RAD
+// voxels). tests/env/test_distance_field.cpp asserts both against brute force.
+// Points beyond the outermost voxel centres get 0, and so do points whose nearest
+// voxel is an obstacle voxel (the voxel is solid; the k-d tree clearance that
+// `bullseye verify` checks against has the same rule).
 //
 // Immutable; clearance() allocates nothing and is safe from many threads at once.
 class DistanceFieldClearance : public ClearanceField {
@@ -48,9 +61,19 @@ class DistanceFieldClearance : public ClearanceField {
   explicit DistanceFieldClearance(ScalarVolume distances);
 
   static constexpr double kUnboundedMm = 1e30;
+  static constexpr double kExactRefinementErrorMm = 0.02;
+  static constexpr double kExactRefinementWithinMm = 3.0;
 
   double clearance(const Eigen::Vector3d& ras) const override;
+  // The bound alone when it already reaches `needed`; the refined value otherwise.
+  double clearanceAtLeast(const Eigen::Vector3d& ras, double needed) const override;
   double resolution() const override { return resolution_; }
+  // The trilinear interpolant I(x) alone, without the error bound (it may overstate
+  // the clearance by up to about 0.16 mm on Med-RAD voxels): for tests and display.
+  double interpolated(const Eigen::Vector3d& ras) const;
+  // The exact distance from x to the nearest obstacle voxel centre within
+  // `search_mm` (+infinity if none there), by scanning the voxels.
+  double exactWithin(const Eigen::Vector3d& ras, double search_mm) const;
   std::string name() const override { return "distance-field"; }
 
   const ScalarVolume& distances() const { return distances_; }
@@ -63,6 +86,16 @@ class DistanceFieldClearance : public ClearanceField {
   // next voxel in the data (0 along an axis one voxel thick).
   Eigen::Vector3i last_cell_ = Eigen::Vector3i::Zero();
   std::size_t step_[3] = {0, 0, 0};
+  Eigen::Vector3d spacing_ = Eigen::Vector3d::Ones();
+
+  // I(x) minus the proven bound on its error. 0 outside the domain.
+  struct Bound {
+    double certified = 0.0;
+    double error_bound = 0.0;
+    bool inside = false;
+  };
+  Bound bound(const Eigen::Vector3d& ras) const;
+  double refine(const Eigen::Vector3d& ras, const Bound& b) const;
 };
 
 // The distance-field clearance of an obstacle mask (euclideanDistanceTransform,

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cmath>
 #include <memory>
 
 #include "env/clearance_field.hpp"
@@ -19,11 +20,33 @@ struct Environment {
 
   // A needle centreline point collides when its clearance is below this.
   double collisionDistance() const { return needle.radius_mm() + safety_margin_mm; }
-  bool isFree(const Eigen::Vector3d& p) const {
-    return clearance->clearance(p) >= collisionDistance();
-  }
+
   // Collision checks and funnel steps never step further than half a voxel.
   double checkStep() const { return 0.5 * clearance->resolution(); }
+
+  // Obstacles are points (voxel centres) checked only at sample points `step` apart
+  // along an arc of radius >= r_min, so a sampled check must cover the stretch
+  // between samples: a point of the arc within `reach` mm (along it) of a sample
+  // lies within sqrt(offset^2 + reach^2) + sagitta of that sample, the sagitta
+  // reach^2 / (2 r_min) bounding how far the arc leaves its tangent. The radius
+  // around the arc that a sample of clearance c certifies obstacle-free is therefore
+  // sqrt((c - sagitta)^2 - reach^2) (0 when negative).
+  double coveredRadius(double clearance_mm, double reach_mm) const {
+    const double sagitta = reach_mm * reach_mm / (2.0 * needle.min_radius_mm);
+    const double c = clearance_mm - sagitta;
+    const double covered2 = c * c - reach_mm * reach_mm;
+    return c > 0.0 && covered2 > 0.0 ? std::sqrt(covered2) : 0.0;
+  }
+  // The clearance at which coveredRadius(clearance, reach) reaches `radius`.
+  double clearanceCovering(double radius_mm, double reach_mm) const {
+    return std::sqrt(radius_mm * radius_mm + reach_mm * reach_mm) +
+           reach_mm * reach_mm / (2.0 * needle.min_radius_mm);
+  }
+  // Plan check points are checkStep() apart: each covers half a step either side.
+  bool isFree(const Eigen::Vector3d& p) const {
+    const double needed = clearanceCovering(collisionDistance(), 0.5 * checkStep());
+    return clearance->clearanceAtLeast(p, needed) >= needed;
+  }
 };
 
 }  // namespace bullseye

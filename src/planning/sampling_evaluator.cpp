@@ -45,7 +45,8 @@ SamplingEvaluator::SamplingEvaluator(std::shared_ptr<const Environment> environm
 RobustnessEvaluator::Score SamplingEvaluator::score(const Plan& plan, double elapsed_s) {
   const Environment& env = *environment_;
   const Eigen::Vector3d p1 = plan.insertionPose().position;
-  const double reach = env.clearance->clearance(p1);
+  // As the funnel's first disc: p_1's clearance less the needle radius (and margin).
+  const double reach = std::max(0.0, env.clearance->clearance(p1) - env.collisionDistance());
   std::vector<int> eligible = env.surface->trianglesWithin(p1, reach);
   last_eligible_ = eligible.size();
   last_reached_ = 0;
@@ -53,7 +54,7 @@ RobustnessEvaluator::Score SamplingEvaluator::score(const Plan& plan, double ela
   if (eligible.empty())
     return score;
 
-  PlanningProblem problem{environment_, target_, 90.0, eligible};
+  PlanningProblem problem{environment_, target_, options_.max_insertion_angle_deg, eligible};
   PlannerOptions options = planner_options_;
   options.goal_bias = options_.goal_bias;
   options.seed = Random::derive(planner_options_.seed, ++evaluations_);

@@ -16,15 +16,18 @@ struct SamplingEvaluationOptions {
   // The budget of the search being evaluated: an evaluation never runs past it
   // (elapsed_s + evaluation <= search_budget_s), so a time-boxed search stays boxed.
   double search_budget_s = std::numeric_limits<double>::infinity();
+  // The rules the funnel evaluation uses, so the comparison is fair: a plan may enter
+  // a triangle at most this far from its normal, and R is capped at p_1's clearance
+  // less the needle radius (and safety margin).
+  double max_insertion_angle_deg = 90.0;
 };
 
 // The sampling-based robustness evaluation of the paper's section V, the baseline
 // the funnel beats: for a plan found after t_i seconds, take every surface triangle
-// closer to p_1 than p_1's clearance, re-plan backward from the target with those
-// triangles as goals without stopping at the first connection, until all are
-// reached or none new was reached for 2 t_i, and report R as the distance from p_1
-// to the closest triangle that was not reached (p_1's clearance if all were).
-// Uses the same planner kind as the search it evaluates.
+// closer to p_1 than p_1's clearance less the needle radius, re-plan backward from the target with
+// those triangles as goals without stopping at the first connection, until all are reached or none
+// new was reached for 2 t_i, and report R as the distance from p_1 to the closest triangle that was
+// not reached (p_1's clearance if all were). Uses the same planner kind as the search it evaluates.
 class SamplingEvaluator : public RobustnessEvaluator {
  public:
   SamplingEvaluator(std::shared_ptr<const Environment> environment, Eigen::Vector3d target,

@@ -22,30 +22,49 @@ namespace {
 // Applies the obstacle rule at one disc and records it.
 struct FunnelBuilder {
   const Environment& environment;
+  double step;
   std::vector<FunnelSample> reversed;  // target first
   Funnel funnel;
   FunnelState state;
 
-  void addDisc(double arc_length, int section, const Pose& pose) {
-    const double clearance = environment.clearance->clearance(pose.position);
-    const double allowed = clearance - environment.collisionDistance();
+  // Returns false, recording nothing, when the disc's centre itself is not clear.
+  bool addDisc(double arc_length, int section, double curvature, const Pose& pose) {
+    const double needle = environment.collisionDistance();
+    // Decided exactly where the disc as grown, or the plan itself, would not fit.
+    const double needed = std::max(environment.clearanceCovering(state.radius + needle, step),
+                                   environment.clearanceCovering(needle, 0.5 * step));
+    const double clearance = environment.clearance->clearanceAtLeast(pose.position, needed);
+    const double allowed = environment.coveredRadius(clearance, step) - needle;
     funnel.min_plan_clearance = std::min(funnel.min_plan_clearance, clearance);
+    if (environment.coveredRadius(clearance, 0.5 * step) < needle) {
+      if (section < 0)
+        return false;
+      funnel.plan_collides = true;
+    }
     FunnelSample sample;
     sample.arc_length = arc_length;
     sample.section = section;
     sample.centre = pose.position;
     sample.tangent = pose.heading();
     sample.clearance = clearance;
-    if (allowed < 0.0 && section >= 0)
-      funnel.plan_collides = true;
+    sample.curvature = curvature;
     if (!(state.radius <= allowed)) {
-      state.radius = std::max(0.0, allowed);
-      state.beta = 0.0;
+      // The boundary upstream continues the arc of radius r_min that lands on the
+      // plan from the new radius on the slow side (internal tangency).
+      double radius = std::max(0.0, allowed);
+      const double r_min = environment.needle.min_radius_mm;
+      if (curvature > 0.0)
+        radius = std::min(radius, std::max(0.0, 2.0 * (1.0 / curvature - r_min)));
+      state.radius = radius;
+      state.beta = landingTilt(radius, curvature, r_min);
+      if (!(state.beta >= 0.0))
+        state.beta = 0.0;
       sample.shrunk = true;
     }
     sample.radius = state.radius;
     sample.beta = state.beta;
     reversed.push_back(sample);
+    return true;
   }
 };
 
@@ -102,13 +121,14 @@ Funnel computeFunnel(const Plan& plan, const Environment& environment,
     throw std::invalid_argument("funnel step must be positive");
   const double min_radius = environment.needle.min_radius_mm;
 
-  FunnelBuilder builder{environment, {}, {}, {}};
+  FunnelBuilder builder{environment, step, {}, {}, {}};
   builder.funnel.min_plan_clearance = std::numeric_limits<double>::infinity();
   const auto& sections = plan.sections();
   double section_end = plan.totalLength();
 
   // The target: the funnel converges to a point, {q_t, 0, 0} (Alg. 1 line 2).
-  builder.addDisc(section_end, static_cast<int>(sections.size()) - 1, plan.endPose());
+  builder.addDisc(section_end, static_cast<int>(sections.size()) - 1, sections.back().curvature(),
+                  plan.endPose());
   for (std::size_t idx = sections.size(); idx-- > 0;) {
     const Arc& arc = sections[idx];
     const double section_start = section_end - arc.length;
@@ -118,7 +138,8 @@ Funnel computeFunnel(const Plan& plan, const Environment& environment,
       const double next = std::max(0.0, arc.length - static_cast<double>(j) * step);
       builder.state = growFunnelBackward(builder.state, arc.curvature(), local - next, min_radius);
       local = next;
-      builder.addDisc(section_start + local, static_cast<int>(idx), arc.poseAt(local));
+      builder.addDisc(section_start + local, static_cast<int>(idx), arc.curvature(),
+                      arc.poseAt(local));
     }
     section_end = section_start;
   }
@@ -129,17 +150,27 @@ Funnel computeFunnel(const Plan& plan, const Environment& environment,
   const Pose insertion = plan.sections().front().bendingFrame();
   const auto extension_steps = static_cast<long>(std::ceil(extension / step - 1e-9));
   double back = 0.0;
+  bool blocked = false;
   for (long j = 1; j <= extension_steps; ++j) {
     const double next = std::min(extension, static_cast<double>(j) * step);
+    const FunnelState before = builder.state;
     builder.state = growFunnelBackward(builder.state, 0.0, next - back, min_radius);
-    back = next;
     Pose pose = insertion;
-    pose.position -= back * insertion.heading();
-    builder.addDisc(-back, -1, pose);
+    pose.position -= next * insertion.heading();
+    if (!builder.addDisc(-next, -1, 0.0, pose)) {
+      builder.state = before;
+      blocked = true;
+      break;
+    }
+    back = next;
   }
 
   Funnel funnel = std::move(builder.funnel);
-  funnel.extension_length = extension;
+  funnel.extension_length = back;
+  funnel.min_radius_mm = min_radius;
+  funnel.needle_length_mm = environment.needle.max_length_mm;
+  funnel.collision_distance_mm = environment.collisionDistance();
+  funnel.extension_blocked = blocked;
   funnel.samples.assign(builder.reversed.rbegin(), builder.reversed.rend());
   funnel.split_plan = splitAtShrinkRuns(plan, funnel.samples);
   return funnel;

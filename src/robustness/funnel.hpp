@@ -25,16 +25,21 @@ struct FunnelSample {
   Eigen::Vector3d tangent = Eigen::Vector3d::UnitZ();  // forward (insertion -> target)
   double radius = 0.0;                                 // d, mm
   double beta = 0.0;                                   // boundary convergence angle, radians
-  double clearance = 0.0;                              // obstacle clearance of the centre, mm
-  bool shrunk = false;  // limited by an obstacle here (Alg. 1 lines 11-13)
+  double clearance = 0.0;  // obstacle clearance of the centre (certified lower bound), mm
+  double curvature = 0.0;  // of the plan section the disc is on, 1/mm (0 on the extension)
+  bool shrunk = false;     // limited by an obstacle here (Alg. 1 lines 11-13)
 };
 
 // The funnel of a plan (Alg. 1): discs from the start of the straight extension to
 // the target, in increasing arc length.
 struct Funnel {
   std::vector<FunnelSample> samples;
-  Plan split_plan;  // the plan with a section split where each shrink run starts
-  double extension_length = 0.0;
+  Plan split_plan;                     // the plan with a section split where each shrink run starts
+  double extension_length = 0.0;       // as grown: ends before the first disc whose centre collides
+  bool extension_blocked = false;      // the extension met an obstacle before its full length
+  double min_radius_mm = 100.0;        // r_min of the needle the funnel was grown for
+  double needle_length_mm = 150.0;     // l_needle
+  double collision_distance_mm = 0.5;  // needle radius + safety margin
   bool plan_collides = false;  // some plan point is closer to an obstacle than the needle radius
   double min_plan_clearance = 0.0;
 
@@ -43,8 +48,13 @@ struct Funnel {
 };
 
 // Grows the funnel backward from the target along the plan and its straight
-// extension, shrinking it wherever a disc would come closer to an obstacle than
-// the needle radius (d <= clearance - d_needle/2 - safety margin; beta := 0 there).
+// extension, shrinking it wherever a disc, thickened by the needle, would not be
+// certified clear: d <= Environment::coveredRadius(clearance, step) - d_needle/2 -
+// safety margin, so each disc's clear ball also covers the funnel one step either
+// side of it. On a shrink beta becomes the landing tilt of the new radius
+// (insideLandingTilt), so the boundary upstream continues the arc that lands on the
+// plan (docs/funnel.md section 2). The extension ends before its first disc whose
+// centre is not clear: nothing behind an obstacle is reachable through it.
 // Throws std::invalid_argument for an empty plan or a non-positive step.
 Funnel computeFunnel(const Plan& plan, const Environment& environment,
                      const FunnelOptions& options = {});

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace bullseye {
 
@@ -81,6 +82,18 @@ FunnelState growFunnelBackward(const FunnelState& downstream, double curvature, 
   if (!(beta >= 0.0) || beta >= 0.5 * 3.14159265358979323846)
     return downstream;
   return {t, beta};
+}
+
+double landingTilt(double offset, double signed_curvature, double min_radius) {
+  const double d = std::max(0.0, offset);
+  const double k = signed_curvature;
+  if (k > 0.0 && d > 2.0 * (1.0 / k - min_radius) + 1e-12)
+    return std::numeric_limits<double>::quiet_NaN();
+  const double denominator = 2.0 * min_radius * (1.0 - k * d);
+  const double cosine = (2.0 * (min_radius - d) + k * d * d) / denominator;
+  if (!(cosine > 0.0))
+    return 0.5 * 3.14159265358979323846;
+  return std::acos(std::min(1.0, cosine));
 }
 
 double straightFunnelRadius(double s, double min_radius) {

@@ -26,6 +26,16 @@ struct FunnelState {
 FunnelState growFunnelBackward(const FunnelState& downstream, double curvature, double step,
                                double min_radius);
 
+// The tilt toward the plan, radians, of the arc of radius r_min that joins a plan
+// section tangentially from `offset` mm away in a direction where the section's
+// curvature component is `signed_curvature` (positive: the plan bends toward the
+// point). cos(tilt) = (2 (r_min - offset) + kappa offset^2) / (2 r_min (1 - kappa offset)):
+// 1 - offset / r_min when straight; internal tangency (the inside of the bend) for
+// kappa > 0, defined up to offset = 2 (1/kappa - r_min), NaN beyond; external
+// tangency for kappa < 0, the most tilt of any direction. pi/2 once the cosine
+// reaches 0.
+double landingTilt(double offset, double signed_curvature, double min_radius);
+
 // Closed form for a straight plan and beta = 0 at the target: the funnel radius at
 // distance s back from the target, r_min - sqrt(r_min^2 - s^2) for s <= r_min.
 double straightFunnelRadius(double s, double min_radius);

@@ -54,7 +54,8 @@ struct Pursuit {
   double step;
   double required;
 
-  std::optional<std::pair<Plan, double>> run(const Pose& start, double lookahead, double segment) const {
+  std::optional<std::pair<Plan, double>> run(const Pose& start, double lookahead,
+                                             double segment) const {
     const Eigen::Vector3d target = nominal.target();
     const double length = nominal.totalLength();
     Pose tip = start;
@@ -63,7 +64,8 @@ struct Pursuit {
     double worst = std::numeric_limits<double>::infinity();
     for (int iteration = 0; iteration < 600; ++iteration) {
       const SteeringArc finish = steerToPoint(tip, target);
-      if (finish.feasible(needle.min_radius_mm) && used + finish.length <= needle.max_length_mm + 1e-6) {
+      if (finish.feasible(needle.min_radius_mm) &&
+          used + finish.length <= needle.max_length_mm + 1e-6) {
         const Arc last = finish.fromPose(tip);
         const double clearance = minClearanceAlong(last, oracle, step, required);
         if (clearance >= required) {
@@ -74,12 +76,14 @@ struct Pursuit {
       const double u = closestArcLength(samples, tip.position);
       const Eigen::Vector3d aim = nominal.poseAt(std::min(length, u + lookahead)).position;
       const SteeringArc toward = steerToPoint(tip, aim);
-      if (!toward.ahead || toward.length <= 1e-9) return std::nullopt;
-      const Arc piece{tip, std::max(toward.radius, needle.min_radius_mm), std::min(segment, toward.length),
-                      toward.gamma};
+      if (!toward.ahead || toward.length <= 1e-9)
+        return std::nullopt;
+      const Arc piece{tip, std::max(toward.radius, needle.min_radius_mm),
+                      std::min(segment, toward.length), toward.gamma};
       const double clearance = minClearanceAlong(piece, oracle, step, required);
       used += piece.length;
-      if (clearance < required || used > needle.max_length_mm) return std::nullopt;
+      if (clearance < required || used > needle.max_length_mm)
+        return std::nullopt;
       worst = std::min(worst, clearance);
       path.append(piece);
       tip = piece.end();
@@ -89,6 +93,22 @@ struct Pursuit {
 };
 
 }  // namespace
+
+std::vector<int> rimTriangles(const ValidInsertionSurface& valid, const InsertionSurface& surface) {
+  std::vector<char> in_u(surface.triangleCount(), 0);
+  for (int t : valid.valid_triangles)
+    in_u[static_cast<std::size_t>(t)] = 1;
+  std::vector<int> rim;
+  for (int t : valid.valid_triangles) {
+    for (int n : surface.adjacency().neighbours(static_cast<std::size_t>(t))) {
+      if (n == MeshAdjacency::kNoNeighbour || in_u[static_cast<std::size_t>(n)] == 0) {
+        rim.push_back(t);
+        break;
+      }
+    }
+  }
+  return rim;
+}
 
 GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface& valid,
                                const InsertionSurface& surface, const ClearanceField& oracle,
@@ -119,18 +139,47 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
     return suffix_clearance[i];
   };
 
+  // Joins on the plan, then on the straight line before q_1 (nearest q_1 first).
   std::vector<double> joins;
   for (double u = 0.0; u < length; u += options.join_step_mm)
     joins.push_back(u);
   joins.push_back(length);
+  const double back_limit =
+      std::min(std::max(0.0, options.extension_mm), std::max(0.0, needle.max_length_mm - length));
+  for (double u = -options.join_step_mm; u >= -back_limit - 1e-9; u -= options.join_step_mm)
+    joins.push_back(u);
+  const Pose insertion = nominal.insertionPose();
+  const auto poseOnPlanOrLine = [&](double u) {
+    if (u >= 0.0)
+      return nominal.poseAt(u);
+    Pose pose = insertion;
+    pose.position += u * insertion.heading();
+    return pose;
+  };
+  // The line before q_1 is clear where the oracle says so.
+  const auto lineClearance = [&](double u) {
+    if (u >= 0.0)
+      return std::numeric_limits<double>::infinity();
+    double worst = std::numeric_limits<double>::infinity();
+    for (double v = u; v < 0.0; v += step)
+      worst = std::min(worst, oracle.clearance(poseOnPlanOrLine(v).position));
+    return worst;
+  };
 
   const Pursuit pursuit{nominal, nominal_samples, oracle, needle, step, required};
   const SurfacePointSampler sampler(surface.mesh(), valid.valid_triangles);
+  const std::vector<int> rim = rimTriangles(valid, surface);
+  std::optional<SurfacePointSampler> rim_sampler;
+  if (!rim.empty())
+    rim_sampler.emplace(surface.mesh(), rim);
   Random random(options.seed);
   report.worst_witness_clearance_mm = std::numeric_limits<double>::infinity();
-  for (int n = 0; n < options.samples; ++n) {
+  const int total = options.samples + (rim_sampler ? std::max(0, options.rim_samples) : 0);
+  for (int n = 0; n < total; ++n) {
     WitnessSample sample;
-    const SurfacePointSampler::Sample drawn = sampler.draw(random);
+    sample.on_rim = n >= options.samples;
+    const SurfacePointSampler::Sample drawn =
+        sample.on_rim ? rim_sampler->draw(random) : sampler.draw(random);
     sample.triangle = drawn.triangle;
     sample.point = drawn.point;
     const Eigen::Vector3d normal = surface.normal(sample.triangle);
@@ -141,26 +190,29 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
     if (parallel.col(2).dot(normal) >= min_cosine) {
       for (const double lookahead : {1e9, 40.0, 20.0, 10.0}) {
         const auto found = pursuit.run(Pose(parallel, sample.point), lookahead, 2.0);
-        if (!found) continue;
+        if (!found)
+          continue;
         sample.found = true;
         sample.witness = found->first;
         sample.min_clearance_mm = found->second;
         break;
       }
-      if (!sample.found) ++sample.rejected.pursuit_failed;
+      if (!sample.found)
+        ++sample.rejected.pursuit_failed;
     } else {
       ++sample.rejected.insertion_angle;
     }
     // Then single arcs that join the plan tangentially and follow it.
     for (double u : sample.found ? std::vector<double>{} : joins) {
-      const double rest_clearance = nominalClearanceFrom(u);
+      const double rest_clearance =
+          std::min(nominalClearanceFrom(std::max(0.0, u)), lineClearance(u));
       if (rest_clearance < required) {
         ++sample.rejected.collision;
         continue;
       }
       // An arc that ends at the plan point with the plan's heading, found by steering
       // backward from it (heading reversed) to the sample point.
-      const Pose join = nominal.poseAt(u);
+      const Pose join = poseOnPlanOrLine(u);
       const SteeringArc back = steerToPoint(join.headingReversed(), sample.point);
       if (!back.ahead || back.radius < needle.min_radius_mm * (1.0 - 1e-9)) {
         ++sample.rejected.behind_or_too_tight;
@@ -184,15 +236,19 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
       sample.min_clearance_mm = std::min(clearance, rest_clearance);
       Plan witness;
       witness.append(approach);
-      const Plan rest = nominal.tail(u);
+      if (u < 0.0)
+        witness.append(Arc{join, kStraight, -u, 0.0});
+      const Plan rest = nominal.tail(std::max(0.0, u));
       for (const Arc& section : rest.sections())
         witness.append(section);
       sample.witness = std::move(witness);
       break;
     }
     ++report.sampled;
+    report.rim_sampled += sample.on_rim ? 1 : 0;
     if (sample.found) {
       ++report.witnessed;
+      report.rim_witnessed += sample.on_rim ? 1 : 0;
       report.worst_witness_clearance_mm =
           std::min(report.worst_witness_clearance_mm, sample.min_clearance_mm);
     }

@@ -11,9 +11,13 @@
 namespace bullseye {
 
 struct GuaranteeCheckOptions {
-  int samples = 200;  // points of U, uniform by area
+  int samples = 200;      // points of U, uniform by area
+  int rim_samples = 100;  // more, on the triangles of U next to its frontier
   std::uint64_t seed = 1;
-  double join_step_mm = 0.5;  // spacing of the candidate points where a witness joins the plan
+  double join_step_mm = 0.25;  // spacing of the candidate points where a witness joins the plan
+  // Joins may also be on the straight line before q_1 (the funnel's extension), up to
+  // this far back and never past the needle length the plan leaves.
+  double extension_mm = 10.0;
   double max_insertion_angle_deg = 90.0;
   double safety_margin_mm = 0.0;
 };
@@ -21,6 +25,7 @@ struct GuaranteeCheckOptions {
 struct WitnessSample {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // on the surface, RAS mm
   int triangle = -1;
+  bool on_rim = false;  // drawn from U's rim (a triangle next to its frontier)
   bool found = false;
   Plan witness;  // insertion at `point` -> target, when found
   double min_clearance_mm = 0.0;
@@ -30,28 +35,34 @@ struct WitnessSample {
     int too_long = 0;
     int insertion_angle = 0;  // the arc would start too oblique to the surface
     int collision = 0;
-    int pursuit_failed = 0;       // steering from the plan-parallel heading did not reach the target
+    int pursuit_failed = 0;  // steering from the plan-parallel heading did not reach the target
   } rejected;
 };
 
 struct GuaranteeReport {
-  int sampled = 0;
+  int sampled = 0;  // all samples, the rim's included
   int witnessed = 0;
+  int rim_sampled = 0;
+  int rim_witnessed = 0;
   double worst_witness_clearance_mm = 0.0;  // smallest clearance along any found witness
   std::vector<WitnessSample> samples;
 
   double fraction() const { return sampled > 0 ? static_cast<double>(witnessed) / sampled : 0.0; }
 };
 
-// The funnel's guarantee, checked without the funnel code: from points sampled on U,
+// The triangles of U next to its frontier: with a neighbour outside U, or an open edge.
+std::vector<int> rimTriangles(const ValidInsertionSurface& valid, const InsertionSurface& surface);
+
+// The funnel's guarantee, checked without the funnel code: from points sampled on U
+// (by area, then again on its rim, where an over-promise shows first),
 // construct a witness plan to the target, with an insertion direction the aiming
 // device can set (within the angle of the surface normal), arcs of radius >= r_min,
 // within the needle's length, clearing every obstacle of `oracle` by the needle
 // radius (checked every half voxel). Two constructions are tried: the needle
 // entered parallel to the plan at the nearest plan point and steered toward points
 // ahead on the plan, finishing with one exact arc into the target; then single arcs
-// that join the plan tangentially and follow it to the target. `oracle` should be independent of the
-// field the funnel used (e.g. a brute-force or k-d tree field).
+// that join the plan tangentially and follow it to the target. `oracle` should be independent of
+// the field the funnel used (e.g. a brute-force or k-d tree field).
 GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface& valid,
                                const InsertionSurface& surface, const ClearanceField& oracle,
                                const NeedleParameters& needle,

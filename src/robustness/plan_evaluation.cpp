@@ -22,12 +22,14 @@ PlanEvaluation evaluatePlan(const Plan& plan, const Environment& environment,
   evaluation.funnel_ms = millisecondsSince(start);
 
   start = std::chrono::steady_clock::now();
-  evaluation.surface =
-      findValidInsertionSurface(evaluation.funnel, *environment.surface, options.surface);
+  LandingCertificate certificate(evaluation.funnel);
+  evaluation.surface = findValidInsertionSurface(evaluation.funnel, *environment.surface,
+                                                 options.surface, &certificate);
   evaluation.search_ms = millisecondsSince(start);
 
   start = std::chrono::steady_clock::now();
-  evaluation.radius = computeRobustnessRadius(evaluation.surface, environment.surface->mesh());
+  evaluation.radius = computeRobustnessRadius(evaluation.surface, *environment.surface, certificate,
+                                              options.surface, options.radius);
   evaluation.metric_ms = millisecondsSince(start);
   return evaluation;
 }

@@ -9,6 +9,7 @@ namespace bullseye {
 struct EvaluationOptions {
   FunnelOptions funnel;
   ValidSurfaceOptions surface;
+  RadiusOptions radius;
 };
 
 // A plan scored by the funnel metric: the funnel, U, and R, with the time of each stage.

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "geometry/triangle_mesh.hpp"
+#include "env/insertion_surface.hpp"
 #include "robustness/valid_insertion_surface.hpp"
 
 namespace bullseye {
@@ -14,15 +14,30 @@ struct RobustnessRadius {
   int limiting_triangle = -1;  // for RejectedTriangle
 };
 
-// Metric R (eq. 1 with eq. 2): project the rejected frontier triangles' centroids and
-// U's open mesh edges onto the plane through p_1 normal to n_1, and take the largest
-// w with ||g' - p_1|| - r_triangle > w for all of them (edges count with r = 0 at
-// their nearest projected point). Triangles never reached by the search (the far
-// wall of the airway, other branches) say nothing about reachability and are not
-// counted (DESIGN.md 3.4). When U has no invalid neighbour at all, R is the extent
-// of U in that plane. An empty U gives R = 0.
-RobustnessRadius computeRobustnessRadius(const ValidInsertionSurface& surface,
-                                         const TriangleMesh& mesh);
+struct RadiusOptions {
+  // Frontier triangles are refined until the invalid pieces that bound R are at most
+  // this large (enclosing radius), so R does not depend on the tessellation.
+  double refine_to_mm = 0.05;
+  int max_depth = 16;  // 4^depth pieces at most per triangle
+};
+
+// Metric R (eq. 1 with eq. 2): the distance, in the plane through p_1 normal to n_1,
+// from p_1 to the nearest point of the frontier that is not a valid insertion point.
+// The frontier is the rejected triangles next to U and U's open mesh edges;
+// triangles never reached by the search (the far wall of the airway, other
+// branches) say nothing about reachability and are not counted (DESIGN.md 3.4).
+// A rejected triangle is the paper's ||g' - p_1|| - r_triangle only as a first bound:
+// it is split into four (edge midpoints) while it could still bound R, the pieces
+// that pass classifyPatch are valid points, and a piece at most refine_to_mm large
+// that fails counts with ||g' - p_1|| - r_piece (projection is 1-Lipschitz, so every
+// bound is conservative). Edges count at their nearest projected point. When U has
+// no invalid neighbour at all, R is the extent of U in that plane. An empty U gives
+// R = 0.
+RobustnessRadius computeRobustnessRadius(const ValidInsertionSurface& valid,
+                                         const InsertionSurface& surface,
+                                         LandingCertificate& certificate,
+                                         const ValidSurfaceOptions& surface_options = {},
+                                         const RadiusOptions& options = {});
 
 // The projection of eq. 2: g' = g - ((g - p_1) . n_1) n_1, n_1 a unit vector.
 Eigen::Vector3d projectOntoInsertionPlane(const Eigen::Vector3d& g, const Eigen::Vector3d& p1,

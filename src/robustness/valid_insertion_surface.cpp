@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <optional>
 
 #include "geometry/angles.hpp"
 
@@ -64,12 +65,59 @@ FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point
   return where;
 }
 
+PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& centroid,
+                        double enclosing_radius, const Eigen::Vector3d& normal, double area,
+                        std::size_t hint, const ValidSurfaceOptions& options) {
+  const Funnel& funnel = certificate.funnel();
+  PatchTest test;
+  test.where = locateInFunnel(funnel, centroid, hint);
+  const double farthest = test.where.offset_mm + enclosing_radius;
+  if (!test.where.inside_length || farthest > test.where.radius_mm)
+    return test;
+  // The discs whose planes the patch reaches.
+  const std::size_t centre = test.where.sample;
+  const double foot = funnel.samples[centre].arc_length;
+  std::size_t first = centre;
+  std::size_t last = centre;
+  const auto within = [&](std::size_t k) {
+    return std::abs(funnel.samples[k].arc_length - foot) <= enclosing_radius;
+  };
+  while (first > 0 && within(first - 1))
+    --first;
+  while (last + 1 < funnel.samples.size() && within(last + 1))
+    ++last;
+  first = first > 0 ? first - 1 : first;  // one spacing more either side
+  last = last + 1 < funnel.samples.size() ? last + 1 : last;
+  const double max_angle = degreesToRadians(options.max_insertion_angle_deg) + 1e-12;
+  // The offset grows by at most r_t^2 / r_min between neighbouring discs' planes.
+  const double offset = farthest + enclosing_radius * enclosing_radius / funnel.min_radius_mm;
+  test.inside = true;
+  bool faces = area > 0.0;
+  for (std::size_t k = first; k <= last; ++k) {
+    if (offset > certificate.disc(k).offset_mm) {
+      test.inside = false;
+      return test;
+    }
+    if (faces) {
+      const double to_tangent =
+          std::acos(std::clamp(normal.dot(funnel.samples[k].tangent), -1.0, 1.0));
+      faces = to_tangent + certificate.tiltBound(k, offset) <= max_angle;
+    }
+  }
+  test.faces = faces;
+  return test;
+}
+
 ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
                                                 const InsertionSurface& surface,
-                                                const ValidSurfaceOptions& options) {
+                                                const ValidSurfaceOptions& options,
+                                                LandingCertificate* certificate) {
   ValidInsertionSurface result;
   if (funnel.samples.empty())
     return result;
+  std::optional<LandingCertificate> own;
+  if (certificate == nullptr)
+    certificate = &own.emplace(funnel);
   const TriangleMesh& mesh = surface.mesh();
   const FunnelSample& insertion = funnel.atInsertion();
   result.insertion_point = insertion.centre;
@@ -80,7 +128,6 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
     return result;
   result.insertion_normal = surface.normal(start.triangle);
 
-  const double min_cosine = std::cos(degreesToRadians(options.max_insertion_angle_deg)) - 1e-12;
   const std::size_t insertion_index = static_cast<std::size_t>(&insertion - funnel.samples.data());
 
   std::vector<char> visited(mesh.triangleCount(), 0);
@@ -95,14 +142,10 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
     queue.pop_front();
     const auto t = static_cast<std::size_t>(triangle);
     const Eigen::Vector3d g = mesh.centroid(t);
-    const FunnelLocation where = locateInFunnel(funnel, g, hint);
-    const double margin = where.radius_mm - where.offset_mm - mesh.enclosingRadius(t);
-    const bool inside = where.inside_length && margin >= 0.0;
-    // The paper's test, with the plan's direction at the nearest disc (q_1's z on
-    // the extension and at the insertion point).
-    const bool faces =
-        surface.normal(triangle).dot(funnel.samples[where.sample].tangent) >= min_cosine;
-    if (!inside || !faces) {
+    const PatchTest test = classifyPatch(*certificate, g, mesh.enclosingRadius(t),
+                                         surface.normal(triangle), mesh.area(t), hint, options);
+    const FunnelLocation& where = test.where;
+    if (!test.valid()) {
       result.rejected_triangles.push_back(triangle);
       continue;
     }

@@ -4,18 +4,20 @@
 
 #include "env/insertion_surface.hpp"
 #include "robustness/funnel.hpp"
+#include "robustness/landing_certificate.hpp"
 
 namespace bullseye {
 
 struct ValidSurfaceOptions {
-  // A triangle can be entered when its normal is within this angle of the insertion
-  // direction z of q_1 (paper IV-C uses 90 degrees: conservative, ignores curving).
+  // A point can be entered when the heading the funnel certifies there is within
+  // this angle of its triangle's normal (paper IV-C: 90 degrees).
   double max_insertion_angle_deg = 90.0;
 };
 
 // The valid insertion surface U (paper IV-C): triangles reached by a breadth-first
 // search from the triangle containing p_1 that lie wholly inside the funnel (or its
-// straight extension) and face the insertion direction.
+// straight extension) and from every point of which a heading that the funnel
+// certifies is within the insertion angle of the normal (classifyPatch).
 struct ValidInsertionSurface {
   int start_triangle = -1;
   Eigen::Vector3d insertion_point = Eigen::Vector3d::Zero();   // p_1
@@ -31,9 +33,12 @@ struct ValidInsertionSurface {
   double valid_area_mm2 = 0.0;
 };
 
+// `certificate` (of the same funnel) may be shared with computeRobustnessRadius;
+// without one a fresh one is made.
 ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
                                                 const InsertionSurface& surface,
-                                                const ValidSurfaceOptions& options = {});
+                                                const ValidSurfaceOptions& options = {},
+                                                LandingCertificate* certificate = nullptr);
 
 // Where a point lies relative to the funnel: the closest disc and the offset from its
 // centre. inside_length is false when the point lies beyond either end of the funnel.
@@ -46,5 +51,25 @@ struct FunnelLocation {
 // `hint` is a sample index near the answer (e.g. the neighbour's); a local descent
 // from it finds the closest disc.
 FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point, std::size_t hint);
+
+// The test of one planar patch of the surface (a triangle or a piece of one), given
+// its centroid, enclosing radius (about the centroid) and unit normal. Its points lie
+// in the planes of the discs within r_t (+ one spacing) of the centroid's foot on
+// the plan, at most offset + r_t from the plan there.
+//  - inside: that is within the certified offset of each of those discs
+//    (LandingCertificate), which is at most their funnel radius.
+//  - faces: the certificate's heading can be set at every point of it: the largest
+//    tilt of that heading from the disc's tangent t (tiltBound), plus the largest
+//    angle between the normal and those tangents, is within the insertion angle. A
+//    patch of zero area has no normal and never faces the needle.
+struct PatchTest {
+  FunnelLocation where;
+  bool inside = false;
+  bool faces = false;
+  bool valid() const { return inside && faces; }
+};
+PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& centroid,
+                        double enclosing_radius, const Eigen::Vector3d& normal, double area,
+                        std::size_t hint, const ValidSurfaceOptions& options);
 
 }  // namespace bullseye

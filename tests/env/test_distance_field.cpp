@@ -111,6 +111,15 @@ TEST(EuclideanDistanceTransform, RejectsInvalidInput) {
   EXPECT_THROW(euclideanDistanceTransform(LabelVolume()), std::invalid_argument);
 }
 
+// Four blobs and isolated obstacle voxels on a rotated anisotropic grid.
+LabelVolume blobsAndSpeckle(const GridGeometry& grid) {
+  LabelVolume mask = blobMask(grid, 4, 5);
+  const LabelVolume speckle = randomMask(grid, 0.0005, 6);
+  for (std::size_t v = 0; v < mask.data.size(); ++v)
+    mask.data[v] = static_cast<std::uint8_t>(mask.data[v] | speckle.data[v]);
+  return mask;
+}
+
 // Trilinear interpolation between exact voxel-centre distances against the exact
 // distance to the nearest obstacle centre, at random points off the voxel centres,
 // on 0.55 x 0.62 x 0.70 mm voxels. Two error sources, with the bounds asserted here:
@@ -122,10 +131,7 @@ TEST(EuclideanDistanceTransform, RejectsInvalidInput) {
 //   0.47 mm, always below half a voxel diagonal (0.54 mm).
 TEST(DistanceFieldClearance, TrilinearErrorAgainstBruteForceIsBounded) {
   const GridGeometry grid = anisotropicGrid({40, 36, 32}, true);
-  LabelVolume mask = blobMask(grid, 4, 5);
-  const LabelVolume speckle = randomMask(grid, 0.0005, 6);
-  for (std::size_t v = 0; v < mask.data.size(); ++v)
-    mask.data[v] = static_cast<std::uint8_t>(mask.data[v] | speckle.data[v]);
+  const LabelVolume mask = blobsAndSpeckle(grid);
   const DistanceFieldClearance field(euclideanDistanceTransform(mask));
   const BruteForceClearance oracle(mask);
   std::mt19937 rng(99);
@@ -141,7 +147,7 @@ TEST(DistanceFieldClearance, TrilinearErrorAgainstBruteForceIsBounded) {
   for (int n = 0; n < 20000; ++n) {
     const Eigen::Vector3d p = grid.rasFromIndex(Eigen::Vector3d(ui(rng), uj(rng), uk(rng)));
     const double exact = oracle.clearance(p);
-    const double over = field.clearance(p) - exact;
+    const double over = field.interpolated(p) - exact;
     over_anywhere = std::max(over_anywhere, over);
     under_anywhere = std::max(under_anywhere, -over);
     if (exact > 1.0) {
@@ -160,6 +166,76 @@ TEST(DistanceFieldClearance, TrilinearErrorAgainstBruteForceIsBounded) {
   EXPECT_LE(over_beyond_1mm, 0.12);
   EXPECT_LE(over_beyond_2mm, 0.06);
   EXPECT_LE(under_anywhere, half_diagonal);
+}
+
+// The clearance the certified decisions read: never above the exact nearest-centre
+// distance (beyond float rounding), and within the refinement tolerance of it where
+// decisions are made. Points are drawn near obstacles on purpose.
+TEST(DistanceFieldClearance, CertifiedClearanceNeverOverstatesAndStaysTight) {
+  const GridGeometry grid = anisotropicGrid({40, 36, 32}, true);
+  const LabelVolume mask = blobsAndSpeckle(grid);
+  const DistanceFieldClearance field(euclideanDistanceTransform(mask));
+  const BruteForceClearance oracle(mask);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ui(0.0, grid.size.x() - 1.0);
+  std::uniform_real_distribution<double> uj(0.0, grid.size.y() - 1.0);
+  std::uniform_real_distribution<double> uk(0.0, grid.size.z() - 1.0);
+  double worst_over = -1.0;
+  double worst_under_near = 0.0;
+  double worst_under_far = 0.0;
+  int near = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const Eigen::Vector3d p = grid.rasFromIndex(Eigen::Vector3d(ui(rng), uj(rng), uk(rng)));
+    const double exact = oracle.clearance(p);
+    const double certified = field.clearance(p);
+    worst_over = std::max(worst_over, certified - exact);
+    const Eigen::Vector3i voxel = GridIndexMap::nearestVoxel(GridIndexMap(grid).indexFromRas(p))
+                                      .cwiseMax(0)
+                                      .cwiseMin(grid.size - Eigen::Vector3i::Ones());
+    if (mask.at(voxel.x(), voxel.y(), voxel.z()) != 0) {
+      EXPECT_EQ(certified, 0.0);  // inside an obstacle voxel
+      continue;
+    }
+    if (exact < DistanceFieldClearance::kExactRefinementWithinMm) {
+      ++near;
+      worst_under_near = std::max(worst_under_near, exact - certified);
+    } else {
+      worst_under_far = std::max(worst_under_far, exact - certified);
+    }
+  }
+  std::printf(
+      "certified clearance: max over %.2e mm, max under %.4f mm below %.1f mm, %.4f "
+      "mm beyond\n",
+      worst_over, worst_under_near, DistanceFieldClearance::kExactRefinementWithinMm,
+      worst_under_far);
+  EXPECT_GT(near, 3000);
+  EXPECT_LE(worst_over, 1e-5);
+  // Where the bound is below the refinement tolerance the interpolant is kept, which
+  // can also cut a medial-axis ridge: a few hundredths more.
+  EXPECT_LE(worst_under_near, DistanceFieldClearance::kExactRefinementErrorMm + 0.03);
+  EXPECT_LE(worst_under_far, 0.5 * grid.spacing.norm());
+  // The decision query: never above the exact distance, and as tight as clearance()
+  // wherever it falls below what is needed.
+  for (int n = 0; n < 5000; ++n) {
+    const Eigen::Vector3d p = grid.rasFromIndex(Eigen::Vector3d(ui(rng), uj(rng), uk(rng)));
+    const double needed = 0.5 + 2.0 * (n % 7) / 7.0;
+    const double quick = field.clearanceAtLeast(p, needed);
+    EXPECT_LE(quick, oracle.clearance(p) + 1e-5);
+    if (quick < needed) {
+      EXPECT_DOUBLE_EQ(quick, field.clearance(p));
+    }
+  }
+  // At voxel centres the field is exact.
+  for (int k = 3; k < 30; k += 7) {
+    for (int j = 2; j < 34; j += 5) {
+      for (int i = 1; i < 39; i += 6) {
+        const Eigen::Vector3d p = grid.rasFromIndex(Eigen::Vector3d(i, j, k));
+        if (mask.at(i, j, k) == 0) {
+          EXPECT_NEAR(field.clearance(p), oracle.clearance(p), 1e-5);
+        }
+      }
+    }
+  }
 }
 
 TEST(DistanceFieldClearance, OutsideTheOutermostCentresIsZero) {

@@ -31,7 +31,7 @@ TEST(SamplingEvaluator, IsAtLeastTheFunnelOnAnOpenWall) {
   // (under a sanitizer a time-based patience reached fewer triangles).
   generous.min_patience_s = 1e9;
   generous.max_seconds = 1e9;
-  generous.max_iterations = 400000;
+  generous.max_iterations = 800000;
   SamplingEvaluator sampling(env, target, PlannerKind::Rrt, planner, generous);
   const double sampling_r = sampling.score(plan, 0.1).radius_mm;
   EXPECT_GT(sampling.lastEligible(), 100U);
@@ -43,7 +43,21 @@ TEST(SamplingEvaluator, IsAtLeastTheFunnelOnAnOpenWall) {
             << " triangles reached)\n";
   EXPECT_GT(funnel_r, 6.0);  // d(40) = 8.35 less two triangle radii of this 1 mm mesh
   EXPECT_GE(sampling_r, funnel_r);
-  EXPECT_LE(sampling_r, 12.0 + 1e-9);
+  // Capped like the funnel's first disc: p_1's clearance (12 mm) less the needle radius.
+  EXPECT_LE(sampling_r, 12.0 - env->collisionDistance() + 1e-9);
+
+  // The configured insertion angle binds the re-planning too: at 3 degrees from the
+  // normal most of the wall around p_1 cannot be entered by the arcs that reach it.
+  SamplingEvaluationOptions wide = generous;
+  wide.max_iterations = 100000;
+  SamplingEvaluationOptions strict = wide;
+  strict.max_insertion_angle_deg = 3.0;
+  SamplingEvaluator any_angle(env, target, PlannerKind::Rrt, planner, wide);
+  SamplingEvaluator narrow(env, target, PlannerKind::Rrt, planner, strict);
+  any_angle.score(plan, 0.1);
+  narrow.score(plan, 0.1);
+  EXPECT_EQ(narrow.lastEligible(), any_angle.lastEligible());
+  EXPECT_LT(narrow.lastReached(), any_angle.lastReached() / 2);
 }
 
 }  // namespace

@@ -67,8 +67,9 @@ TEST(Funnel, SphereBesideAStraightPlanShrinksItExactlyWhereExpected) {
   double first_shrink = 0.0;
   for (auto it = funnel.samples.rbegin(); it != funnel.samples.rend(); ++it) {
     const double distance = (it->centre - centre).norm() - 4.0;
-    const double allowed = distance - 0.5;
-    // The rule itself: d <= clearance - d_needle / 2, everywhere.
+    const double allowed = env.coveredRadius(distance, env.checkStep()) - 0.5;
+    // The rule itself: the disc and the needle fit in the ball the clearance
+    // certifies around the centre, with a step's reach along the plan, everywhere.
     EXPECT_LE(it->radius, allowed + 1e-9) << it->arc_length;
     const double free_growth = straightFunnelRadius(60.0 - it->arc_length, 100.0);
     if (!shrank && free_growth > allowed) {
@@ -76,7 +77,8 @@ TEST(Funnel, SphereBesideAStraightPlanShrinksItExactlyWhereExpected) {
       first_shrink = it->arc_length;
       EXPECT_TRUE(it->shrunk);
       EXPECT_NEAR(it->radius, allowed, 1e-9);
-      EXPECT_DOUBLE_EQ(it->beta, 0.0);
+      // The boundary upstream continues the arc that lands on the plan from there.
+      EXPECT_NEAR(it->beta, std::acos(1.0 - allowed / 100.0), 1e-9);
     }
     if (!shrank) {
       EXPECT_NEAR(it->radius, free_growth, 1e-9);
@@ -89,8 +91,9 @@ TEST(Funnel, SphereBesideAStraightPlanShrinksItExactlyWhereExpected) {
   double hi = 60.0;
   for (int i = 0; i < 80; ++i) {
     const double mid = 0.5 * (lo + hi);
-    const double gap = Eigen::Vector3d(8.0, 0.0, 20.0 - mid).norm() - 4.5 -
-                       straightFunnelRadius(60.0 - mid, 100.0);
+    const double gap =
+        env.coveredRadius(Eigen::Vector3d(8.0, 0.0, 20.0 - mid).norm() - 4.0, env.checkStep()) -
+        0.5 - straightFunnelRadius(60.0 - mid, 100.0);
     (gap < 0.0 ? lo : hi) = mid;
   }
   EXPECT_NEAR(first_shrink, hi, 0.25 + 1e-9);  // within one funnel step

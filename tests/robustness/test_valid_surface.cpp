@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "geometry/angles.hpp"
+#include "geometry/mesh_refinement.hpp"
 #include "robustness/funnel_growth.hpp"
 #include "robustness/guarantee_check.hpp"
 #include "robustness/plan_evaluation.hpp"
@@ -72,6 +73,52 @@ TEST(ValidSurface, FlatWallCrossedPerpendicularlyGivesTheFunnelRadius) {
   EXPECT_NEAR(e.surface.boundary_distance_mm.front(), expected, 0.5);
 }
 
+// R must not depend on the tessellation: the flat wall crossed perpendicularly by a
+// straight plan of 50.25 mm has R = d(L) = 13.54 mm, whether the wall is a fine grid,
+// two triangles of 100 mm, or a fan of 88 mm slivers like those quadric decimation
+// leaves on flat walls, once the triangles are capped at 1 mm (subdivideLongEdges,
+// as the environment builder does at twice the voxel size).
+TEST(ValidSurface, FlatWallRadiusDoesNotDependOnTheTessellation) {
+  constexpr double kLongPlan = 50.25;
+  const double expected = straightFunnelRadius(kLongPlan, 100.0);
+  ASSERT_NEAR(expected, 13.54, 0.005);
+  TriangleMesh square;
+  square.vertices = {{-50, -50, 0}, {50, -50, 0}, {50, 50, 0}, {-50, 50, 0}};
+  square.triangles = {{0, 1, 2}, {0, 2, 3}};
+  TriangleMesh fan;
+  fan.vertices.push_back(Eigen::Vector3d(0.3, -0.2, 0.0));
+  const int spokes = 240;
+  for (int i = 0; i < spokes; ++i) {
+    const double a = 2.0 * kPi * (i + 0.37) / spokes;
+    fan.vertices.emplace_back(88.0 * std::cos(a), 88.0 * std::sin(a), 0.0);
+  }
+  for (int i = 0; i < spokes; ++i)
+    fan.triangles.push_back({0, 1 + i, 1 + (i + 1) % spokes});
+  const std::vector<std::pair<std::string, TriangleMesh>> meshes = {
+      {"fine grid (0.25 mm)", testing::flatWall(25.0, 0.25)},
+      {"grid (1 mm)", testing::flatWall(25.0, 1.0)},
+      {"two triangles", subdivideLongEdges(square, 1.0)},
+      {"slivers", subdivideLongEdges(fan, 1.0)}};
+  std::vector<double> radii;
+  for (const auto& [name, mesh] : meshes) {
+    const Environment env = environmentWith(mesh);
+    const PlanEvaluation e =
+        evaluatePlan(straightFrom(Eigen::Vector3d(0.0, 0.0, 0.0), kLongPlan), env);
+    std::printf("  %s: %zu triangles, R %.3f mm (d(L) %.3f)\n", name.c_str(), mesh.triangleCount(),
+                e.radius.radius_mm, expected);
+    EXPECT_GE(e.radius.radius_mm, expected - 0.5) << name;
+    EXPECT_LE(e.radius.radius_mm, expected + 0.1) << name;
+    radii.push_back(e.radius.radius_mm);
+  }
+  const auto [lo, hi] = std::minmax_element(radii.begin(), radii.end());
+  EXPECT_LE(*hi - *lo, 0.3);
+  // Without the cap the slivers would empty the bullseye: one sliver holds p_1 and
+  // reaches far outside the funnel.
+  const PlanEvaluation raw =
+      evaluatePlan(straightFrom(Eigen::Vector3d::Zero(), kLongPlan), environmentWith(fan));
+  EXPECT_LT(raw.radius.radius_mm, 1.0);
+}
+
 TEST(ValidSurface, TiltedWallMatchesTheAnalyticBoundary) {
   const double tilt = degreesToRadians(35.0);
   const auto embed = [tilt](double u, double v) {
@@ -137,9 +184,12 @@ TEST(ValidSurface, ProjectionOntoTheInsertionPlane) {
 void expectFullGuarantee(const Environment& env, const Plan& plan, const PlanEvaluation& e) {
   GuaranteeCheckOptions options;
   options.samples = 150;
+  options.rim_samples = 100;
   const GuaranteeReport report =
       checkGuarantee(plan, e.surface, *env.surface, *env.clearance, env.needle, options);
-  EXPECT_EQ(report.sampled, 150);
+  EXPECT_EQ(report.sampled, 250);
+  EXPECT_EQ(report.rim_sampled, 100);
+  EXPECT_EQ(report.rim_witnessed, 100);
   EXPECT_EQ(report.witnessed, report.sampled);
   EXPECT_GE(report.worst_witness_clearance_mm, env.needle.radius_mm());
   for (const WitnessSample& s : report.samples) {
