@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <vtkCellArray.h>
+#include <vtkDecimatePro.h>
 #include <vtkDiscreteFlyingEdges3D.h>
 #include <vtkIdList.h>
 #include <vtkImageData.h>
@@ -14,7 +15,6 @@
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
-#include <vtkQuadricDecimation.h>
 #include <vtkSmartPointer.h>
 #include <vtkTriangle.h>
 #include <vtkUnsignedCharArray.h>
@@ -132,10 +132,16 @@ TriangleMesh extractLabelSurface(const LabelVolume& label, const LabelSurfaceOpt
         std::clamp(1.0 - target_count / static_cast<double>(local.smoothed_triangles), 0.0,
                    options.max_reduction);
     if (reduction > 0.01) {
-      vtkNew<vtkQuadricDecimation> decimate;
+      // vtkDecimatePro, not vtkQuadricDecimation: on flat walls every quadric
+      // collapse costs the same and the quadric filter takes a minute for 0.2 M
+      // triangles; topology is kept so the wall stays one manifold sheet.
+      vtkNew<vtkDecimatePro> decimate;
       decimate->SetInputData(poly);
       decimate->SetTargetReduction(reduction);
-      decimate->VolumePreservationOn();
+      decimate->PreserveTopologyOn();
+      decimate->SplittingOff();
+      decimate->BoundaryVertexDeletionOff();
+      decimate->SetFeatureAngle(30.0);
       decimate->Update();
       poly = decimate->GetOutput();
       local.reduction = reduction;

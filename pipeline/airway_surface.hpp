@@ -8,8 +8,10 @@
 namespace bullseye::pipeline {
 
 // The boundary of a label map's non-zero voxels as a triangle mesh in RAS mm: VTK's
-// discrete flying edges on the binary mask, windowed-sinc smoothing, then quadric
-// decimation toward a target edge length. VTK stays inside airway_surface.cpp.
+// discrete flying edges on the binary mask, windowed-sinc smoothing, then
+// decimation toward a target edge length (vtkDecimatePro, topology kept: quadric
+// decimation takes a minute on a flat wall, where every collapse costs the same).
+// VTK stays inside airway_surface.cpp.
 // The result is closed where the label is (the mask is padded with background) and
 // its winding is whatever VTK gives: orient it with orientOutOfLumen().
 struct LabelSurfaceOptions {

@@ -1,9 +1,17 @@
 #include "airway_surface.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
+
+#include "geometry/mesh_refinement.hpp"
+#include "robustness/funnel_growth.hpp"
+#include "robustness/plan_evaluation.hpp"
+#include "support/analytic_clearance.hpp"
+#include "surface_tools.hpp"
 
 namespace bullseye::pipeline {
 namespace {
@@ -70,6 +78,42 @@ TEST(LabelSurface, CoarseSamplingDropsWhatIsThinnerThanHalfABlock) {
   EXPECT_EQ(extractLabelSurface(tube, options).triangleCount(), 0U);
   options.sample_step = 0;
   EXPECT_THROW(extractLabelSurface(tube, options), std::invalid_argument);
+}
+
+// R must not depend on the tessellation, with bullseye's own mesh too: the wall of a
+// 100 x 100 mm airway block (0.5 mm voxels) through flying edges, smoothing,
+// decimation, orientation and the builder's edge cap, crossed perpendicularly by a
+// straight plan of 50.25 mm in free space, gives R = d(L) = 13.54 mm (less at most
+// 0.5 mm). Decimation of this flat wall used to take over a minute (quadric
+// decimation) and leave slivers up to 88 mm long that emptied U.
+TEST(LabelSurface, FlatAirwayWallGivesTheFunnelRadius) {
+  GridGeometry g;
+  g.size = {200, 200, 30};
+  g.spacing = {0.5, 0.5, 0.5};
+  g.origin = {-49.75, -49.75, -10.0};
+  LabelVolume lumen(g, 0);
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < g.size.y(); ++j)
+      for (int i = 0; i < g.size.x(); ++i)
+        lumen.at(i, j, k) = 1;
+  const double wall_z = g.origin.z() + 19.5 * g.spacing.z();
+  TriangleMesh mesh = extractLabelSurface(lumen);
+  const OrientationResult orientation = orientOutOfLumen(mesh, lumen, 0.6);
+  EXPECT_GT(orientation.outward_fraction, 0.99);
+  mesh = subdivideLongEdges(std::move(mesh), 2.0 * g.spacing.minCoeff());
+  Environment env;
+  env.clearance = std::make_shared<testing::SphereClearance>(
+      std::vector<testing::SphereClearance::Sphere>{}, 0.5);
+  env.surface = std::make_shared<InsertionSurface>(std::move(mesh));
+  Plan plan;
+  plan.append(Arc{Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.3, -0.2, wall_z)), kStraight,
+                  50.25, 0.0});
+  const PlanEvaluation e = evaluatePlan(plan, env);
+  const double expected = straightFunnelRadius(50.25, 100.0);
+  std::printf("  flat airway wall: %zu triangles, R %.3f mm (d(L) %.3f)\n",
+              env.surface->triangleCount(), e.radius.radius_mm, expected);
+  EXPECT_GE(e.radius.radius_mm, expected - 0.5);
+  EXPECT_LE(e.radius.radius_mm, expected + 0.1);
 }
 
 }  // namespace
