@@ -9,11 +9,13 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(ZLIB REQUIRED)
 find_path(KAINJOW_MUSTACHE_INCLUDE_DIR kainjow/mustache.hpp REQUIRED)
 
 add_library(bullseye_pipeline STATIC
   versions.cpp
   itk_bridge.cpp
+  compressed_stream.cpp
   image_io.cpp
   case_file.cpp
   stage_stats.cpp
@@ -62,7 +64,7 @@ target_include_directories(bullseye_pipeline SYSTEM PRIVATE ${ITK_INCLUDE_DIRS}
                                                             "${KAINJOW_MUSTACHE_INCLUDE_DIR}")
 target_link_libraries(bullseye_pipeline
   PUBLIC bullseye_core bullseye_render nlohmann_json::nlohmann_json
-  PRIVATE ${ITK_LIBRARIES} ${VTK_LIBRARIES} assimp::assimp yaml-cpp spdlog::spdlog)
+  PRIVATE ${ITK_LIBRARIES} ${VTK_LIBRARIES} assimp::assimp yaml-cpp spdlog::spdlog ZLIB::ZLIB)
 target_compile_definitions(bullseye_pipeline PRIVATE BULLSEYE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 bullseye_set_warnings(bullseye_pipeline)
 

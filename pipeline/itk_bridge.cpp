@@ -13,6 +13,9 @@
 #include <itkGDCMSeriesFileNames.h>
 #include <itkImage.h>
 #include <itkImageFileReader.h>
+
+#include "compressed_stream.hpp"
+
 #include <itkImageFileWriter.h>
 #include <itkImageSeriesReader.h>
 #include <itkImageSeriesWriter.h>
@@ -22,6 +25,8 @@
 #include <itkNrrdImageIO.h>
 #include <itkNumericSeriesFileNames.h>
 #include <itkVectorImage.h>
+#include <cstring>
+#include <fstream>
 
 #include "errors.hpp"
 
@@ -100,6 +105,44 @@ const char* formatName(Format format) {
   return "image";
 }
 
+// vox_offset of a single-file NIfTI-1 or NIfTI-2 header: where the voxel data start.
+std::uint64_t niftiDataOffset(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  unsigned char header[540] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof header);
+  const auto size = static_cast<std::size_t>(in.gcount());
+  const auto little32 = [&](std::size_t at) {
+    return static_cast<std::uint32_t>(header[at]) |
+           (static_cast<std::uint32_t>(header[at + 1]) << 8) |
+           (static_cast<std::uint32_t>(header[at + 2]) << 16) |
+           (static_cast<std::uint32_t>(header[at + 3]) << 24);
+  };
+  const auto swap32 = [](std::uint32_t v) {
+    return (v >> 24) | ((v >> 8) & 0xff00U) | ((v << 8) & 0xff0000U) | (v << 24);
+  };
+  if (size < 352)
+    return 352;
+  std::uint32_t sizeof_hdr = little32(0);
+  const bool swapped = sizeof_hdr != 348 && sizeof_hdr != 540;
+  if (swapped)
+    sizeof_hdr = swap32(sizeof_hdr);
+  if (sizeof_hdr == 348) {  // NIfTI-1: float vox_offset at byte 108
+    std::uint32_t bits = little32(108);
+    if (swapped)
+      bits = swap32(bits);
+    float offset = 0.0F;
+    std::memcpy(&offset, &bits, sizeof offset);
+    return offset >= 352.0F && offset < 1e12F ? static_cast<std::uint64_t>(offset) : 352;
+  }
+  if (sizeof_hdr == 540 && size >= 176) {  // NIfTI-2: int64 vox_offset at byte 168
+    std::uint64_t offset = 0;
+    for (int b = 7; b >= 0; --b)
+      offset = (offset << 8) | header[168 + (swapped ? 7 - b : b)];
+    return offset >= 544 ? offset : 544;
+  }
+  return 352;
+}
+
 // The IO of a file to read, with its header read and checked.
 itk::ImageIOBase::Pointer openChecked(const fs::path& file, bool allow_components,
                                       std::size_t max_voxels) {
@@ -126,12 +169,24 @@ itk::ImageIOBase::Pointer openChecked(const fs::path& file, bool allow_component
     fail(file,
          std::string("not a readable ") + formatName(format) + " file (corrupt or truncated?)");
   }
+  // ITK decodes a damaged gzip stream as far as it goes without a word.
+  verifyCompressedImage(file);
   io->SetFileName(file.string());
   try {
     io->ReadImageInformation();
   } catch (const itk::ExceptionObject& e) {
     fail(file, std::string("cannot read the ") + formatName(format) +
                    " header: " + oneLine(e.GetDescription()));
+  }
+  // An uncompressed single-file image must hold the bytes its header promises.
+  if (format == Format::Nifti && !startsWithGzip(file)) {
+    const std::uint64_t expected = niftiDataOffset(file) + io->GetImageSizeInBytes();
+    const std::uint64_t actual = fs::file_size(file, ec);
+    if (!ec && actual < expected) {
+      fail(file, "is truncated: " + std::to_string(actual) + " bytes, but its header promises " +
+                     std::to_string(expected) + " (voxel data from byte " +
+                     std::to_string(niftiDataOffset(file)) + ")");
+    }
   }
   const unsigned int dims = io->GetNumberOfDimensions();
   // Trailing axes of size one (a "4D" file holding one volume) are harmless.

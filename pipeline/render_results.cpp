@@ -71,7 +71,7 @@ json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
       render::OffscreenContext::create(options.width, options.height, options.platform);
   ms["context"] = millisecondsSince(context_start);
 
-  StagedOutput staged(dir);
+  StagedOutput staged(dir, "render", options.force);
   json targets = json::array();
   std::map<std::string, int> stems;
   for (const render::TargetScene& target : inputs.targets) {

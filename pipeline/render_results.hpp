@@ -34,6 +34,7 @@ struct RenderOptions {
   render::OverviewViewOptions overview;
   render::SliceViewOptions slices;
   render::ChartViewOptions chart;
+  bool force = false;  // move a foreign destination aside (StagedOutput) instead of refusing
 };
 
 // Loads the inputs (loadRenderInputs) and renders them into `dir`; returns the index.

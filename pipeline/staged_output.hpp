@@ -5,14 +5,25 @@
 
 namespace bullseye::pipeline {
 
-// An output folder written all-or-nothing: everything goes into a hidden staging
-// folder beside the destination, and commit() renames it into place. An existing
-// destination is replaced only by a complete new one; a run that fails or is
-// interrupted before commit() leaves the destination as it was (the destructor
-// removes the staging folder).
+// The one output-folder policy of every bullseye command that writes a folder.
+//
+// - Every such folder carries a manifest, bullseye-output.json (format, command,
+//   time, version). A destination is replaced only if it is missing, empty, or
+//   carries that manifest (or is an earlier bullseye output: a bullseye-demo.txt, a
+//   bullseye results.json or renders index.json, or a bullseye phantom.json). Anything else is refused with bullseye::InputError
+//   (exit 2) naming the folder; with `force` it is moved aside to a sibling
+//   DEST.moved-YYYYmmdd-HHMMSS at commit, never deleted.
+// - A lock file beside the destination (.DEST.lock, holding the writer's pid) keeps
+//   two runs from writing the same destination at once: the second is refused
+//   while the first is alive; a lock left by a dead process is taken over.
+// - Everything is written into a hidden staging folder beside the destination, and
+//   commit() renames it into place: a run that fails or is interrupted before
+//   commit() leaves the destination as it was. The destructor removes the staging
+//   folder and the lock; SIGINT and SIGTERM do the same (registerForCleanup).
+// - A parent folder that cannot be written to is bad input (exit 2).
 class StagedOutput {
  public:
-  explicit StagedOutput(std::filesystem::path destination);
+  StagedOutput(std::filesystem::path destination, std::string command, bool force = false);
   ~StagedOutput();
   StagedOutput(const StagedOutput&) = delete;
   StagedOutput& operator=(const StagedOutput&) = delete;
@@ -20,17 +31,45 @@ class StagedOutput {
   // Where to write now.
   const std::filesystem::path& dir() const { return staging_; }
   const std::filesystem::path& destination() const { return destination_; }
-  // Moves the staging folder to the destination; throws std::runtime_error naming
-  // the folder when it cannot.
+  // Writes the manifest and moves the staging folder to the destination (moving a
+  // foreign one aside first, with force); throws std::runtime_error naming the
+  // folder when it cannot.
   void commit();
+  // Where a foreign destination was moved by commit(), if it was.
+  const std::filesystem::path& movedAside() const { return moved_aside_; }
 
  private:
   std::filesystem::path destination_;
   std::filesystem::path staging_;
+  std::filesystem::path lock_;
+  std::string command_;
+  bool force_ = false;
+  bool foreign_ = false;
   bool committed_ = false;
+  std::filesystem::path moved_aside_;
 };
+
+inline constexpr const char* kOutputManifest = "bullseye-output.json";
+
+// Whether `folder` is one bullseye may replace: missing, empty, or bullseye's own.
+bool isReplaceableOutput(const std::filesystem::path& folder);
+
+// Throws bullseye::InputError naming the folder unless isReplaceableOutput; for
+// commands that write into their folder in place (a resumable experiment).
+void requireReplaceableOutput(const std::filesystem::path& folder);
+
+// Writes the manifest into `folder` (atomically).
+void writeOutputManifest(const std::filesystem::path& folder, const std::string& command);
 
 // Writes a file through a temporary sibling and a rename: readers never see half of it.
 void writeFileAtomically(const std::filesystem::path& file, const std::string& content);
+
+// SIGINT, SIGTERM and SIGHUP remove the registered paths (staging folders, locks)
+// before the process ends with the signal. installInterruptCleanup() must run in
+// main before any other thread starts: it blocks those signals in every thread and
+// handles them on one of its own.
+void installInterruptCleanup();
+void registerForCleanup(const std::filesystem::path& path);
+void unregisterForCleanup(const std::filesystem::path& path);
 
 }  // namespace bullseye::pipeline

@@ -138,10 +138,14 @@ if(NOT BULLSEYE_CORE_ONLY)
     COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;inspect;${PROJECT_BINARY_DIR}/test-output/no-such-case.yaml"
             -DEXPECT_CODE=2 "-DEXPECT_TEXT=no-such-case.yaml: case file not found"
             -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+  add_test(NAME cli_output_policy
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_output_policy.sh"
+            $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-output-policy")
+  set_tests_properties(cli_output_policy PROPERTIES LABELS integration TIMEOUT 300)
   set(_phantom_cli_dir "${PROJECT_BINARY_DIR}/test-output/cli-phantom")
   add_test(NAME cli_phantom_refuses_foreign_folder_without_leftovers
     COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;phantom;--out;${_phantom_cli_dir}/not-a-phantom;--no-dicom"
-            -DEXPECT_CODE=2 "-DEXPECT_TEXT=not a phantom folder" "-DSETUP_DIR=${_phantom_cli_dir}"
+            -DEXPECT_CODE=2 "-DEXPECT_TEXT=holds files bullseye did not write" "-DSETUP_DIR=${_phantom_cli_dir}"
             "-DCHECK_DIR=${_phantom_cli_dir}"
             -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
   add_test(NAME cli_phantom_then_inspect

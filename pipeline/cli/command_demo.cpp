@@ -37,19 +37,6 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// The demo replaces its own earlier output only, never a folder of something else.
-void checkDestination(const fs::path& out) {
-  std::error_code ec;
-  if (!fs::exists(out, ec))
-    return;
-  if (!fs::is_directory(out, ec))
-    throw InputError(out.string() + ": exists and is not a folder");
-  if (fs::is_empty(out, ec) || fs::exists(out / "bullseye-demo.txt", ec))
-    return;
-  throw InputError(out.string() +
-                   ": not a bullseye demo folder (no bullseye-demo.txt); choose another --out");
-}
-
 // Paths inside the staging folder become paths inside the final folder.
 void relocatePaths(nlohmann::json& j, const std::string& from, const std::string& to) {
   if (j.is_string()) {
@@ -73,8 +60,7 @@ std::string safeFileName(const std::string& name) {
 int runDemo(const DemoCommandOptions& o) {
   const auto start = Clock::now();
   const fs::path destination = fs::absolute(o.out).lexically_normal();
-  checkDestination(destination);
-  pipeline::StagedOutput output(destination);
+  pipeline::StagedOutput output(destination, "demo");
   const fs::path staging = fs::absolute(output.dir());
 
   std::cerr << "bullseye demo (research use only): synthetic phantom, " << o.budget_s
@@ -160,7 +146,7 @@ void addDemoCommand(CLI::App& app, int& exit_code) {
       "demo",
       "Generate the phantom, plan its targets, write the HTML report and exports; prints the "
       "report's path");
-  cmd->add_option("--out", o->out, "Output folder (replaced only if it holds an earlier demo)")
+  cmd->add_option("--out", o->out, "Output folder (replaced only if bullseye wrote it)")
       ->capture_default_str();
   cmd->add_option("--budget", o->budget_s, "Planning seconds per target")
       ->check(CLI::Range(0.1, 3600.0))

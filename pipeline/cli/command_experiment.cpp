@@ -7,6 +7,7 @@
 #include "experiment.hpp"
 #include "image.hpp"
 #include "offscreen_context.hpp"
+#include "staged_output.hpp"
 #include "views.hpp"
 
 namespace bullseye::cli {
@@ -51,6 +52,13 @@ void runExperimentCommand(const ExperimentCommandOptions& o) {
   options.seed = static_cast<std::uint64_t>(o.seed);
   options.threads = o.threads;
   const std::filesystem::path out(o.out);
+  // Written in place (finished runs are kept for a resume), so never into a folder
+  // of someone else's: an earlier experiment (runs/) or a bullseye output only.
+  std::error_code ec;
+  if (!std::filesystem::is_directory(out / "runs", ec))
+    pipeline::requireReplaceableOutput(out);
+  std::filesystem::create_directories(out, ec);
+  pipeline::writeOutputManifest(out, "experiment");
   std::cerr << "Experiment on " << case_file.source.string() << " into " << out.string()
             << " (finished runs found there are kept) ...\n";
   const std::size_t ran = pipeline::runExperiment(

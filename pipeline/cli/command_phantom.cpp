@@ -5,6 +5,7 @@
 
 #include "cli/commands.hpp"
 #include "phantom.hpp"
+#include "staged_output.hpp"
 
 namespace bullseye::cli {
 
@@ -15,6 +16,7 @@ struct PhantomCommandOptions {
   std::uint64_t seed = 1;
   std::string size = "small";
   bool no_dicom = false;
+  bool force = false;
 };
 
 void runPhantom(const PhantomCommandOptions& o) {
@@ -23,8 +25,10 @@ void runPhantom(const PhantomCommandOptions& o) {
   options.seed = o.seed;
   options.size = pipeline::parsePhantomSize(o.size);
   options.write_dicom = !o.no_dicom;
+  pipeline::StagedOutput output(o.out, "phantom", o.force);
   const pipeline::Phantom phantom = pipeline::generatePhantom(options);
-  pipeline::writePhantom(phantom, o.out, options);
+  pipeline::writePhantom(phantom, output.dir(), options);
+  output.commit();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "Wrote a " << o.size << " phantom (seed " << o.seed << ", "
             << phantom.ct.grid.describe() << ", " << phantom.airway_branches.size()
@@ -39,7 +43,7 @@ void addPhantomCommand(CLI::App& app) {
   auto options = std::make_shared<PhantomCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "phantom", "Generate a synthetic chest CT with label maps and a ready case.yaml");
-  cmd->add_option("--out", options->out, "Output folder (replaced if it holds an earlier phantom)")
+  cmd->add_option("--out", options->out, "Output folder (replaced only if bullseye wrote it)")
       ->required();
   cmd->add_option("--seed", options->seed, "Random seed (deterministic output per seed)")
       ->capture_default_str();
@@ -47,6 +51,9 @@ void addPhantomCommand(CLI::App& app) {
       ->check(CLI::IsMember({"small", "full"}))
       ->capture_default_str();
   cmd->add_flag("--no-dicom", options->no_dicom, "Skip the DICOM series");
+  cmd->add_flag("--force", options->force,
+                "If --out holds files bullseye did not write, move them aside instead of "
+                "refusing");
   cmd->callback([options] { runPhantom(*options); });
 }
 

@@ -36,6 +36,7 @@ struct PlanCommandOptions {
   bool verbose = false;
   bool no_render = false;
   bool no_report = false;
+  bool force = false;
 };
 
 // One line per target at most once a second, plus every improvement in verbose mode.
@@ -79,7 +80,7 @@ int runPlan(const PlanCommandOptions& o) {
       !o.out.empty() ? std::filesystem::path(o.out) : case_file.output;
   if (out_dir.empty())
     throw InputError(case_file.source.string() + ": no output folder (give --out or `output:`)");
-  pipeline::StagedOutput output(out_dir);
+  pipeline::StagedOutput output(out_dir, "plan", o.force);
   auto log = spdlog::basic_logger_mt("plan", (output.dir() / "bullseye.log").string());
   log->set_level(spdlog::level::info);
   log->info("case {} ({})", case_file.case_id, case_file.source.string());
@@ -143,6 +144,10 @@ int runPlan(const PlanCommandOptions& o) {
   log->flush();
   spdlog::drop(log->name());
   output.commit();
+  if (!output.movedAside().empty()) {
+    std::cerr << "Moved the folder that was at " << output.destination().string() << " to "
+              << output.movedAside().string() << " (--force; nothing was deleted)\n";
+  }
 
   std::cout << "Results: " << (output.destination() / "results.json").string() << '\n';
   if (!o.no_report)
@@ -181,6 +186,9 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--threads", o->threads, "Targets planned at once (0 = all cores)")
       ->check(CLI::Range(0, 256));
   cmd->add_flag("--quiet", o->quiet, "No progress output");
+  cmd->add_flag("--force", o->force,
+                "If --out holds files bullseye did not write, move them aside (to "
+                "OUT.moved-TIME) instead of refusing");
   cmd->add_flag("--verbose", o->verbose, "Report every improvement");
   cmd->add_flag("--no-render", o->no_render, "Do not render images");
   cmd->add_flag("--no-report", o->no_report, "Do not write the HTML report");

@@ -20,6 +20,7 @@ struct RenderCommandOptions {
   std::string size = "1024x1024";
   std::string platform = "auto";
   std::string case_file;
+  bool force = false;
 };
 
 void parseSize(const std::string& text, int& width, int& height) {
@@ -48,6 +49,7 @@ void runRender(const RenderCommandOptions& o) {
   parseSize(o.size, options.width, options.height);
   options.platform = render::parseEglPlatform(o.platform);
   options.inputs.case_file = o.case_file;
+  options.force = o.force;
   const nlohmann::json index = pipeline::renderResults(results, options, o.out);
   std::size_t files = 0;
   for (const auto& target : index["targets"])
@@ -69,6 +71,9 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("result", o->result, "Result file (results.json, bullseye-results/1)")
       ->required();
   cmd->add_option("--out", o->out, "Output folder (PNGs and index.json)")->required();
+  cmd->add_flag("--force", o->force,
+                "If --out holds files bullseye did not write, move them aside instead of "
+                "refusing");
   cmd->add_option("--views", o->views, "Comma-separated views: bullseye,overview,slices,chart")
       ->capture_default_str();
   cmd->add_option("--size", o->size, "Image size WIDTHxHEIGHT in pixels")->capture_default_str();

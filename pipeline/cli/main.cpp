@@ -7,9 +7,12 @@
 #include "cli/exit_codes.hpp"
 #include "errors.hpp"
 #include "offscreen_context.hpp"
+#include "staged_output.hpp"
 #include "version.hpp"
 
 int main(int argc, char** argv) {
+  // Before any thread starts: an interrupted run removes its staging folders and locks.
+  bullseye::pipeline::installInterruptCleanup();
   CLI::App app{
       "bullseye: robust start positions for steerable-needle lung biopsy (research use only)"};
   app.set_version_flag("--version", "bullseye " + bullseye::softwareVersion() + " (" +

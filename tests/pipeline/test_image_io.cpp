@@ -45,6 +45,62 @@ TEST(ImageIo, LabelMapsRoundTripInRasThroughEveryFormat) {
   }
 }
 
+// A label map large enough that its compressed stream spans many blocks, with
+// structure so the compression is not trivial.
+LabelVolume stripedLabels() {
+  GridGeometry g;
+  g.size = Eigen::Vector3i(90, 80, 70);
+  g.spacing = Eigen::Vector3d(0.6, 0.6, 0.8);
+  LabelVolume v(g, 0);
+  for (std::size_t i = 0; i < v.data.size(); ++i)
+    v.data[i] = static_cast<std::uint8_t>((i * 2654435761U >> 13) % 7 == 0 ? 1 : 0);
+  return v;
+}
+
+std::string readBytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Damaged compressed inputs are refused, naming the file, instead of being read as
+// far as they decode: cut to half, 20 bytes overwritten in the middle (the gzip CRC
+// fails), and garbage appended; for .nii.gz and for gzip-encoded .nrrd.
+TEST(ImageIo, TruncatedOrCorruptCompressedImagesAreRefused) {
+  TempDir dir("image-io-damage");
+  const LabelVolume v = stripedLabels();
+  for (const char* name : {"v.nii.gz", "v.nrrd"}) {
+    SCOPED_TRACE(name);
+    const fs::path whole = dir / name;
+    writeLabelVolume(v, whole);
+    EXPECT_EQ(readLabelVolume(whole).data, v.data);
+    const std::string bytes = readBytes(whole);
+    ASSERT_GT(bytes.size(), 2000U);
+    const fs::path cut = dir / (std::string("cut-") + name);
+    writeFile(cut, bytes.substr(0, bytes.size() / 2));
+    expectInputError([&] { readLabelVolume(cut); }, {cut.string(), "compressed data is truncated"});
+    std::string damaged = bytes;
+    for (std::size_t i = 0; i < 20; ++i)
+      damaged[damaged.size() / 2 + i] = static_cast<char>(damaged[damaged.size() / 2 + i] ^ 0x5a);
+    const fs::path bad = dir / (std::string("bad-") + name);
+    writeFile(bad, damaged);
+    expectInputError([&] { readLabelVolume(bad); }, {bad.string(), "compressed data is corrupt"});
+    const fs::path tail = dir / (std::string("tail-") + name);
+    writeFile(tail, bytes + "trailing garbage");
+    expectInputError([&] { readLabelVolume(tail); }, {tail.string(), "compressed data is"});
+  }
+}
+
+// An uncompressed NIfTI must hold the voxel bytes its header promises.
+TEST(ImageIo, TruncatedUncompressedNiftiIsRefused) {
+  TempDir dir("image-io-short");
+  const fs::path whole = dir / "v.nii";
+  writeLabelVolume(stripedLabels(), whole);
+  const std::string bytes = readBytes(whole);
+  const fs::path cut = dir / "cut.nii";
+  writeFile(cut, bytes.substr(0, bytes.size() - 1000));
+  expectInputError([&] { readLabelVolume(cut); }, {cut.string(), "is truncated", "promises"});
+}
+
 TEST(ImageIo, ItkLpsBecomesRasOnRead) {
   // A NRRD header written by hand in LPS: origin (1, 2, 3), axes identity in LPS.
   TempDir dir("image-io");

@@ -1,0 +1,28 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+
+namespace bullseye::pipeline {
+
+// Input integrity for compressed images: readers such as ITK's NIfTI and NRRD IO
+// accept a gzip stream cut short or with damaged bytes and return what they could
+// decode (a label map with half its vessels, issue 12). These checks decode the
+// whole stream first.
+
+// Verifies that `file` from byte `offset` on is complete gzip data: every member
+// decodes, its CRC-32 and length trailer match, and nothing but further members
+// follow. Throws bullseye::InputError naming the file and what is wrong (truncated,
+// corrupt, trailing bytes). Returns the decoded size in bytes.
+std::uint64_t verifyGzipData(const std::filesystem::path& file, std::uint64_t offset = 0);
+
+// Whether the file starts (at `offset`) with the gzip magic bytes 1f 8b.
+bool startsWithGzip(const std::filesystem::path& file, std::uint64_t offset = 0);
+
+// Checks the compressed data of an image file before it is decoded: a gzip file
+// (.nii.gz, or any file starting with the gzip magic), or an NRRD whose header
+// says `encoding: gzip` (attached data, or a detached `data file:`). Other files
+// are left to the format reader. Throws bullseye::InputError as verifyGzipData.
+void verifyCompressedImage(const std::filesystem::path& file);
+
+}  // namespace bullseye::pipeline

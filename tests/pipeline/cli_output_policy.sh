@@ -1,0 +1,70 @@
+#!/bin/sh
+# The output policy, tried as a user would (issue 12): bullseye never deletes or
+# overwrites a folder it did not write, refuses a second writer, and leaves nothing
+# behind when interrupted. Usage: cli_output_policy.sh BULLSEYE WORKDIR
+set -u
+bullseye="$1"
+work="$2"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+rm -rf "$work" && mkdir -p "$work" || fail "cannot make $work"
+cd "$work" || fail "cannot enter $work"
+"$bullseye" phantom --out phantom --seed 2 --no-dicom > /dev/null || fail "phantom"
+plan() { "$bullseye" plan phantom/case.yaml --budget 5 --iterations 300 --threads 1 --no-render --no-report --quiet "$@"; }
+
+# 1. A folder of someone else's is refused, untouched, with one line and exit 2.
+mkdir -p thesis && echo "four years of work" > thesis/thesis.txt
+plan --out thesis > out1.txt 2> err1.txt
+code=$?
+[ "$code" -eq 2 ] || fail "foreign --out: exit $code, expected 2 ($(cat err1.txt))"
+[ "$(wc -l < err1.txt)" -eq 1 ] || fail "foreign --out: stderr is not one line: $(cat err1.txt)"
+grep -q "holds files bullseye did not write" err1.txt || fail "foreign --out: message: $(cat err1.txt)"
+[ "$(cat thesis/thesis.txt)" = "four years of work" ] || fail "foreign --out: thesis.txt changed"
+[ "$(ls -A thesis)" = "thesis.txt" ] || fail "foreign --out: files added: $(ls -A thesis)"
+ls -A | grep -q "partial\|\.lock" && fail "foreign --out: leftovers: $(ls -A)"
+
+# 2. --out . in a folder with files is refused too.
+(cd thesis && plan --out . > /dev/null 2>&1)
+[ $? -eq 2 ] || fail "--out . was not refused"
+[ -f thesis/thesis.txt ] || fail "--out . touched the folder"
+
+# 3. --force moves it aside, never deletes it.
+plan --out thesis --force > out3.txt 2> err3.txt || fail "--force: exit $? ($(cat err3.txt))"
+[ -f thesis/results.json ] && [ -f thesis/bullseye-output.json ] || fail "--force: no output"
+aside=$(ls -d thesis.moved-* 2> /dev/null | head -n 1)
+[ -n "$aside" ] && [ "$(cat "$aside/thesis.txt")" = "four years of work" ] ||
+  fail "--force: the foreign folder was not kept aside"
+grep -q "nothing was deleted" err3.txt || fail "--force: not said where it went"
+
+# 4. bullseye's own output is replaced, without --force.
+plan --out thesis > /dev/null 2>&1 || fail "replacing its own output failed"
+[ "$(ls -d thesis.moved-* | wc -l)" -eq 1 ] || fail "its own output was moved aside"
+
+# 5. A second writer is refused while the first lives (a lock held by this shell).
+echo $$ > .planned.lock
+plan --out planned > /dev/null 2> err5.txt
+code=$?
+[ "$code" -eq 2 ] || fail "locked: exit $code, expected 2"
+grep -q "another bullseye run (pid $$)" err5.txt || fail "locked: message: $(cat err5.txt)"
+[ ! -e planned ] || fail "locked: the destination was written"
+# A lock left by a process that is gone is taken over.
+echo 999999 > .planned.lock
+plan --out planned > /dev/null 2>&1 || fail "stale lock: not taken over"
+[ ! -e .planned.lock ] || fail "stale lock: not released"
+
+# 6. SIGTERM and SIGINT mid-run leave no staging folder, no lock, no destination.
+for sig in TERM INT; do
+  "$bullseye" plan phantom/case.yaml --out "interrupted-$sig" --budget 60 --threads 1 --quiet \
+    --no-render --no-report > /dev/null 2>&1 &
+  pid=$!
+  for _ in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20; do
+    ls -A | grep -q "interrupted-$sig.partial" && break
+    sleep 0.25
+  done
+  sleep 1
+  kill -s "$sig" "$pid"
+  wait "$pid"
+  code=$?
+  [ "$code" -ne 0 ] || fail "SIG$sig: the run claimed success"
+  ls -A | grep -q "interrupted-$sig" && fail "SIG$sig: leftovers: $(ls -A | grep interrupted)"
+done
+echo "output policy: all checks passed"
