@@ -16,9 +16,22 @@ option(BULLSEYE_CORE_ONLY "Build and test only bullseye_core (needs Eigen alone)
 option(BULLSEYE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(BULLSEYE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(BULLSEYE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BULLSEYE_FUZZ "Build the libFuzzer harnesses of the input parsers (clang; core and parsers only)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(BullseyeWarnings)
+
+if(BULLSEYE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BULLSEYE_FUZZ needs clang (CXX=clang++): libFuzzer")
+  endif()
+  # The parsers are built on their own: no ITK, VTK, renderer or tests.
+  set(BULLSEYE_CORE_ONLY ON CACHE BOOL "" FORCE)
+  set(BULLSEYE_BUILD_TESTS OFF CACHE BOOL "" FORCE)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 if(BULLSEYE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -47,6 +60,7 @@ if(BULLSEYE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(fuzz)
 
 if(BULLSEYE_BUILD_BENCHMARKS AND NOT BULLSEYE_CORE_ONLY)
   find_package(benchmark QUIET)

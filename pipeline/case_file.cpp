@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -430,6 +431,36 @@ class CaseReader {
   fs::path base_;
 };
 
+// A key given twice in one mapping: YAML forbids it, and yaml-cpp would silently use
+// the first, so a case edited by hand could plan with a value the user overrode.
+// Aliases can make the node graph cyclic (`a: &x [*x]`): nesting is bounded.
+void requireUniqueKeys(const YAML::Node& node, const std::string& display_name,
+                       const std::string& path, int depth = 0) {
+  constexpr int kMaxDepth = 32;
+  if (depth > kMaxDepth) {
+    throw InputError(display_name + ": " + (path.empty() ? "(top level)" : path) +
+                     ": nested deeper than " + std::to_string(kMaxDepth) +
+                     " levels (a recursive YAML alias?)");
+  }
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      requireUniqueKeys(node[i], display_name, path + "[" + std::to_string(i) + "]", depth + 1);
+    return;
+  }
+  if (!node.IsMap())
+    return;
+  std::set<std::string> seen;
+  for (const auto& entry : node) {
+    const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string("?");
+    const std::string full = path.empty() ? key : path + "." + key;
+    if (!seen.insert(key).second) {
+      throw InputError(display_name + ": line " + std::to_string(entry.first.Mark().line + 1) +
+                       ": key '" + full + "' is given twice");
+    }
+    requireUniqueKeys(entry.second, display_name, full, depth + 1);
+  }
+}
+
 }  // namespace
 
 CaseFile parseCaseFile(const std::string& yaml_text, const fs::path& base_dir,
@@ -441,6 +472,7 @@ CaseFile parseCaseFile(const std::string& yaml_text, const fs::path& base_dir,
     throw InputError(display_name + ": not valid YAML: line " + std::to_string(e.mark.line + 1) +
                      ": " + e.msg);
   }
+  requireUniqueKeys(root, display_name, "");
   try {
     return CaseReader(display_name, base_dir).read(root);
   } catch (const YAML::Exception& e) {

@@ -84,40 +84,6 @@ std::vector<std::int16_t> toInt16(const std::vector<float>& data) {
   return out;
 }
 
-// Key/value pairs ("key:=value") of a NRRD header; fields are skipped.
-std::map<std::string, std::string> nrrdKeyValues(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    fail(file, "file not found");
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("NRRD", 0) != 0)
-    fail(file, "not a NRRD file");
-  std::map<std::string, std::string> pairs;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r')
-      line.pop_back();
-    if (line.empty())
-      break;  // end of the header
-    if (line[0] == '#')
-      continue;
-    const auto kv = line.find(":=");
-    if (kv != std::string::npos)
-      pairs[line.substr(0, kv)] = line.substr(kv + 2);
-  }
-  return pairs;
-}
-
-int intValue(const fs::path& file, const std::string& key, const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const int v = std::stoi(text, &used);
-    if (used == text.size())
-      return v;
-  } catch (const std::exception&) {
-  }
-  fail(file, "header key " + key + " is not an integer: '" + text + "'");
-}
-
 }  // namespace
 
 LabelVolume readLabelVolume(const fs::path& file, const ImageReadOptions& options) {
@@ -156,29 +122,10 @@ std::vector<SegmentInfo> readSegmentInfo(const fs::path& seg_nrrd) {
   std::error_code ec;
   if (!fs::exists(seg_nrrd, ec))
     fail(seg_nrrd, "file not found");
-  const auto pairs = nrrdKeyValues(seg_nrrd);
-  std::vector<SegmentInfo> segments;
-  for (int n = 0;; ++n) {
-    const std::string prefix = "Segment" + std::to_string(n) + "_";
-    const auto name = pairs.find(prefix + "Name");
-    const auto id = pairs.find(prefix + "ID");
-    if (name == pairs.end() && id == pairs.end())
-      break;
-    SegmentInfo s;
-    s.id = id != pairs.end() ? id->second : "Segment_" + std::to_string(n);
-    s.name = name != pairs.end() ? name->second : s.id;
-    const auto value = pairs.find(prefix + "LabelValue");
-    s.label_value =
-        value != pairs.end() ? intValue(seg_nrrd, prefix + "LabelValue", value->second) : 1;
-    // Files before Slicer 4.11 keep one segment per layer and have no Layer key.
-    const auto layer = pairs.find(prefix + "Layer");
-    s.layer = layer != pairs.end() ? intValue(seg_nrrd, prefix + "Layer", layer->second) : n;
-    segments.push_back(s);
-  }
-  if (segments.empty()) {
-    fail(seg_nrrd, "no Segment0_Name in the NRRD header: not a 3D Slicer segmentation");
-  }
-  return segments;
+  std::ifstream in(seg_nrrd, std::ios::binary);
+  if (!in)
+    fail(seg_nrrd, "file not found");
+  return parseSegmentHeader(in, seg_nrrd.string());
 }
 
 LabelVolume readSegment(const fs::path& seg_nrrd, const std::string& segment_name,

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "env/voxel_grid.hpp"
+#include "seg_nrrd_header.hpp"
 
 namespace bullseye::pipeline {
 
@@ -37,13 +38,8 @@ GridGeometry readImageGrid(const std::filesystem::path& file);
 // Series instance UIDs of the DICOM files in a folder (sorted).
 std::vector<std::string> dicomSeriesUids(const std::filesystem::path& folder);
 
-// 3D Slicer segmentation (.seg.nrrd): segments from the header's SegmentN_* keys.
-struct SegmentInfo {
-  std::string id;    // SegmentN_ID
-  std::string name;  // SegmentN_Name
-  int label_value = 1;
-  int layer = 0;
-};
+// 3D Slicer segmentation (.seg.nrrd): segments from the header's SegmentN_* keys
+// (parseSegmentHeader).
 std::vector<SegmentInfo> readSegmentInfo(const std::filesystem::path& seg_nrrd);
 // The voxels of the named segment as a 0/1 label map. Single-layer (3D) files and
 // multi-layer (4D, one layer per list axis entry) files are supported.

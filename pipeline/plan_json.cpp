@@ -162,14 +162,43 @@ PlanFile planFromJson(const json& j, const std::string& source, double target_to
   return file;
 }
 
-json readJsonFile(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": cannot open the file");
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(file.string() + ": not valid JSON (" + std::string(e.what()) + ")");
+namespace {
+
+// JSON has no NaN or infinity, but a number too large for a double (1e999) parses
+// to one: refuse it rather than plan with it.
+void requireFiniteNumbers(const json& j, const std::string& file, const std::string& path) {
+  if (j.is_number_float() && !std::isfinite(j.get<double>()))
+    throw InputError(file + ": " + (path.empty() ? "/" : path) + ": not a finite number");
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.items())
+      requireFiniteNumbers(value, file, path + "/" + key);
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i)
+      requireFiniteNumbers(j[i], file, path + "/" + std::to_string(i));
   }
+}
+
+}  // namespace
+
+json parseJsonText(const std::string& text, const std::string& source) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e999).
+    throw InputError(source + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  requireFiniteNumbers(j, source, "");
+  return j;
+}
+
+json readJsonFile(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw InputError(file.string() + ": cannot open the file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parseJsonText(text.str(), file.string());
 }
 
 PlanFile readPlanFile(const std::filesystem::path& file) {

@@ -28,7 +28,10 @@ PlanFile planFromJson(const nlohmann::json& json, const std::string& source,
 PlanFile readPlanFile(const std::filesystem::path& file);
 void writePlanFile(const std::filesystem::path& file, const PlanFile& plan);
 
-// Reads a JSON file; throws InputError "<file>: ..." when missing or malformed.
+// JSON text -> document; throws bullseye::InputError naming `source` for text that is
+// not JSON, holds a number beyond a double (1e999) or one that is not finite.
+nlohmann::json parseJsonText(const std::string& text, const std::string& source);
+// The same for a file; also when it is missing.
 nlohmann::json readJsonFile(const std::filesystem::path& file);
 
 // Small JSON helpers shared by the result writers.

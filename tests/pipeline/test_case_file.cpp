@@ -113,6 +113,17 @@ TEST(CaseFile, WrongTypesAndRangesNameTheKey) {
   expectInputError([] { parseCaseFile("case_id: [x\n", "/"); }, {"not valid YAML"});
 }
 
+TEST(CaseFile, AKeyGivenTwiceIsAnError) {
+  expectInputError([] { parseCaseFile(std::string(kMinimal) + "case_id: again\n", "/"); },
+                   {"case.yaml", "line 6", "key 'case_id' is given twice"});
+  expectInputError(
+      [] { parseCaseFile(std::string(kMinimal) + "needle: {r_min_mm: 100, r_min_mm: 50}\n", "/"); },
+      {"key 'needle.r_min_mm' is given twice"});
+  // A recursive alias (found by fuzz_case_file: it overflowed the stack).
+  expectInputError([] { parseCaseFile("case_id: &x [a, *x]\n", "/"); },
+                   {"case_id", "nested deeper than", "recursive YAML alias"});
+}
+
 TEST(CaseFile, ExpandsEnvironmentVariablesWithDefaults) {
   ::setenv("BULLSEYE_TEST_DIR", "/srv/data", 1);
   ::unsetenv("BULLSEYE_UNSET_DIR");

@@ -195,6 +195,20 @@ TEST(ImageIo, BadFilesGiveOneLineNamingTheFile) {
           std::string(8, '\1'));
   expectInputError([&] { readLabelVolume(dir / "zero.nrrd"); }, {"zero.nrrd", "spacing"});
 
+  // A skewed (not orthonormal) direction, and an origin that is not a number.
+  writeFile(dir / "skew.nrrd",
+            "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspace: left-posterior-superior\n"
+            "space directions: (1,0,0) (0.5,1,0) (0,0,1)\nencoding: raw\n\n" +
+                std::string(8, '\1'));
+  expectInputError([&] { readLabelVolume(dir / "skew.nrrd"); },
+                   {"skew.nrrd", "direction is not orthonormal"});
+  writeFile(
+      dir / "nan.nrrd",
+      "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspace: left-posterior-superior\n"
+      "space directions: (1,0,0) (0,1,0) (0,0,1)\nspace origin: (nan,0,0)\nencoding: raw\n\n" +
+          std::string(8, '\1'));
+  expectInputError([&] { readLabelVolume(dir / "nan.nrrd"); }, {"nan.nrrd"});
+
   // An empty label map, and one over the voxel limit.
   LabelVolume empty = sampleLabels();
   std::fill(empty.data.begin(), empty.data.end(), 0);
