@@ -157,6 +157,12 @@ StagedOutput::StagedOutput(fs::path destination, std::string command, bool force
   foreign_ = !isReplaceableOutput(destination_);
   if (foreign_ && !force_)
     requireReplaceableOutput(destination_);
+  // Missing parent folders are made, as `mkdir -p` would.
+  fs::create_directories(destination_.parent_path(), ec);
+  if (ec) {
+    throw InputError(destination_.string() + ": cannot create its parent folder " +
+                     destination_.parent_path().string() + ": " + ec.message());
+  }
   lock_ = takeLock(destination_);
   registerForCleanup(lock_);
   staging_ = hiddenSibling(destination_, "partial");
