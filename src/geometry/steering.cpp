@@ -6,6 +6,19 @@
 
 namespace bullseye {
 
+bool canSteerTo(const Pose& tip, const Eigen::Vector3d& point, double min_radius) {
+  // The same arithmetic as steerToPoint, without the two arctangents.
+  const Eigen::Vector3d v = point - tip.position;
+  const double along = v.dot(tip.heading());
+  if (!(along > 0.0))
+    return false;
+  const double offset = (v - along * tip.heading()).norm();
+  const double chord_sq = v.squaredNorm();
+  if (offset <= 1e-12 * std::sqrt(chord_sq))
+    return kStraight >= min_radius;
+  return chord_sq / (2.0 * offset) >= min_radius;
+}
+
 SteeringArc steerToPoint(const Pose& tip, const Eigen::Vector3d& point) {
   SteeringArc arc;
   const Eigen::Vector3d v = point - tip.position;

@@ -23,4 +23,8 @@ struct SteeringArc {
 // Degenerate when the point coincides with the tip: a zero-length straight arc.
 SteeringArc steerToPoint(const Pose& tip, const Eigen::Vector3d& point);
 
+// steerToPoint(tip, point).feasible(min_radius), cheaper: the planner asks it of
+// every node it examines and builds the arc only for those that pass.
+bool canSteerTo(const Pose& tip, const Eigen::Vector3d& point, double min_radius);
+
 }  // namespace bullseye

@@ -130,7 +130,7 @@ std::optional<BackwardForest::Candidate> BackwardForest::nearest(const Eigen::Ve
       point,
       [&](int id) {
         const Node& node = nodes_[static_cast<std::size_t>(id)];
-        if (node.cost >= max_length)
+        if (node.cost >= max_length || !canSteerTo(node.pose, point, min_radius))
           return std::numeric_limits<double>::infinity();
         const SteeringArc arc = steerToPoint(node.pose, point);
         if (!arc.feasible(min_radius) || arc.length <= 1e-9)

@@ -9,9 +9,9 @@ namespace bullseye {
 namespace {
 constexpr int kLeafSize = 8;
 
-double boxDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  const Eigen::Vector3d d = (lo - p).cwiseMax(p - hi).cwiseMax(0.0);
-  return d.norm();
+double boxDistanceSquared(const Eigen::Vector3d& p, const Eigen::Vector3d& lo,
+                          const Eigen::Vector3d& hi) {
+  return (lo - p).cwiseMax(p - hi).cwiseMax(0.0).squaredNorm();
 }
 }  // namespace
 
@@ -65,17 +65,20 @@ int NodeIndex::build(int begin, int end) {
 }
 
 void NodeIndex::consider(std::size_t k, Search& state) const {
-  if (state.budget == 0 || (positions_[k] - state.query).norm() >= state.best.distance)
+  // Squared distances: no square root for the many points the bound rules out.
+  if (state.budget == 0 || (positions_[k] - state.query).squaredNorm() >= state.bound_squared)
     return;
   --state.budget;
   const double d = state.metric(ids_[k]);
-  if (d < state.best.distance || (d == state.best.distance && ids_[k] < state.best.id))
+  if (d < state.best.distance || (d == state.best.distance && ids_[k] < state.best.id)) {
     state.best = {ids_[k], d};
+    state.bound_squared = d * d;
+  }
 }
 
 void NodeIndex::search(int index, Search& state) const {
   const KdNode& node = nodes_[static_cast<std::size_t>(index)];
-  if (state.budget == 0 || boxDistance(state.query, node.lo, node.hi) >= state.best.distance)
+  if (state.budget == 0 || boxDistanceSquared(state.query, node.lo, node.hi) >= state.bound_squared)
     return;
   if (node.left < 0) {
     for (int i = node.begin; i < node.end; ++i)
@@ -85,14 +88,14 @@ void NodeIndex::search(int index, Search& state) const {
   const KdNode& l = nodes_[static_cast<std::size_t>(node.left)];
   const KdNode& r = nodes_[static_cast<std::size_t>(node.right)];
   const bool left_first =
-      boxDistance(state.query, l.lo, l.hi) <= boxDistance(state.query, r.lo, r.hi);
+      boxDistanceSquared(state.query, l.lo, l.hi) <= boxDistanceSquared(state.query, r.lo, r.hi);
   search(left_first ? node.left : node.right, state);
   search(left_first ? node.right : node.left, state);
 }
 
 NodeIndex::Nearest NodeIndex::nearest(const Eigen::Vector3d& query, const Metric& metric,
                                       std::size_t max_evaluations) const {
-  Search state{query, metric, max_evaluations, {}};
+  Search state{query, metric, max_evaluations, {}, std::numeric_limits<double>::infinity()};
   // Recent points first: they are few, and often the nearest to where the tree grows.
   for (std::size_t k = indexed_; k < positions_.size(); ++k)
     consider(k, state);

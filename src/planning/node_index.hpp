@@ -47,6 +47,7 @@ class NodeIndex {
     const Metric& metric;
     std::size_t budget;
     Nearest best;
+    double bound_squared;  // best.distance squared
   };
   void search(int node, Search& state) const;
   void consider(std::size_t k, Search& state) const;

@@ -58,6 +58,31 @@ TEST(Steering, PointsBehindOrTooTightAreInfeasible) {
   EXPECT_FALSE(tight.feasible(100.0));
 }
 
+// The planner filters nodes with canSteerTo and builds arcs only for those that
+// pass: the two must agree everywhere, the straight, behind and coincident cases too.
+TEST(Steering, CanSteerToAgreesWithTheArcsFeasibility) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> coord(-60.0, 60.0);
+  const Pose tip(Eigen::AngleAxisd(-1.1, Eigen::Vector3d(2, -1, 3).normalized()).toRotationMatrix(),
+                 Eigen::Vector3d(-5, 7, 12));
+  const double radii[] = {0.0, 20.0, 60.0, 100.0, 400.0};
+  int feasible = 0;
+  for (int i = 0; i < 4000; ++i) {
+    Eigen::Vector3d point = tip.position + Eigen::Vector3d(coord(rng), coord(rng), coord(rng));
+    if (i % 10 == 0)
+      point = tip.position + coord(rng) * tip.heading();  // on the heading line, ahead or behind
+    if (i == 1)
+      point = tip.position;
+    for (double r : radii) {
+      const bool expected = steerToPoint(tip, point).feasible(r);
+      EXPECT_EQ(canSteerTo(tip, point, r), expected) << "point " << i << ", r_min " << r;
+      feasible += expected ? 1 : 0;
+    }
+  }
+  EXPECT_GT(feasible, 2000);  // both outcomes occur
+  EXPECT_LT(feasible, 18000);
+}
+
 TEST(Steering, CoincidentPointIsAZeroLengthArc) {
   const SteeringArc arc = steerToPoint(Pose(), Eigen::Vector3d::Zero());
   EXPECT_DOUBLE_EQ(arc.length, 0.0);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 #include "geometry/random.hpp"
@@ -44,6 +45,66 @@ TEST(NodeIndex, MatchesBruteForceUnderAnArbitraryMetric) {
     }
   }
   EXPECT_EQ(index.size(), 3000U);
+}
+
+// Degenerate layouts: a plane, a line of repeated values, coincident points. Leaves
+// that cannot split must still be found, and every point must stay reachable.
+TEST(NodeIndex, MatchesBruteForceOnCoincidentAndCoplanarPoints) {
+  Random random(5);
+  NodeIndex index;
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 2000; ++i) {
+    Eigen::Vector3d p(std::floor(random.uniform(0, 4)), random.uniform(-10, 10), 0.0);
+    if (i % 3 == 0)
+      p = Eigen::Vector3d(1.0, 2.0, 0.0);  // a third of all points on one spot
+    points.push_back(p);
+    index.insert(i, p);
+    if (i % 41 != 0)
+      continue;
+    for (int q = 0; q < 10; ++q) {
+      const Eigen::Vector3d query(random.uniform(-1, 5), random.uniform(-12, 12),
+                                  random.uniform(-1, 1));
+      const auto metric = [&](int id) {
+        return (points[static_cast<std::size_t>(id)] - query).norm() + 0.001 * (1 + id % 7);
+      };
+      int best = -1;
+      double best_d = std::numeric_limits<double>::infinity();
+      for (int k = 0; k <= i; ++k) {
+        if (metric(k) < best_d) {
+          best_d = metric(k);
+          best = k;
+        }
+      }
+      EXPECT_EQ(index.nearest(query, metric).id, best);
+    }
+  }
+}
+
+TEST(NodeIndex, ABudgetedSearchIsDeterministic) {
+  const auto fill = [](NodeIndex& index) {
+    Random random(9);
+    for (int i = 0; i < 5000; ++i)
+      index.insert(i, Eigen::Vector3d(random.uniform(-50, 50), random.uniform(-50, 50),
+                                      random.uniform(-50, 50)));
+  };
+  NodeIndex a;
+  NodeIndex b;
+  fill(a);
+  fill(b);
+  const Eigen::Vector3d query(3, 4, 5);
+  const auto metric = [&](int id) {
+    (void)id;
+    return 100.0;  // >= every Euclidean distance here: nothing is pruned by it
+  };
+  int examined = 0;
+  const auto counting = [&](int id) {
+    ++examined;
+    return metric(id);
+  };
+  const NodeIndex::Nearest first = a.nearest(query, counting, 10);
+  EXPECT_EQ(examined, 10);
+  EXPECT_EQ(b.nearest(query, metric, 10).id, first.id);
+  EXPECT_GE(first.id, 0);
 }
 
 TEST(NodeIndex, EmptyIndexFindsNothing) {
