@@ -16,6 +16,7 @@ add_library(bullseye_pipeline STATIC
   versions.cpp
   itk_bridge.cpp
   compressed_stream.cpp
+  image_completeness.cpp
   seg_nrrd_header.cpp
   image_io.cpp
   case_file.cpp

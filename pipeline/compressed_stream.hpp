@@ -19,10 +19,7 @@ std::uint64_t verifyGzipData(const std::filesystem::path& file, std::uint64_t of
 // Whether the file starts (at `offset`) with the gzip magic bytes 1f 8b.
 bool startsWithGzip(const std::filesystem::path& file, std::uint64_t offset = 0);
 
-// Checks the compressed data of an image file before it is decoded: a gzip file
-// (.nii.gz, or any file starting with the gzip magic), or an NRRD whose header
-// says `encoding: gzip` (attached data, or a detached `data file:`). Other files
-// are left to the format reader. Throws bullseye::InputError as verifyGzipData.
-void verifyCompressedImage(const std::filesystem::path& file);
+// The same for one zlib stream (MetaImage's CompressedData), checked by its Adler-32.
+std::uint64_t verifyZlibData(const std::filesystem::path& file, std::uint64_t offset = 0);
 
 }  // namespace bullseye::pipeline

@@ -226,6 +226,19 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
     }
     lung = cropVolume(lung, lo, hi);
     airways = cropVolume(airways, lo, hi);
+    // A segmentation with nothing near the lung is of another patient, another
+    // frame, or the wrong file: refused, not planned around.
+    const auto requireNearLung = [&](const LabelVolume& cropped, const Job& job) {
+      if (countNonZero(cropped) == 0) {
+        std::ostringstream margin;
+        margin << options.crop_margin_mm;
+        throw InputError(job.source->describe() + ": segmentations." + job.role +
+                         " has no voxel within " + margin.str() +
+                         " mm of the lung (segmentations.lung): another patient, another "
+                         "frame, or the wrong file?");
+      }
+    };
+    requireNearLung(airways, jobs[0]);
     out.domain_grid = lung.grid;
     out.lung_voxels = countNonZero(lung);
     // Obstacles: vessels OR outside the lung [OR fissures] OR extra obstacles.
@@ -238,6 +251,8 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
       if (is_target || !use)
         continue;
       LabelVolume cropped = cropVolume(jobs[j].volume, lo, hi);
+      if (countNonZero(jobs[j].volume) != 0)  // an empty optional map is not misplaced
+        requireNearLung(cropped, jobs[j]);
       if (jobs[j].role == "vessels" && c.obstacles.min_vessel_diameter_mm > 0.0)
         cropped = openWithBall(cropped, 0.5 * c.obstacles.min_vessel_diameter_mm, options.threads);
       for (std::size_t i = 0; i < cropped.data.size(); ++i) {

@@ -147,6 +147,14 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
     const double width = env->surface->lumenWidth(result.best_plan->insertionPose().position);
     return std::isfinite(width) ? json(width) : json(nullptr);
   };
+  // A run interrupted while its record was written leaves bullseye's own hidden
+  // partial file (.NAME.partial-N) in runs/: gone before the runs start again.
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(out / "runs", ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() > 1 && name[0] == '.' && name.find(".json.partial-") != std::string::npos)
+      fs::remove(entry.path(), ec);
+  }
   std::vector<Job> pending;
   for (const Job& j : jobs) {
     if (!finished(j))

@@ -1,5 +1,3 @@
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -15,6 +13,7 @@
 
 #include "errors.hpp"
 #include "exports.hpp"
+#include "staged_output.hpp"
 
 namespace bullseye::pipeline {
 
@@ -91,14 +90,8 @@ std::unique_ptr<aiScene> makeScene(const TriangleMesh& mesh, const std::vector<R
   return scene;
 }
 
-std::string readAll(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 // 3D Slicer takes the frame of a mesh file from "SPACE=RAS" in its header.
-void markSpaceRas(const fs::path& file, const std::string& ext) {
-  std::string bytes = readAll(file);
+void markSpaceRas(std::string& bytes, const std::string& ext) {
   if (ext == ".stl" && bytes.size() >= 84) {
     std::string header = "SPACE=RAS bullseye mesh, millimetres";
     header.resize(80, ' ');
@@ -109,11 +102,7 @@ void markSpaceRas(const fs::path& file, const std::string& ext) {
     if (eol == std::string::npos)
       return;
     bytes.insert(eol + 1, "comment SPACE=RAS\ncomment bullseye mesh, RAS millimetres\n");
-  } else {
-    return;
   }
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  out << bytes;
 }
 
 }  // namespace
@@ -227,18 +216,19 @@ void writeMeshFile(const fs::path& file, const TriangleMesh& mesh,
     throw std::invalid_argument(file.string() + ": one colour per vertex expected");
   if (file.has_parent_path())
     fs::create_directories(file.parent_path());
-  const fs::path partial = file.parent_path() / ("." + file.stem().string() + ".partial-" +
-                                                 std::to_string(::getpid()) + ext);
   const std::unique_ptr<aiScene> scene = makeScene(mesh, colours);
   Assimp::Exporter exporter;
-  if (exporter.Export(scene.get(), format, partial.string()) != aiReturn_SUCCESS) {
-    std::error_code ec;
-    fs::remove(partial, ec);
-    throw std::runtime_error(file.string() +
-                             ": cannot write the mesh: " + exporter.GetErrorString());
+  // Exported to memory and written by bullseye, so that a failed write (a full disk)
+  // is seen: assimp's file exporters do not report one.
+  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), format);
+  if (blob == nullptr || blob->next != nullptr) {
+    throw OutputError(
+        file.string() + ": cannot write the mesh: " +
+        (blob == nullptr ? exporter.GetErrorString() : "the exporter made more than one file"));
   }
-  markSpaceRas(partial, ext);
-  fs::rename(partial, file);
+  std::string bytes(static_cast<const char*>(blob->data), blob->size);
+  markSpaceRas(bytes, ext);
+  writeFileAtomically(file, bytes);
 }
 
 }  // namespace bullseye::pipeline

@@ -2,11 +2,15 @@
 // itk_bridge.hpp). Every ITK type stays in this file.
 #include "itk_bridge.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <numeric>
 #include <sstream>
 
 #include <itkGDCMImageIO.h>
@@ -14,7 +18,7 @@
 #include <itkImage.h>
 #include <itkImageFileReader.h>
 
-#include "compressed_stream.hpp"
+#include "image_completeness.hpp"
 
 #include <itkImageFileWriter.h>
 #include <itkImageSeriesReader.h>
@@ -51,6 +55,54 @@ std::string oneLine(const std::string& text) {
     s.pop_back();
   return s;
 }
+
+// The reason for a failed write: the system's, when the last call left one that
+// explains it (ITK's own text does not say "disk full"), else what ITK said.
+std::string writeFailure(const std::string& itk_said) {
+  const int error = errno;
+  if (error == ENOSPC || error == EDQUOT || error == EROFS || error == EACCES || error == EIO)
+    return std::strerror(error);
+  return itk_said;
+}
+
+// Holds back what the image libraries print on stderr while a file is written
+// (niftilib's "** ERROR: NWAD: wrote only ..."): it is dropped, and a failure is
+// reported once, as an exception. The pipe does not block: a write never waits on it.
+class StderrCapture {
+ public:
+  StderrCapture() {
+    std::fflush(stderr);
+    if (::pipe2(pipe_, O_NONBLOCK | O_CLOEXEC) != 0)
+      return;
+    saved_ = ::dup(STDERR_FILENO);
+    if (saved_ < 0 || ::dup2(pipe_[1], STDERR_FILENO) < 0) {
+      restore();
+      return;
+    }
+  }
+  ~StderrCapture() { restore(); }
+  StderrCapture(const StderrCapture&) = delete;
+  StderrCapture& operator=(const StderrCapture&) = delete;
+
+ private:
+  void restore() {
+    const int error = errno;
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, STDERR_FILENO);
+      ::close(saved_);
+      saved_ = -1;
+    }
+    for (int& fd : pipe_) {
+      if (fd >= 0)
+        ::close(fd);
+      fd = -1;
+    }
+    errno = error;
+  }
+  int pipe_[2] = {-1, -1};
+  int saved_ = -1;
+};
 
 std::string lowerName(const fs::path& file) {
   std::string name = file.filename().string();
@@ -105,44 +157,6 @@ const char* formatName(Format format) {
   return "image";
 }
 
-// vox_offset of a single-file NIfTI-1 or NIfTI-2 header: where the voxel data start.
-std::uint64_t niftiDataOffset(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  unsigned char header[540] = {};
-  in.read(reinterpret_cast<char*>(header), sizeof header);
-  const auto size = static_cast<std::size_t>(in.gcount());
-  const auto little32 = [&](std::size_t at) {
-    return static_cast<std::uint32_t>(header[at]) |
-           (static_cast<std::uint32_t>(header[at + 1]) << 8) |
-           (static_cast<std::uint32_t>(header[at + 2]) << 16) |
-           (static_cast<std::uint32_t>(header[at + 3]) << 24);
-  };
-  const auto swap32 = [](std::uint32_t v) {
-    return (v >> 24) | ((v >> 8) & 0xff00U) | ((v << 8) & 0xff0000U) | (v << 24);
-  };
-  if (size < 352)
-    return 352;
-  std::uint32_t sizeof_hdr = little32(0);
-  const bool swapped = sizeof_hdr != 348 && sizeof_hdr != 540;
-  if (swapped)
-    sizeof_hdr = swap32(sizeof_hdr);
-  if (sizeof_hdr == 348) {  // NIfTI-1: float vox_offset at byte 108
-    std::uint32_t bits = little32(108);
-    if (swapped)
-      bits = swap32(bits);
-    float offset = 0.0F;
-    std::memcpy(&offset, &bits, sizeof offset);
-    return offset >= 352.0F && offset < 1e12F ? static_cast<std::uint64_t>(offset) : 352;
-  }
-  if (sizeof_hdr == 540 && size >= 176) {  // NIfTI-2: int64 vox_offset at byte 168
-    std::uint64_t offset = 0;
-    for (int b = 7; b >= 0; --b)
-      offset = (offset << 8) | header[168 + (swapped ? 7 - b : b)];
-    return offset >= 544 ? offset : 544;
-  }
-  return 352;
-}
-
 // The IO of a file to read, with its header read and checked.
 itk::ImageIOBase::Pointer openChecked(const fs::path& file, bool allow_components,
                                       std::size_t max_voxels) {
@@ -169,25 +183,17 @@ itk::ImageIOBase::Pointer openChecked(const fs::path& file, bool allow_component
     fail(file,
          std::string("not a readable ") + formatName(format) + " file (corrupt or truncated?)");
   }
-  // ITK decodes a damaged gzip stream as far as it goes without a word.
-  verifyCompressedImage(file);
   io->SetFileName(file.string());
+  requireImageDataFile(file);  // before ITK, whose message for it runs to many lines
   try {
     io->ReadImageInformation();
   } catch (const itk::ExceptionObject& e) {
     fail(file, std::string("cannot read the ") + formatName(format) +
                    " header: " + oneLine(e.GetDescription()));
   }
-  // An uncompressed single-file image must hold the bytes its header promises.
-  if (format == Format::Nifti && !startsWithGzip(file)) {
-    const std::uint64_t expected = niftiDataOffset(file) + io->GetImageSizeInBytes();
-    const std::uint64_t actual = fs::file_size(file, ec);
-    if (!ec && actual < expected) {
-      fail(file, "is truncated: " + std::to_string(actual) + " bytes, but its header promises " +
-                     std::to_string(expected) + " (voxel data from byte " +
-                     std::to_string(niftiDataOffset(file)) + ")");
-    }
-  }
+  // ITK decodes a damaged gzip stream as far as it goes, and reads a file cut short,
+  // without a word: the data must be whole and as long as the header promises.
+  verifyImageData(file, io->GetImageSizeInBytes());
   const unsigned int dims = io->GetNumberOfDimensions();
   // Trailing axes of size one (a "4D" file holding one volume) are harmless.
   unsigned int effective = dims;
@@ -341,13 +347,24 @@ void writeAs(const RawGrid& grid, const std::vector<T>& data, const fs::path& fi
   writer->SetFileName(partial.string());
   writer->SetInput(image);
   writer->SetUseCompression(true);
-  try {
-    writer->Update();
-  } catch (const itk::ExceptionObject& e) {
+  std::string failure;
+  {
+    const StderrCapture quiet;  // niftilib prints its own line about a failed write
+    try {
+      writer->Update();
+      // niftilib does not always report a short write: read the file's data back.
+      verifyImageData(partial, image->GetPixelContainer()->Size() * sizeof(T));
+    } catch (const itk::ExceptionObject& e) {
+      failure = writeFailure(oneLine(e.GetDescription()));
+    } catch (const InputError& e) {
+      failure = writeFailure(e.what());
+    }
+  }
+  if (!failure.empty()) {
     std::error_code ec;
-    if (partial != file)
-      fs::remove(partial, ec);
-    fail(file, "cannot write: " + oneLine(e.GetDescription()));
+    fs::remove(partial, ec);
+    // Not the input's fault (a full disk, a folder gone): exit 1, not 2.
+    throw OutputError("cannot write " + file.string() + ": " + failure);
   }
   if (partial != file)
     fs::rename(partial, file);
@@ -371,6 +388,91 @@ std::vector<std::string> scanSeries(const fs::path& folder,
     return out;
   } catch (const itk::ExceptionObject& e) {
     fail(folder, "cannot scan the DICOM folder: " + oneLine(e.GetDescription()));
+  }
+}
+
+// Reads the numbers of a DICOM multi-valued string ("a\\b\\c").
+bool dicomNumbers(const itk::MetaDataDictionary& dictionary, const std::string& tag,
+                  std::size_t count, double* out) {
+  std::string value;
+  if (!itk::ExposeMetaData<std::string>(dictionary, tag, value))
+    return false;
+  std::replace(value.begin(), value.end(), '\\', ' ');
+  std::istringstream in(value);
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!(in >> out[i]) || !std::isfinite(out[i]))
+      return false;
+  }
+  return true;
+}
+
+// A series read as one volume must have its slices evenly spaced along the slice
+// normal: ITK takes the spacing from the first two and reads past a missing or
+// duplicated slice with no more than a warning, which would misplace every slice
+// after it.
+void requireEvenSlices(const fs::path& folder, const std::string& uid,
+                       const std::vector<std::string>& files,
+                       const std::vector<itk::MetaDataDictionary*>& dictionaries) {
+  if (dictionaries.size() != files.size() || files.size() < 3)
+    return;
+  double orientation[6];
+  if (!dicomNumbers(*dictionaries.front(), "0020|0037", 6, orientation))
+    return;  // no ImageOrientationPatient: ITK's own geometry stands
+  // The slice normal: row x column (no Eigen in this file).
+  const double* row = orientation;
+  const double* column = orientation + 3;
+  double normal[3] = {row[1] * column[2] - row[2] * column[1],
+                      row[2] * column[0] - row[0] * column[2],
+                      row[0] * column[1] - row[1] * column[0]};
+  const double length =
+      std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+  if (!(length > 0.5))
+    return;  // a degenerate orientation is left to ITK
+  std::vector<double> along;
+  for (const auto* dictionary : dictionaries) {
+    double position[3];
+    if (!dicomNumbers(*dictionary, "0020|0032", 3, position))
+      return;  // no ImagePositionPatient on some slice: nothing to compare
+    along.push_back((normal[0] * position[0] + normal[1] * position[1] + normal[2] * position[2]) /
+                    length);
+  }
+  const auto name = [&](std::size_t i) { return fs::path(files[i]).filename().string(); };
+  // Duplicates first, in position order: a sorter may give up on them and leave the
+  // files in name order.
+  std::vector<std::size_t> order(along.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return along[a] < along[b] || (along[a] == along[b] && a < b);
+  });
+  std::vector<double> sorted_gaps;
+  for (std::size_t i = 1; i < order.size(); ++i)
+    sorted_gaps.push_back(along[order[i]] - along[order[i - 1]]);
+  std::vector<double> middle = sorted_gaps;
+  std::nth_element(middle.begin(), middle.begin() + middle.size() / 2, middle.end());
+  const double spacing = middle[middle.size() / 2];
+  const double tolerance = std::max(0.005, 0.01 * spacing);
+  for (std::size_t i = 0; i < sorted_gaps.size(); ++i) {
+    if (sorted_gaps[i] <= tolerance) {
+      fail(folder, "DICOM series " + uid + ": " + name(order[i]) + " and " + name(order[i + 1]) +
+                       " lie at the same position: a duplicated slice");
+    }
+  }
+  for (std::size_t i = 2; i < along.size(); ++i) {
+    if ((along[i] - along[i - 1]) * (along[1] - along[0]) <= 0.0) {
+      fail(folder, "DICOM series " + uid + ": " + name(i) +
+                       " is out of position order (the slices could not be sorted)");
+    }
+  }
+  for (std::size_t i = 1; i < along.size(); ++i) {
+    const double gap = std::abs(along[i] - along[i - 1]);
+    if (std::abs(gap - spacing) > tolerance) {
+      std::ostringstream problem;
+      problem << "DICOM series " << uid << ": slices " << i << " and " << i + 1 << " of "
+              << files.size() << " (" << name(i - 1) << ", " << name(i) << ") are " << gap
+              << " mm apart where the others are " << spacing
+              << " mm: " << (gap > spacing ? "a missing slice" : "uneven slice spacing");
+      fail(folder, problem.str());
+    }
   }
 }
 
@@ -506,6 +608,7 @@ void readDicom(const fs::path& folder, const std::string& series_uid, std::size_
   }
   const ImageT* image = reader->GetOutput();
   grid = gridOf(image);
+  requireEvenSlices(folder, uid, files, *reader->GetMetaDataDictionaryArray());
   for (unsigned int d = 0; d < kDim; ++d) {
     if (!(grid.spacing[d] > 0.0) || !std::isfinite(grid.spacing[d])) {
       fail(folder, "DICOM series " + uid + " has a non-positive spacing along axis " +
@@ -550,11 +653,17 @@ void writeDicom(const RawGrid& grid, const std::vector<std::int16_t>& data, cons
   writer->SetInput(image);
   writer->SetImageIO(io);
   writer->SetFileNames(names->GetFileNames());
-  try {
-    writer->Update();
-  } catch (const itk::ExceptionObject& e) {
-    fail(folder, "cannot write the DICOM series: " + oneLine(e.GetDescription()));
+  std::string failure;
+  {
+    const StderrCapture quiet;
+    try {
+      writer->Update();
+    } catch (const itk::ExceptionObject& e) {
+      failure = writeFailure(oneLine(e.GetDescription()));
+    }
   }
+  if (!failure.empty())
+    throw OutputError("cannot write the DICOM series " + folder.string() + ": " + failure);
 }
 
 }  // namespace bullseye::pipeline::itk_bridge

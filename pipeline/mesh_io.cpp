@@ -1,14 +1,18 @@
 #include "mesh_io.hpp"
 
 #include <unistd.h>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <stdexcept>
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <assimp/Importer.hpp>
 
 #include "errors.hpp"
+#include "staged_output.hpp"
 
 namespace bullseye::pipeline {
 
@@ -63,10 +67,10 @@ void writeTriangleMesh(const TriangleMesh& mesh, const fs::path& file) {
     fs::create_directories(file.parent_path());
   const fs::path partial = file.parent_path() / ("." + file.stem().string() + ".partial-" +
                                                  std::to_string(::getpid()) + ext);
-  {
+  try {
     std::ofstream out(partial);
     if (!out)
-      throw InputError(file.string() + ": cannot write");
+      throw OutputError("cannot write " + file.string() + ": " + std::strerror(errno));
     out << std::setprecision(9);
     if (ext == ".ply") {
       out << "ply\nformat ascii 1.0\ncomment bullseye mesh, RAS mm\nelement vertex "
@@ -86,8 +90,11 @@ void writeTriangleMesh(const TriangleMesh& mesh, const fs::path& file) {
         out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
       }
     }
-    if (!out)
-      throw InputError(file.string() + ": write failed");
+    finishWriting(out, file);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(partial, ec);
+    throw;
   }
   fs::rename(partial, file);
 }

@@ -11,6 +11,7 @@
 
 #include "errors.hpp"
 #include "image_io.hpp"
+#include "staged_output.hpp"
 
 namespace bullseye::pipeline {
 
@@ -396,8 +397,7 @@ nlohmann::json branchJson(const std::vector<PhantomBranch>& branches) {
 void writeText(const fs::path& file, const std::string& text) {
   std::ofstream out(file);
   out << text;
-  if (!out)
-    throw InputError(file.string() + ": cannot write");
+  finishWriting(out, file);
 }
 
 }  // namespace

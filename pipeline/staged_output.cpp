@@ -6,15 +6,18 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <set>
 #include <stdexcept>
 #include <system_error>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -65,12 +68,15 @@ fs::path takeLock(const fs::path& destination) {
     const int fd = ::open(lock.c_str(), O_CREAT | O_EXCL | O_WRONLY | O_CLOEXEC, 0644);
     if (fd >= 0) {
       const std::string pid = std::to_string(::getpid()) + "\n";
+      errno = 0;
       const ssize_t written = ::write(fd, pid.data(), pid.size());
+      const int error = errno;
       ::close(fd);
       if (written != static_cast<ssize_t>(pid.size())) {
         std::error_code ec;
         fs::remove(lock, ec);
-        throw std::runtime_error("cannot write the lock " + lock.string());
+        throw OutputError("cannot write the lock " + lock.string() + ": " +
+                          (error != 0 ? std::strerror(error) : "short write"));
       }
       return lock;
     }
@@ -81,8 +87,7 @@ fs::path takeLock(const fs::path& destination) {
       throw InputError(destination.string() + ": its parent folder " + parent.string() +
                        " does not exist");
     if (errno != EEXIST)
-      throw std::runtime_error("cannot create the lock " + lock.string() + ": " +
-                               std::strerror(errno));
+      throw OutputError("cannot create the lock " + lock.string() + ": " + std::strerror(errno));
     long holder = 0;
     std::ifstream in(lock);
     in >> holder;
@@ -101,20 +106,38 @@ fs::path takeLock(const fs::path& destination) {
 
 }  // namespace
 
-bool isReplaceableOutput(const fs::path& folder) {
+namespace {
+
+// Top-level names that bullseye outputs from before the manifest's entry list hold:
+// a plan or demo, renders, a phantom, an experiment.
+bool isKnownBullseyeName(const std::string& name) {
+  static const std::set<std::string> known = {
+      kOutputManifest,  "results.json",    "index.json",     "report.html",   "bullseye-demo.txt",
+      "phantom.json",   "case.yaml",       "bullseye.log",   "renders",       "plans",
+      "exports",        "phantom",         "runs",           "runs.csv",      "summary.csv",
+      "summary.md",     "convergence.png", "dicom",          "ct.nii.gz",     "ct.nrrd",
+      "airways.nii.gz", "lung.nii.gz",     "nodules.nii.gz", "vessels.nii.gz"};
+  if (known.count(name) != 0)
+    return true;
+  for (const char* view : {"_bullseye.png", "_overview.png", "_slices.png", "_chart.png"}) {
+    const std::string suffix = view;
+    if (name.size() > suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      return true;
+  }
+  return false;
+}
+
+std::vector<std::string> entryNames(const fs::path& folder) {
+  std::vector<std::string> names;
   std::error_code ec;
-  if (!fs::exists(folder, ec))
-    return true;
-  if (!fs::is_directory(folder, ec))
-    return false;
-  if (fs::is_empty(folder, ec))
-    return true;
-  if (fs::exists(folder / kOutputManifest, ec))
-    return isBullseyeResults(folder / kOutputManifest);
-  // Earlier outputs, from before the manifest: a demo, a plan, renders, a phantom.
-  if (fs::exists(folder / "bullseye-demo.txt", ec) || isBullseyeResults(folder / "results.json") ||
-      isBullseyeResults(folder / "index.json"))
-    return true;
+  for (const auto& entry : fs::directory_iterator(folder, ec))
+    names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+bool isBullseyePhantom(const fs::path& folder) {
   std::ifstream phantom(folder / "phantom.json");
   if (!phantom)
     return false;
@@ -122,25 +145,104 @@ bool isReplaceableOutput(const fs::path& folder) {
   return j.is_object() && j.value("generator", "") == "bullseye phantom";
 }
 
+}  // namespace
+
+std::vector<std::string> foreignEntries(const fs::path& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec))
+    return {};
+  const std::vector<std::string> names = entryNames(folder);
+  if (names.empty())
+    return {};
+  std::vector<std::string> foreign;
+  std::ifstream in(folder / kOutputManifest);
+  const nlohmann::json manifest = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+  const bool marked =
+      manifest.is_object() && manifest.value("format", "").rfind("bullseye-", 0) == 0;
+  if (marked && manifest.contains("entries") && manifest["entries"].is_array()) {
+    // Exactly what bullseye wrote there; anything added since is someone else's.
+    std::set<std::string> written = {kOutputManifest};
+    for (const auto& entry : manifest["entries"])
+      if (entry.is_string())
+        written.insert(entry.get<std::string>());
+    for (const auto& name : names)
+      if (written.count(name) == 0)
+        foreign.push_back(name);
+    return foreign;
+  }
+  // An earlier manifest, or an output from before the manifest: its mark, and only
+  // names bullseye writes.
+  const bool legacy = marked || fs::exists(folder / "bullseye-demo.txt", ec) ||
+                      isBullseyeResults(folder / "results.json") ||
+                      isBullseyeResults(folder / "index.json") || isBullseyePhantom(folder);
+  for (const auto& name : names)
+    if (!legacy || !isKnownBullseyeName(name))
+      foreign.push_back(name);
+  return foreign;
+}
+
+std::string manifestCommand(const fs::path& folder) {
+  std::ifstream in(folder / kOutputManifest);
+  if (!in)
+    return "";
+  const nlohmann::json manifest = nlohmann::json::parse(in, nullptr, false);
+  if (!manifest.is_object() || manifest.value("format", "").rfind("bullseye-output/", 0) != 0)
+    return "";
+  const auto command = manifest.find("command");
+  return command != manifest.end() && command->is_string() ? command->get<std::string>() : "";
+}
+
+bool isReplaceableOutput(const fs::path& folder) {
+  std::error_code ec;
+  if (!fs::exists(folder, ec))
+    return true;
+  if (!fs::is_directory(folder, ec))
+    return false;
+  return foreignEntries(folder).empty();
+}
+
 void requireReplaceableOutput(const fs::path& folder) {
   std::error_code ec;
   if (fs::exists(folder, ec) && !fs::is_directory(folder, ec))
     throw InputError(folder.string() + ": exists and is not a folder; choose another --out");
-  if (!isReplaceableOutput(folder)) {
-    throw InputError(folder.string() + ": holds files bullseye did not write (no " +
-                     std::string(kOutputManifest) +
+  const std::vector<std::string> foreign = foreignEntries(folder);
+  if (!foreign.empty()) {
+    std::string named = foreign.front();
+    if (foreign.size() > 1)
+      named += " and " + std::to_string(foreign.size() - 1) + " more";
+    throw InputError(folder.string() + ": holds files bullseye did not write (" + named +
                      "); choose another --out, or add --force to move it aside");
   }
 }
 
+std::vector<std::string> bullseyeEntries(const fs::path& folder) {
+  std::vector<std::string> names = entryNames(folder);
+  const std::vector<std::string> foreign = foreignEntries(folder);
+  std::vector<std::string> own;
+  std::set_difference(names.begin(), names.end(), foreign.begin(), foreign.end(),
+                      std::back_inserter(own));
+  return own;
+}
+
 void writeOutputManifest(const fs::path& folder, const std::string& command) {
+  writeOutputManifest(folder, command, entryNames(folder));
+}
+
+void writeOutputManifest(const fs::path& folder, const std::string& command,
+                         std::vector<std::string> entries) {
+  std::sort(entries.begin(), entries.end());
+  entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
+  entries.erase(std::remove(entries.begin(), entries.end(), std::string(kOutputManifest)),
+                entries.end());
   const nlohmann::json manifest = {{"format", "bullseye-output/1"},
                                    {"command", command},
+                                   {"entries", entries},
                                    {"written_utc", utcStamp("%Y-%m-%dT%H:%M:%SZ")},
                                    {"version", softwareVersion()},
                                    {"note",
                                     "Written by bullseye; research use only. bullseye "
-                                    "replaces this folder when asked to write here."}};
+                                    "replaces this folder when asked to write here, "
+                                    "unless it holds files not listed in entries."}};
   writeFileAtomically(folder / kOutputManifest, manifest.dump(2) + "\n");
 }
 
@@ -200,7 +302,7 @@ void StagedOutput::commit() {
     }
     fs::rename(destination_, aside, ec);
     if (ec)
-      throw std::runtime_error("cannot move " + destination_.string() + " aside: " + ec.message());
+      throw OutputError("cannot move " + destination_.string() + " aside: " + ec.message());
     moved_aside_ = aside;
   }
   const fs::path previous = hiddenSibling(destination_, "previous");
@@ -209,43 +311,20 @@ void StagedOutput::commit() {
   if (had_previous) {
     fs::rename(destination_, previous, ec);
     if (ec)
-      throw std::runtime_error("cannot replace " + destination_.string() + ": " + ec.message());
+      throw OutputError("cannot replace " + destination_.string() + ": " + ec.message());
   }
   fs::rename(staging_, destination_, ec);
   if (ec) {
     std::error_code restore;
     if (had_previous)
       fs::rename(previous, destination_, restore);
-    throw std::runtime_error("cannot move the finished output to " + destination_.string() + ": " +
-                             ec.message());
+    throw OutputError("cannot move the finished output to " + destination_.string() + ": " +
+                      ec.message());
   }
   committed_ = true;
   unregisterForCleanup(staging_);
   if (had_previous)
     fs::remove_all(previous, ec);  // bullseye's own earlier output
-}
-
-void writeFileAtomically(const fs::path& file, const std::string& content) {
-  const fs::path partial = hiddenSibling(file, "partial");
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw std::runtime_error("cannot write " + file.string());
-    out << content;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      fs::remove(partial, ec);
-      throw std::runtime_error("cannot write " + file.string() + " (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(partial, file, ec);
-  if (ec) {
-    fs::remove(partial, ec);
-    throw std::runtime_error("cannot write " + file.string() + ": " + ec.message());
-  }
 }
 
 void registerForCleanup(const fs::path& path) {

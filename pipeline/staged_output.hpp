@@ -2,17 +2,23 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
+
+#include "file_output.hpp"
 
 namespace bullseye::pipeline {
 
 // The one output-folder policy of every bullseye command that writes a folder.
 //
 // - Every such folder carries a manifest, bullseye-output.json (format, command,
-//   time, version). A destination is replaced only if it is missing, empty, or
-//   carries that manifest (or is an earlier bullseye output: a bullseye-demo.txt, a
-//   bullseye results.json or renders index.json, or a bullseye phantom.json). Anything else is refused with bullseye::InputError
-//   (exit 2) naming the folder; with `force` it is moved aside to a sibling
-//   DEST.moved-YYYYmmdd-HHMMSS at commit, never deleted.
+//   time, version, and the entries bullseye wrote at its top level). A destination
+//   is replaced only if it is missing, empty, or holds nothing but the entries its
+//   manifest lists (an earlier bullseye output without that list: its mark, a
+//   bullseye-demo.txt, a bullseye results.json or renders index.json, or a bullseye
+//   phantom.json, and only names bullseye writes). Anything else is refused with
+//   bullseye::InputError (exit 2) naming the folder and a foreign entry; with `force`
+//   it is moved aside to a sibling DEST.moved-YYYYmmdd-HHMMSS at commit, never
+//   deleted.
 // - A lock file beside the destination (.DEST.lock, holding the writer's pid) keeps
 //   two runs from writing the same destination at once: the second is refused
 //   while the first is alive; a lock left by a dead process is taken over.
@@ -53,16 +59,31 @@ inline constexpr const char* kOutputManifest = "bullseye-output.json";
 
 // Whether `folder` is one bullseye may replace: missing, empty, or bullseye's own.
 bool isReplaceableOutput(const std::filesystem::path& folder);
+// The top-level entries of `folder` that bullseye did not write (sorted); all of
+// them when it carries no bullseye mark; none for a missing or empty folder.
+std::vector<std::string> foreignEntries(const std::filesystem::path& folder);
+
+// The command recorded in the folder's manifest; empty when it has none.
+std::string manifestCommand(const std::filesystem::path& folder);
 
 // Throws bullseye::InputError naming the folder unless isReplaceableOutput; for
 // commands that write into their folder in place (a resumable experiment).
 void requireReplaceableOutput(const std::filesystem::path& folder);
 
-// Writes the manifest into `folder` (atomically).
+// Writes the manifest into `folder` (atomically), listing its entries as they are now:
+// for a staging folder, when it is complete.
 void writeOutputManifest(const std::filesystem::path& folder, const std::string& command);
+// The same with the entries given: for a folder written in place, which may hold
+// entries of someone else's.
+void writeOutputManifest(const std::filesystem::path& folder, const std::string& command,
+                         std::vector<std::string> entries);
+// The entries of `folder` that bullseye wrote (its entries less foreignEntries).
+std::vector<std::string> bullseyeEntries(const std::filesystem::path& folder);
 
-// Writes a file through a temporary sibling and a rename: readers never see half of it.
-void writeFileAtomically(const std::filesystem::path& file, const std::string& content);
+// Writing one file completely or not at all lives in the core (file_output.hpp);
+// the commands reach it here.
+using bullseye::finishWriting;
+using bullseye::writeFileAtomically;
 
 // SIGINT, SIGTERM and SIGHUP remove the registered paths (staging folders, locks)
 // before the process ends with the signal. installInterruptCleanup() must run in

@@ -1,7 +1,11 @@
 #include "image.hpp"
 
+#include "errors.hpp"
+#include "file_output.hpp"
+
 #include <cstring>
 
+#include <vtkErrorCode.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPNGReader.h>
@@ -28,14 +32,19 @@ void writePng(const RgbImage& image, const std::filesystem::path& file) {
     std::memcpy(out + static_cast<std::size_t>(image.height - 1 - y) * row,
                 image.pixels.data() + static_cast<std::size_t>(y) * row, row);
   }
+  // Encoded in memory and written by bullseye: a failed write (a full disk) is then
+  // one OutputError, where VTK and libpng would print their own lines about it.
   vtkNew<vtkPNGWriter> writer;
-  writer->SetFileName(file.string().c_str());
+  writer->WriteToMemoryOn();
   writer->SetInputData(data);
   writer->Write();
-  if (writer->GetErrorCode() != 0) {
-    throw RenderError("cannot write " + file.string() + " (PNG writer error " +
-                      std::to_string(writer->GetErrorCode()) + ")");
+  vtkUnsignedCharArray* encoded = writer->GetResult();
+  if (writer->GetErrorCode() != 0 || encoded == nullptr || encoded->GetNumberOfTuples() == 0) {
+    throw RenderError("cannot encode " + file.string() + " as PNG (" +
+                      vtkErrorCode::GetStringFromErrorCode(writer->GetErrorCode()) + ")");
   }
+  writeFileAtomically(file, encoded->GetPointer(0),
+                      static_cast<std::size_t>(encoded->GetNumberOfTuples()));
 }
 
 RgbImage readPng(const std::filesystem::path& file) {

@@ -31,6 +31,10 @@ bullseye_add_test(NAME test_geometry LABELS unit
     geometry/test_mesh_refinement.cpp
   LIBS bullseye_core)
 
+bullseye_add_test(NAME test_file_output LABELS unit
+  SOURCES test_file_output.cpp
+  LIBS bullseye_core)
+
 # --- env (pure Eigen) --------------------------------------------------------
 bullseye_add_test(NAME test_env LABELS unit
   SOURCES
@@ -143,6 +147,16 @@ if(NOT BULLSEYE_CORE_ONLY)
     COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_output_policy.sh"
             $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-output-policy")
   set_tests_properties(cli_output_policy PROPERTIES LABELS integration TIMEOUT 300)
+  if(NOT BULLSEYE_SANITIZE)  # a preloaded library cannot come before the ASan runtime
+    add_library(enospc_preload MODULE support/enospc_preload.cpp)
+    target_link_libraries(enospc_preload PRIVATE ${CMAKE_DL_LIBS})
+    bullseye_set_warnings(enospc_preload)
+    add_test(NAME cli_disk_faults
+      COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_disk_faults.sh"
+              $<TARGET_FILE:bullseye> $<TARGET_FILE:enospc_preload>
+              "${PROJECT_BINARY_DIR}/test-output/cli-disk-faults")
+    set_tests_properties(cli_disk_faults PROPERTIES LABELS integration TIMEOUT 600)
+  endif()
   set(_phantom_cli_dir "${PROJECT_BINARY_DIR}/test-output/cli-phantom")
   add_test(NAME cli_phantom_refuses_foreign_folder_without_leftovers
     COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;phantom;--out;${_phantom_cli_dir}/not-a-phantom;--no-dicom"

@@ -1,6 +1,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "case_file.hpp"
 #include "cli/commands.hpp"
@@ -53,12 +54,15 @@ void runExperimentCommand(const ExperimentCommandOptions& o) {
   options.threads = o.threads;
   const std::filesystem::path out(o.out);
   // Written in place (finished runs are kept for a resume), so never into a folder
-  // of someone else's: an earlier experiment (runs/) or a bullseye output only.
+  // of someone else's: an earlier experiment of bullseye's, or a replaceable folder.
   std::error_code ec;
-  if (!std::filesystem::is_directory(out / "runs", ec))
+  const bool resume = std::filesystem::is_directory(out / "runs", ec) &&
+                      pipeline::manifestCommand(out) == "experiment";
+  if (!resume)
     pipeline::requireReplaceableOutput(out);
   std::filesystem::create_directories(out, ec);
-  pipeline::writeOutputManifest(out, "experiment");
+  std::vector<std::string> written = pipeline::bullseyeEntries(out);
+  pipeline::writeOutputManifest(out, "experiment", written);
   std::cerr << "Experiment on " << case_file.source.string() << " into " << out.string()
             << " (finished runs found there are kept) ...\n";
   const std::size_t ran = pipeline::runExperiment(
@@ -70,6 +74,10 @@ void runExperimentCommand(const ExperimentCommandOptions& o) {
   } catch (const render::RenderError& e) {
     std::cerr << "bullseye: warning: convergence.png not rendered: " << e.what() << '\n';
   }
+  for (const char* name : {"runs", "runs.csv", "summary.csv", "summary.md", "convergence.png"})
+    if (std::filesystem::exists(out / name, ec))
+      written.emplace_back(name);
+  pipeline::writeOutputManifest(out, "experiment", written);
   std::cout << "Ran " << ran << " runs. Summary: " << (out / "summary.md").string() << '\n';
 }
 

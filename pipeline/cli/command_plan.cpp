@@ -81,8 +81,16 @@ int runPlan(const PlanCommandOptions& o) {
   if (out_dir.empty())
     throw InputError(case_file.source.string() + ": no output folder (give --out or `output:`)");
   pipeline::StagedOutput output(out_dir, "plan", o.force);
-  auto log = spdlog::basic_logger_mt("plan", (output.dir() / "bullseye.log").string());
+  const std::filesystem::path log_file = output.dir() / "bullseye.log";
+  auto log = spdlog::basic_logger_mt("plan", log_file.string());
   log->set_level(spdlog::level::info);
+  // spdlog reports a failed write on stderr and goes on; the run must fail instead.
+  auto log_error = std::make_shared<std::string>();
+  log->set_error_handler([log_error](const std::string& message) {
+    if (log_error->empty())
+      *log_error =
+          message.substr(message.rfind(": ") == std::string::npos ? 0 : message.rfind(": ") + 2);
+  });
   log->info("case {} ({})", case_file.case_id, case_file.source.string());
 
   if (!o.quiet)
@@ -143,6 +151,8 @@ int runPlan(const PlanCommandOptions& o) {
   }
   log->flush();
   spdlog::drop(log->name());
+  if (!log_error->empty())
+    throw OutputError("cannot write " + log_file.string() + ": " + *log_error);
   output.commit();
   if (!output.movedAside().empty()) {
     std::cerr << "Moved the folder that was at " << output.destination().string() << " to "

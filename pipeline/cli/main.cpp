@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
   } catch (const bullseye::InputError& e) {
     std::cerr << "bullseye: error: " << e.what() << '\n';
     return bullseye::cli::kExitBadInput;
+  } catch (const bullseye::OutputError& e) {
+    std::cerr << "bullseye: error: " << e.what() << '\n';
+    return bullseye::cli::kExitInternalError;
   } catch (const bullseye::render::RenderError& e) {
     std::cerr << "bullseye: rendering error: " << e.what() << '\n';
     return bullseye::cli::kExitInternalError;

@@ -39,6 +39,28 @@ grep -q "nothing was deleted" err3.txt || fail "--force: not said where it went"
 plan --out thesis > /dev/null 2>&1 || fail "replacing its own output failed"
 [ "$(ls -d thesis.moved-* | wc -l)" -eq 1 ] || fail "its own output was moved aside"
 
+# 4b. A file added to bullseye's output since is someone else's: refused by name.
+echo "my notes" > thesis/notes.txt
+plan --out thesis > /dev/null 2> err4.txt
+code=$?
+[ "$code" -eq 2 ] || fail "added file: exit $code, expected 2 ($(cat err4.txt))"
+grep -q "holds files bullseye did not write (notes.txt)" err4.txt ||
+  fail "added file: message: $(cat err4.txt)"
+[ "$(cat thesis/notes.txt)" = "my notes" ] || fail "added file: notes.txt changed"
+rm thesis/notes.txt
+plan --out thesis > /dev/null 2>&1 || fail "without the added file it is bullseye's again"
+# An output from before the manifest (a bullseye results.json) with a user's files in
+# it is refused as well; one with only bullseye's names is replaced.
+mkdir -p old && cp thesis/results.json old/ && echo "draft" > old/draft.txt &&
+  echo x > old/more.txt
+plan --out old > /dev/null 2> err4b.txt
+code=$?
+[ "$code" -eq 2 ] || fail "old output with user files: exit $code ($(cat err4b.txt))"
+grep -q "(draft.txt and 1 more)" err4b.txt || fail "old output: message: $(cat err4b.txt)"
+rm old/draft.txt old/more.txt
+plan --out old > /dev/null 2>&1 || fail "an old output of bullseye's alone was not replaced"
+[ -f old/bullseye-output.json ] || fail "old output: not replaced"
+
 # 5. A second writer is refused while the first lives (a lock held by this shell).
 echo $$ > .planned.lock
 plan --out planned > /dev/null 2> err5.txt
@@ -67,4 +89,25 @@ for sig in TERM INT; do
   [ "$code" -ne 0 ] || fail "SIG$sig: the run claimed success"
   ls -A | grep -q "interrupted-$sig" && fail "SIG$sig: leftovers: $(ls -A | grep interrupted)"
 done
+# 7. An interrupted experiment keeps its finished runs, and nothing half-written; a
+# second run of the same command does only the rest.
+experiment() {
+  "$bullseye" experiment phantom/case.yaml --out exp --targets 0 --runs 3 --budget 1 \
+    --variants rrt-funnel --threads 1 "$@"
+}
+experiment > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 120); do
+  [ "$(ls exp/runs 2> /dev/null | wc -l)" -ge 1 ] && break
+  sleep 0.25
+done
+kill -s TERM "$pid"
+wait "$pid"
+[ $? -ne 0 ] || fail "experiment SIGTERM: the run claimed success"
+kept=$(ls exp/runs | wc -l)
+[ "$kept" -ge 1 ] && [ "$kept" -lt 6 ] || fail "experiment SIGTERM: $kept finished runs kept"
+[ -z "$(ls -A exp/runs | grep partial)" ] || fail "experiment SIGTERM: partial files left"
+experiment > exp-out.txt 2> exp-err.txt || fail "experiment resume: $(cat exp-err.txt)"
+grep -q "^Ran $((6 - kept)) runs" exp-out.txt || fail "experiment resume redid runs: $(cat exp-out.txt)"
+[ "$(ls exp/runs | wc -l)" -eq 6 ] || fail "experiment resume: not every run is there"
 echo "output policy: all checks passed"

@@ -186,6 +186,40 @@ TEST_F(PhantomCase, BadTargetsAndInputsNameTheProblem) {
       {"nowhere.nii.gz", "file not found"});
 }
 
+// A segmentation with nothing near the lung (another patient's, another frame's) is
+// refused by name instead of being planned around as if it were no obstacle at all.
+TEST_F(PhantomCase, SegmentationsAwayFromTheLungAreRefused) {
+  LabelVolume stray = phantom_->vessels;
+  std::fill(stray.data.begin(), stray.data.end(), 0);
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i)
+        stray.data[stray.grid.linearIndex(i, j, k)] = 1;  // a corner of the image
+  writeLabelVolume(stray, ph() / "stray.nii.gz");
+  expectInputError(
+      [&] {
+        build(
+            "case_id: t\nsegmentations:\n  airways: airways.nii.gz\n  vessels: stray.nii.gz\n  "
+            "lung: lung.nii.gz\n");
+      },
+      {"stray.nii.gz", "segmentations.vessels", "no voxel within 5 mm of the lung"});
+  expectInputError(
+      [&] {
+        build(
+            "case_id: t\nsegmentations:\n  airways: stray.nii.gz\n  vessels: vessels.nii.gz\n  "
+            "lung: lung.nii.gz\n");
+      },
+      {"stray.nii.gz", "segmentations.airways", "of the lung"});
+  EXPECT_GT(build(caseText("")).obstacle_voxels, 0u);  // the phantom's own maps pass
+  expectInputError(
+      [&] {
+        build(
+            "case_id: t\nsegmentations:\n  airways: airways.nii.gz\n  vessels: vessels.nii.gz\n  "
+            "lung: lung.nii.gz\n  extra_obstacles: [stray.nii.gz]\n");
+      },
+      {"stray.nii.gz", "segmentations.extra_obstacles[0]"});
+}
+
 TEST_F(PhantomCase, RandomTargetsAreFreeAndDeterministic) {
   const std::string extra = "targets:\n  - random: {count: 5, seed: 11, min_clearance_mm: 3}\n";
   const BuiltEnvironment a = build(caseText("", extra));

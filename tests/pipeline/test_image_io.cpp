@@ -1,5 +1,6 @@
 #include "image_io.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -101,6 +102,68 @@ TEST(ImageIo, TruncatedUncompressedNiftiIsRefused) {
   expectInputError([&] { readLabelVolume(cut); }, {cut.string(), "is truncated", "promises"});
 }
 
+// Uncompressed and detached data must hold the bytes their header promises, and a
+// complete compressed stream must decode to them: NRRD (attached, detached .nhdr,
+// gzip), MetaImage (.mha zlib, .mhd detached raw).
+TEST(ImageIo, ShortVoxelDataIsRefusedInEveryFormat) {
+  TempDir dir("image-io-short-data");
+  const LabelVolume v = stripedLabels();
+  const std::size_t bytes = v.data.size();
+
+  // Attached raw NRRD, written by hand: bullseye's writer compresses.
+  std::string header =
+      "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 90 80 70\n"
+      "space: left-posterior-superior\nspace directions: (0.6,0,0) (0,0.6,0) "
+      "(0,0,0.8)\nspace origin: (0,0,0)\nencoding: raw\n\n";
+  const std::string voxels(v.data.begin(), v.data.end());
+  writeFile(dir / "raw.nrrd", header + voxels);
+  EXPECT_EQ(readLabelVolume(dir / "raw.nrrd").data, v.data);
+  writeFile(dir / "cut-raw.nrrd", header + voxels.substr(0, bytes - 100));
+  expectInputError([&] { readLabelVolume(dir / "cut-raw.nrrd"); },
+                   {"cut-raw.nrrd", "is truncated", std::to_string(bytes - 100),
+                    "promises " + std::to_string(bytes)});
+
+  // Detached raw NRRD: the .nhdr names a data file that is short.
+  std::string detached = header;
+  detached.replace(detached.find("encoding: raw\n"), 14, "encoding: raw\ndata file: d.raw\n");
+  writeFile(dir / "h.nhdr", detached);
+  writeFile(dir / "d.raw", voxels);
+  EXPECT_EQ(readLabelVolume(dir / "h.nhdr").data, v.data);
+  writeFile(dir / "d.raw", voxels.substr(0, bytes / 2));
+  expectInputError([&] { readLabelVolume(dir / "h.nhdr"); }, {"h.nhdr", "is truncated", "d.raw"});
+  fs::remove(dir / "d.raw");
+  expectInputError([&] { readLabelVolume(dir / "h.nhdr"); }, {"h.nhdr", "d.raw", "not found"});
+
+  // A whole gzip stream that holds less than the header promises.
+  std::string gz_header = header;
+  gz_header.replace(gz_header.find("encoding: raw"), 13, "encoding: gzip");
+  {
+    LabelVolume small = v;
+    small.grid.size = Eigen::Vector3i(90, 80, 10);
+    small.data.resize(static_cast<std::size_t>(90 * 80 * 10));
+    writeLabelVolume(small, dir / "small.nii.gz");
+  }
+  const std::string small_gz = readBytes(dir / "small.nii.gz");
+  writeFile(dir / "short-gz.nrrd", gz_header + small_gz);
+  expectInputError([&] { readLabelVolume(dir / "short-gz.nrrd"); },
+                   {"short-gz.nrrd", "decode to", "promises " + std::to_string(bytes)});
+
+  // MetaImage: .mha holds a zlib stream (bullseye compresses), .mhd a detached file.
+  writeLabelVolume(v, dir / "v.mha");
+  const std::string mha = readBytes(dir / "v.mha");
+  writeFile(dir / "cut.mha", mha.substr(0, mha.size() - mha.size() / 4));
+  expectInputError([&] { readLabelVolume(dir / "cut.mha"); },
+                   {"cut.mha", "compressed data is truncated", "zlib"});
+  writeFile(dir / "plain.mhd",
+            "ObjectType = Image\nNDims = 3\nDimSize = 90 80 70\nElementSpacing = 0.6 0.6 "
+            "0.8\nElementType = MET_UCHAR\nElementDataFile = plain.raw\n");
+  writeFile(dir / "plain.raw", voxels);
+  EXPECT_EQ(readLabelVolume(dir / "plain.mhd").data, v.data);
+  writeFile(dir / "plain.raw", voxels.substr(0, bytes - 1));
+  expectInputError([&] { readLabelVolume(dir / "plain.mhd"); },
+                   {"plain.mhd", "is truncated", "plain.raw"});
+}
+
 TEST(ImageIo, ItkLpsBecomesRasOnRead) {
   // A NRRD header written by hand in LPS: origin (1, 2, 3), axes identity in LPS.
   TempDir dir("image-io");
@@ -159,6 +222,37 @@ TEST(ImageIo, DicomSeriesRoundTripsGeometryAndHu) {
   ImageReadOptions options;
   options.dicom_series_uid = uids[1];
   EXPECT_EQ(readScalarVolume(dir / "dicom", options).grid.size, g.size);
+}
+
+// A missing or duplicated slice would shift every slice after it: refused, naming the
+// series and the two files on either side.
+TEST(ImageIo, DicomSeriesWithAMissingOrDuplicatedSliceIsRefused) {
+  TempDir dir("image-io-dicom-gap");
+  GridGeometry g;
+  g.size = Eigen::Vector3i(8, 8, 7);
+  g.spacing = Eigen::Vector3d(0.8, 0.8, 1.5);
+  ScalarVolume ct(g, 0.0f);
+  for (std::size_t i = 0; i < ct.data.size(); ++i)
+    ct.data[i] = static_cast<float>(i % 100);
+  writeDicomSeries(ct, dir / "gap");
+  writeDicomSeries(ct, dir / "twice");
+  const auto files = [](const fs::path& folder) {
+    std::vector<fs::path> out;
+    for (const auto& entry : fs::directory_iterator(folder))
+      out.push_back(entry.path());
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  ASSERT_EQ(files(dir / "gap").size(), 7u);
+  const std::string uid = dicomSeriesUids(dir / "gap").front();
+  EXPECT_EQ(readScalarVolume(dir / "gap").grid.size, g.size);
+  fs::remove(files(dir / "gap")[3]);
+  expectInputError([&] { readScalarVolume(dir / "gap"); },
+                   {(dir / "gap").string(), uid, "3 mm apart", "1.5 mm", "a missing slice"});
+  const fs::path copied = files(dir / "twice")[2];
+  fs::copy_file(copied, dir / "twice" / ("copy-" + copied.filename().string()));
+  expectInputError([&] { readScalarVolume(dir / "twice"); },
+                   {"twice", "same position", "a duplicated slice"});
 }
 
 TEST(ImageIo, BadFilesGiveOneLineNamingTheFile) {

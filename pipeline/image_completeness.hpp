@@ -1,0 +1,42 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+
+namespace bullseye::pipeline {
+
+// Where an image file keeps its voxel data, from its header (NIfTI-1/2, NRRD,
+// MetaImage); the readers accept a file cut short, or a compressed stream that ends
+// early, and return what they could decode (a label map with half its vessels).
+struct ImageDataLayout {
+  enum class Encoding {
+    Raw,    // bytes as they are
+    Gzip,   // gzip members
+    Zlib,   // one zlib stream (MetaImage CompressedData)
+    Other,  // ASCII, hex, bzip2, lists of files: left to the reader
+  };
+  Encoding encoding = Encoding::Other;
+  std::filesystem::path data_file;  // the file holding the data (the image itself, or detached)
+  std::uint64_t offset = 0;         // where in data_file the data begin
+  std::uint64_t skip = 0;           // bytes of the (decoded) data before the voxels
+  bool at_end = false;              // the voxels are the last image_bytes of data_file
+};
+
+// Reads only the header. Throws bullseye::InputError naming the file for a header that
+// cannot be one (an NRRD header without its end).
+ImageDataLayout imageDataLayout(const std::filesystem::path& file);
+
+// Throws bullseye::InputError naming the file when the data file its header names
+// (a detached .nhdr or .mhd) does not exist.
+void requireImageDataFile(const std::filesystem::path& file);
+
+// Verifies that `file` holds the `image_bytes` voxel bytes its header promises
+// (whole compressed streams, CRCs checked; raw data long enough, attached or detached).
+// Throws bullseye::InputError naming the file and the shortfall.
+void verifyImageData(const std::filesystem::path& file, std::uint64_t image_bytes);
+
+// vox_offset of a NIfTI-1 or NIfTI-2 header (first bytes of the file, or of its
+// decompressed stream): where its voxel data start.
+std::uint64_t niftiDataOffset(const unsigned char* header, std::size_t size);
+
+}  // namespace bullseye::pipeline
