@@ -17,6 +17,7 @@ add_library(bullseye_pipeline STATIC
   itk_bridge.cpp
   compressed_stream.cpp
   image_completeness.cpp
+  file_names.cpp
   seg_nrrd_header.cpp
   image_io.cpp
   case_file.cpp
@@ -33,6 +34,7 @@ add_library(bullseye_pipeline STATIC
   plan_json.cpp
   result_json.cpp
   parallel_for.cpp
+  plan_options.cpp
   planning_job.cpp
   experiment.cpp
   render_inputs.cpp
@@ -75,6 +77,7 @@ add_executable(bullseye
   cli/command_doctor.cpp
   cli/command_phantom.cpp
   cli/command_inspect.cpp
+  cli/plan_flags.cpp
   cli/command_plan.cpp
   cli/command_experiment.cpp
   cli/command_evaluate.cpp

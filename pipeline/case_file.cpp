@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "errors.hpp"
+#include "plan_options.hpp"
 
 #ifndef BULLSEYE_SOURCE_DIR
 #define BULLSEYE_SOURCE_DIR "."
@@ -22,12 +23,6 @@ namespace fs = std::filesystem;
 
 std::string LabelSource::describe() const {
   return segment.empty() ? file.string() : file.string() + " (segment '" + segment + "')";
-}
-
-const std::vector<std::string>& plannerOptionKeys() {
-  static const std::vector<std::string> keys = {
-      "algorithm", "budget_s", "seed", "threads", "evaluator", "new_tree_probability", "goal_bias"};
-  return keys;
 }
 
 int editDistance(const std::string& a, const std::string& b) {
@@ -293,26 +288,19 @@ class CaseReader {
   }
 
   void planner(const YAML::Node& node, CaseFile& c) const {
-    checkKeys(node, "planner", plannerOptionKeys());
+    checkKeys(node, "planner", planOptionKeys());
+    PlanJobOptions scratch;  // validated by the options' own declarations
     for (const auto& item : node) {
       const std::string key = item.first.as<std::string>();
-      const std::string full = "planner." + key;
       const YAML::Node v = item.second;
-      if (key == "algorithm") {
-        const std::string a = text(v, full);
-        if (a != "rrt" && a != "aorrt")
-          fail(full, "must be rrt or aorrt (got '" + a + "')");
-      } else if (key == "evaluator") {
-        const std::string e = text(v, full);
-        if (e != "funnel" && e != "sampling")
-          fail(full, "must be funnel or sampling (got '" + e + "')");
-      } else if (key == "budget_s") {
-        positive(v, full);
-      } else if (key == "seed" || key == "threads") {
-        if (integer(v, full) < 0)
-          fail(full, "must be >= 0");
-      } else {
-        unitInterval(v, full);
+      if (!v.IsScalar())
+        fail("planner." + key, "must be a single value");
+      try {
+        setPlanOption(scratch, key, v.as<std::string>(), "");
+      } catch (const InputError& e) {
+        // "planner.KEY: PROBLEM (got 'TEXT')", placed like every other field's error.
+        const std::string message = e.what();
+        fail("planner." + key, message.substr(key.size() + 2));
       }
       c.planner[key] = v.as<std::string>();
     }

@@ -76,9 +76,6 @@ struct CaseFile {
   CaseLimits limits;
 };
 
-// Keys accepted under `planner:`.
-const std::vector<std::string>& plannerOptionKeys();
-
 CaseFile loadCaseFile(const std::filesystem::path& file);
 // `display_name` prefixes messages; `base_dir` resolves relative paths.
 CaseFile parseCaseFile(const std::string& yaml_text, const std::filesystem::path& base_dir,

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "errors.hpp"
+#include "file_names.hpp"
 #include "geometry/random.hpp"
 #include "parallel_for.hpp"
 #include "plan_json.hpp"
@@ -124,10 +125,14 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
         jobs.push_back({v, t, r});
     }
   }
+  std::vector<std::string> target_names;
+  for (const Target& target : built.targets)
+    target_names.push_back(target.name);
+  const std::vector<std::string> target_stems = uniqueFileStems(target_names);
   auto runFile = [&](const Job& j) {
     return out / "runs" /
-           (options.variants[j.variant].name + "__" + safeFileStem(built.targets[j.target].name) +
-            "__" + std::to_string(j.run) + ".json");
+           (options.variants[j.variant].name + "__" + target_stems[j.target] + "__" +
+            std::to_string(j.run) + ".json");
   };
   auto finished = [&](const Job& j) {
     const fs::path file = runFile(j);
@@ -161,17 +166,20 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
       pending.push_back(j);
   }
 
+  const PlanJobOptions case_options = planJobOptionsFromCase(case_file);
   std::atomic<std::size_t> done{0};
   std::mutex mutex;
   parallelFor(pending.size(), options.threads, [&](std::size_t k) {
     const Job& j = pending[k];
     const ExperimentVariant& variant = options.variants[j.variant];
     const Target& target = built.targets[j.target];
-    PlanJobOptions o;
+    // The case's planning options (goal bias, step, insertion angle, funnel...), with
+    // the variant's planner and evaluator and the experiment's budget.
+    PlanJobOptions o = case_options;
     o.planner = variant.planner;
     o.evaluator = variant.evaluator;
     o.budget_s = options.budget_s;
-    PlannerOptions planner_options;
+    PlannerOptions planner_options = o.planner_options;
     // The same stream for every variant of a target and run: common random numbers.
     planner_options.seed =
         Random::derive(Random::derive(options.seed, j.target), static_cast<std::uint64_t>(j.run));

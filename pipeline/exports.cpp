@@ -4,6 +4,7 @@
 #include <set>
 
 #include "errors.hpp"
+#include "file_names.hpp"
 #include "plan_json.hpp"
 #include "staged_output.hpp"
 
@@ -17,13 +18,6 @@ namespace {
 constexpr const char* kMarkupsSchema =
     "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/"
     "Schema/markups-schema-v1.0.3.json#";
-
-std::string fileStem(const std::string& name) {
-  std::string out;
-  for (char c : name)
-    out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
-  return out.empty() ? "target" : out;
-}
 
 bool vector3(const json& j, const char* key, Eigen::Vector3d& v) {
   if (!j.is_object() || !j.contains(key))
@@ -105,16 +99,15 @@ std::vector<fs::path> writeExports(const fs::path& dir, const json& results,
   }
   const double needle_radius =
       0.5 * results.value("needle", json::object()).value("diameter_mm", 1.0);
-  std::set<std::string> stems;
+  std::vector<std::string> names;
+  for (const json& target : results["targets"])
+    names.push_back(target.value("name", "target-" + std::to_string(names.size() + 1)));
+  const std::vector<std::string> stems = uniqueFileStems(names);
   std::size_t index = 0;
   for (const json& target : results["targets"]) {
     ++index;
-    const std::string name = target.value("name", "target-" + std::to_string(index));
-    std::string stem = fileStem(name);
-    if (!stems.insert(stem).second) {
-      stem += "-" + std::to_string(index);
-      stems.insert(stem);
-    }
+    const std::string& name = names[index - 1];
+    const std::string& stem = stems[index - 1];
     const std::string where = "results.json: targets[" + std::to_string(index - 1) + "]";
 
     std::vector<MarkupPoint> points;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "errors.hpp"
+#include "file_names.hpp"
 #include "geometry/random.hpp"
 #include "parallel_for.hpp"
 #include "plan_json.hpp"
@@ -16,73 +17,10 @@ namespace bullseye::pipeline {
 
 using nlohmann::json;
 
-EvaluatorKind parseEvaluatorKind(const std::string& name) {
-  if (name == "funnel")
-    return EvaluatorKind::Funnel;
-  if (name == "sampling")
-    return EvaluatorKind::Sampling;
-  throw InputError("unknown evaluator '" + name + "' (expected funnel or sampling)");
-}
-
-std::string toString(EvaluatorKind kind) {
-  return kind == EvaluatorKind::Funnel ? "funnel" : "sampling";
-}
-
-namespace {
-
-double parseNumber(const CaseFile& c, const std::string& key, const std::string& text, double lo,
-                   double hi) {
-  const std::string where = c.source.string() + ": planner." + key;
-  std::size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    throw InputError(where + ": expected a number, got '" + text + "'");
-  }
-  if (used != text.size())
-    throw InputError(where + ": expected a number, got '" + text + "'");
-  if (!(value >= lo && value <= hi)) {
-    throw InputError(where + ": " + text + " is out of range [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  }
-  return value;
-}
-
-}  // namespace
-
 PlanJobOptions planJobOptionsFromCase(const CaseFile& c) {
   PlanJobOptions o;
-  for (const auto& [key, value] : c.planner) {
-    const std::string where = c.source.string() + ": planner." + key;
-    try {
-      if (key == "algorithm") {
-        o.planner = parsePlannerKind(value);
-      } else if (key == "evaluator") {
-        o.evaluator = parseEvaluatorKind(value);
-      } else if (key == "budget_s") {
-        o.budget_s = parseNumber(c, key, value, 0.0, 86400.0);
-      } else if (key == "iterations") {
-        o.max_iterations = static_cast<long>(parseNumber(c, key, value, 0.0, 1e12));
-      } else if (key == "seed") {
-        o.seed = static_cast<std::uint64_t>(parseNumber(c, key, value, 0.0, 1.8e19));
-      } else if (key == "threads") {
-        o.threads = static_cast<int>(parseNumber(c, key, value, 0.0, 256.0));
-      } else if (key == "new_tree_probability") {
-        o.planner_options.new_tree_probability = parseNumber(c, key, value, 0.0, 1.0);
-      } else if (key == "goal_bias") {
-        o.planner_options.goal_bias = parseNumber(c, key, value, 0.0, 1.0);
-      } else if (key == "max_step_mm") {
-        o.planner_options.max_step_mm = parseNumber(c, key, value, 0.1, 100.0);
-      } else if (key == "max_insertion_angle_deg") {
-        o.evaluation.surface.max_insertion_angle_deg = parseNumber(c, key, value, 1.0, 90.0);
-      } else if (key == "extension_mm") {
-        o.evaluation.funnel.extension_mm = parseNumber(c, key, value, 0.0, 100.0);
-      }
-    } catch (const std::invalid_argument& e) {
-      throw InputError(where + ": " + e.what());
-    }
-  }
+  for (const auto& [key, value] : c.planner)
+    setPlanOption(o, key, value, c.source.string() + ": planner.");
   return o;
 }
 
@@ -127,21 +65,6 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
   return outcomes;
 }
 
-json optionsJson(const PlanJobOptions& o) {
-  return {{"planner", toString(o.planner)},
-          {"evaluator", toString(o.evaluator)},
-          {"budget_s", o.budget_s},
-          {"iterations", o.max_iterations},
-          {"seed", o.seed},
-          {"threads", o.threads},
-          {"goal_bias", o.planner_options.goal_bias},
-          {"new_tree_probability", o.planner_options.new_tree_probability},
-          {"max_step_mm", o.planner_options.max_step_mm},
-          {"max_insertion_angle_deg", o.evaluation.surface.max_insertion_angle_deg},
-          {"extension_mm", o.evaluation.funnel.extension_mm},
-          {"funnel_step_mm", o.evaluation.funnel.step_mm}};
-}
-
 json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
                  const PlanJobOptions& options, const std::vector<TargetOutcome>& outcomes) {
   const NeedleParameters& needle = built.environment.needle;
@@ -165,7 +88,7 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
           {"case_file", std::filesystem::absolute(case_file.source).string()},
           {"created_utc", stamp},
           {"software", softwareJson()},
-          {"options", optionsJson(options)},
+          {"options", planOptionsJson(options)},
           {"needle",
            {{"r_min_mm", needle.min_radius_mm},
             {"max_length_mm", needle.max_length_mm},
@@ -181,6 +104,26 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
             {"min_vessel_diameter_mm", case_file.obstacles.min_vessel_diameter_mm},
             {"ingest_seconds", built.total_seconds}}},
           {"targets", targets}};
+}
+
+int writePlanFiles(const std::filesystem::path& folder, const BuiltEnvironment& environment,
+                   const std::vector<TargetOutcome>& outcomes) {
+  std::vector<std::string> names;
+  for (const auto& outcome : outcomes)
+    names.push_back(outcome.target.name);
+  const std::vector<std::string> stems = uniqueFileStems(names);
+  std::filesystem::create_directories(folder / "plans");
+  int unplanned = 0;
+  for (std::size_t t = 0; t < outcomes.size(); ++t) {
+    if (!outcomes[t].search.best_plan) {
+      ++unplanned;
+      continue;
+    }
+    writePlanFile(
+        folder / "plans" / (stems[t] + ".plan.json"),
+        {environment.environment.needle, outcomes[t].target.ras, *outcomes[t].search.best_plan});
+  }
+  return unplanned;
 }
 
 }  // namespace bullseye::pipeline

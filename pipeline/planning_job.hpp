@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -10,29 +11,9 @@
 
 #include "case_file.hpp"
 #include "environment_builder.hpp"
-#include "planning/anytime_search.hpp"
-#include "planning/sampling_evaluator.hpp"
+#include "plan_options.hpp"
 
 namespace bullseye::pipeline {
-
-enum class EvaluatorKind { Funnel, Sampling };
-EvaluatorKind parseEvaluatorKind(const std::string& name);  // "funnel" or "sampling"
-std::string toString(EvaluatorKind kind);
-
-// How every target of a case is planned. Defaults come from the case file's
-// `planner:` section (planJobOptionsFromCase), command-line flags override them.
-struct PlanJobOptions {
-  PlannerKind planner = PlannerKind::Rrt;
-  EvaluatorKind evaluator = EvaluatorKind::Funnel;
-  double budget_s = 10.0;   // per target, wall clock
-  long max_iterations = 0;  // per target; 0 = no limit. With a limit and a generous
-                            // budget the result is bit-reproducible on any machine.
-  std::uint64_t seed = 1;
-  int threads = 0;  // targets planned at once; 0 = hardware concurrency
-  PlannerOptions planner_options;
-  EvaluationOptions evaluation;
-  SamplingEvaluationOptions sampling;
-};
 
 // Throws InputError naming the case file and the key for a bad value.
 PlanJobOptions planJobOptionsFromCase(const CaseFile& case_file);
@@ -59,10 +40,14 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& environment,
                                        const PlanJobOptions& options,
                                        const TargetProgress& progress = {});
 
+// Writes FOLDER/plans/STEM.plan.json for every target with a plan, one file each
+// (stems unique, file_names.hpp). Returns how many targets have none.
+int writePlanFiles(const std::filesystem::path& folder, const BuiltEnvironment& environment,
+                   const std::vector<TargetOutcome>& outcomes);
+
 // results.json ("bullseye-results/1", docs/results-format.md).
 nlohmann::json resultsJson(const CaseFile& case_file, const BuiltEnvironment& environment,
                            const PlanJobOptions& options,
                            const std::vector<TargetOutcome>& outcomes);
-nlohmann::json optionsJson(const PlanJobOptions& options);
 
 }  // namespace bullseye::pipeline

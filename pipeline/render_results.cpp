@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "errors.hpp"
+#include "file_names.hpp"
 #include "image.hpp"
 #include "staged_output.hpp"
 
@@ -48,16 +49,6 @@ std::vector<std::string> parseRenderViews(const std::string& list) {
   return views;
 }
 
-std::string safeFileStem(const std::string& name) {
-  std::string out;
-  for (char c : name) {
-    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                      c == '-' || c == '_' || c == '.';
-    out += keep ? c : '_';
-  }
-  return out.empty() ? "target" : out;
-}
-
 json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
                   const std::filesystem::path& dir) {
   if (options.width < 16 || options.height < 16 || options.width > 8192 || options.height > 8192)
@@ -73,11 +64,13 @@ json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
 
   StagedOutput staged(dir, "render", options.force);
   json targets = json::array();
-  std::map<std::string, int> stems;
-  for (const render::TargetScene& target : inputs.targets) {
-    std::string stem = safeFileStem(target.name);
-    if (const int seen = stems[stem]++; seen > 0)
-      stem += "-" + std::to_string(seen + 1);
+  std::vector<std::string> names;
+  for (const render::TargetScene& target : inputs.targets)
+    names.push_back(target.name);
+  const std::vector<std::string> stems = uniqueFileStems(names);
+  for (std::size_t t = 0; t < inputs.targets.size(); ++t) {
+    const render::TargetScene& target = inputs.targets[t];
+    const std::string& stem = stems[t];
     json views = json::object();
     for (const std::string& view : options.views) {
       const auto view_start = Clock::now();

@@ -46,7 +46,4 @@ nlohmann::json renderResults(const nlohmann::json& results, const RenderOptions&
 nlohmann::json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
                             const std::filesystem::path& dir);
 
-// A target name as a file name: letters, digits, '-', '_' and '.' kept, others '_'.
-std::string safeFileStem(const std::string& name);
-
 }  // namespace bullseye::pipeline

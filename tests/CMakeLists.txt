@@ -89,8 +89,9 @@ if(NOT BULLSEYE_CORE_ONLY)
 
   # --- pipeline and CLI -------------------------------------------------------
   add_test(NAME cli_doctor_writes_png
-    COMMAND "${CMAKE_COMMAND}" -E env --unset=DISPLAY
-            $<TARGET_FILE:bullseye> doctor --out "${PROJECT_BINARY_DIR}/test-output/doctor.png")
+    COMMAND "${CMAKE_COMMAND}" -DBULLSEYE=$<TARGET_FILE:bullseye>
+            "-DOUT=${PROJECT_BINARY_DIR}/test-output/doctor.png"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_doctor_png.cmake")
   set_tests_properties(cli_doctor_writes_png PROPERTIES LABELS integration)
   # No EGL vendor at all (glvnd finds none): one clear line and exit 1, no PNG.
   add_test(NAME cli_doctor_without_egl_is_a_clear_error
@@ -108,6 +109,9 @@ if(NOT BULLSEYE_CORE_ONLY)
       pipeline/test_phantom.cpp
       pipeline/test_environment_builder.cpp
       pipeline/test_airway_surface.cpp
+      pipeline/test_file_names.cpp
+      pipeline/test_staged_output.cpp
+      pipeline/test_plan_options.cpp
     LIBS bullseye_pipeline)
   bullseye_add_test(NAME test_planning_job LABELS integration
     SOURCES pipeline/test_planning_job.cpp

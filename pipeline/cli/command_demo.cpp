@@ -50,13 +50,6 @@ void relocatePaths(nlohmann::json& j, const std::string& from, const std::string
   }
 }
 
-std::string safeFileName(const std::string& name) {
-  std::string out;
-  for (char c : name)
-    out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
-  return out.empty() ? "target" : out;
-}
-
 int runDemo(const DemoCommandOptions& o) {
   const auto start = Clock::now();
   const fs::path destination = fs::absolute(o.out).lexically_normal();
@@ -85,17 +78,7 @@ int runDemo(const DemoCommandOptions& o) {
 
   const auto outcomes = pipeline::planTargets(env, options);
   std::cerr << "  planned (" << secondsSince(start) << " s)\n";
-  fs::create_directories(staging / "plans");
-  int unplanned = 0;
-  for (const auto& outcome : outcomes) {
-    if (!outcome.search.best_plan) {
-      ++unplanned;
-      continue;
-    }
-    pipeline::writePlanFile(
-        staging / "plans" / (safeFileName(outcome.target.name) + ".plan.json"),
-        {env.environment.needle, outcome.target.ras, *outcome.search.best_plan});
-  }
+  const int unplanned = pipeline::writePlanFiles(staging, env, outcomes);
   nlohmann::json results = pipeline::resultsJson(case_file, env, options, outcomes);
   relocatePaths(results, staging.string(), destination.string());
   pipeline::writeFileAtomically(staging / "results.json", results.dump(1) + "\n");

@@ -11,6 +11,7 @@
 #include "case_file.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
+#include "cli/plan_flags.hpp"
 #include "environment_builder.hpp"
 #include "errors.hpp"
 #include "plan_json.hpp"
@@ -26,12 +27,7 @@ namespace {
 struct PlanCommandOptions {
   std::string case_file;
   std::string out;
-  std::string planner;
-  std::string evaluator;
-  double budget_s = -1.0;
-  long iterations = -1;
-  long long seed = -1;
-  int threads = -1;
+  PlanOptionFlags planning;  // --planner, --evaluator, --budget, --iterations, --seed, --threads
   bool quiet = false;
   bool verbose = false;
   bool no_render = false;
@@ -63,18 +59,7 @@ class ProgressPrinter {
 int runPlan(const PlanCommandOptions& o) {
   const pipeline::CaseFile case_file = pipeline::loadCaseFile(o.case_file);
   pipeline::PlanJobOptions options = pipeline::planJobOptionsFromCase(case_file);
-  if (!o.planner.empty())
-    options.planner = parsePlannerKind(o.planner);
-  if (!o.evaluator.empty())
-    options.evaluator = pipeline::parseEvaluatorKind(o.evaluator);
-  if (o.budget_s >= 0.0)
-    options.budget_s = o.budget_s;
-  if (o.iterations >= 0)
-    options.max_iterations = o.iterations;
-  if (o.seed >= 0)
-    options.seed = static_cast<std::uint64_t>(o.seed);
-  if (o.threads >= 0)
-    options.threads = o.threads;
+  o.planning.apply(options);
 
   const std::filesystem::path out_dir =
       !o.out.empty() ? std::filesystem::path(o.out) : case_file.output;
@@ -110,20 +95,12 @@ int runPlan(const PlanCommandOptions& o) {
       env, options,
       o.quiet ? pipeline::TargetProgress{} : pipeline::TargetProgress(std::ref(printer)));
 
-  std::filesystem::create_directories(output.dir() / "plans");
-  int unplanned = 0;
   for (const auto& outcome : outcomes) {
     log->info("target {}: {} plans, best R {:.3f} mm, status {}", outcome.target.name,
               outcome.search.plans_found, outcome.search.best_radius_mm,
               toString(outcome.search.status));
-    if (!outcome.search.best_plan) {
-      ++unplanned;
-      continue;
-    }
-    pipeline::writePlanFile(
-        output.dir() / "plans" / (pipeline::safeFileStem(outcome.target.name) + ".plan.json"),
-        {env.environment.needle, outcome.target.ras, *outcome.search.best_plan});
   }
+  const int unplanned = pipeline::writePlanFiles(output.dir(), env, outcomes);
   const nlohmann::json results = pipeline::resultsJson(case_file, env, options, outcomes);
   pipeline::writeFileAtomically(output.dir() / "results.json", results.dump(1) + "\n");
   bool rendered = false;
@@ -182,19 +159,12 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
       "plan", "Plan every target of a case and score each plan's start robustness R");
   cmd->add_option("case", o->case_file, "Case file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "Output folder (default: the case's `output`)");
-  cmd->add_option("--planner", o->planner, "rrt or aorrt (default: case, else rrt)")
-      ->check(CLI::IsMember({"rrt", "aorrt"}));
-  cmd->add_option("--evaluator", o->evaluator, "funnel or sampling (default: case, else funnel)")
-      ->check(CLI::IsMember({"funnel", "sampling"}));
-  cmd->add_option("--budget", o->budget_s, "Seconds per target (default: case, else 10)")
-      ->check(CLI::Range(0.0, 86400.0));
-  cmd->add_option("--iterations", o->iterations,
-                  "Iteration limit per target; with it results are reproducible")
-      ->check(CLI::Range(0L, 1000000000000L));
-  cmd->add_option("--seed", o->seed, "Random seed (default: case, else 1)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--threads", o->threads, "Targets planned at once (0 = all cores)")
-      ->check(CLI::Range(0, 256));
+  o->planning.add(*cmd, "--planner", "algorithm", "default: case, else rrt");
+  o->planning.add(*cmd, "--evaluator", "evaluator", "default: case, else funnel");
+  o->planning.add(*cmd, "--budget", "budget_s", "default: case, else 10");
+  o->planning.add(*cmd, "--iterations", "iterations", "default: case, else 0");
+  o->planning.add(*cmd, "--seed", "seed", "default: case, else 1");
+  o->planning.add(*cmd, "--threads", "threads", "default: case, else 0");
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--force", o->force,
                 "If --out holds files bullseye did not write, move them aside (to "

@@ -10,6 +10,7 @@
 #include "environment_builder.hpp"
 #include "errors.hpp"
 #include "plan_json.hpp"
+#include "plan_options.hpp"
 #include "robustness/guarantee_check.hpp"
 #include "robustness/plan_evaluation.hpp"
 
@@ -46,12 +47,9 @@ int runVerify(const VerifyOptions& o) {
         " in the result, but the case now gives " +
         std::to_string(env.environment.surface->triangleCount()) + " (the case changed)");
   }
-  const nlohmann::json& recorded = result.at("options");
-  const double angle = recorded.value("max_insertion_angle_deg", 90.0);
-  EvaluationOptions evaluation;
-  evaluation.surface.max_insertion_angle_deg = angle;
-  evaluation.funnel.extension_mm = recorded.value("extension_mm", evaluation.funnel.extension_mm);
-  evaluation.funnel.step_mm = recorded.value("funnel_step_mm", evaluation.funnel.step_mm);
+  // The evaluation the file was scored with, read through the options' declarations.
+  const EvaluationOptions evaluation =
+      pipeline::planOptionsFromJson(result.at("options"), o.result).evaluation;
 
   int failures = 0;
   for (const auto& target : result.at("targets")) {
@@ -85,7 +83,7 @@ int runVerify(const VerifyOptions& o) {
     options.samples = o.samples;
     options.rim_samples = o.rim_samples;
     options.seed = static_cast<std::uint64_t>(o.seed);
-    options.max_insertion_angle_deg = angle;
+    options.max_insertion_angle_deg = evaluation.surface.max_insertion_angle_deg;
     options.safety_margin_mm = result.value("safety_margin_mm", 0.0);
     options.extension_mm = evaluation.funnel.extension_mm;
     const GuaranteeReport report =

@@ -37,13 +37,16 @@ BackwardForest::BackwardForest(const PlanningProblem& problem, const PlannerOpti
     throw std::invalid_argument("planning problem needs an environment with clearance and surface");
   }
   if (!(options.goal_bias >= 0.0 && options.goal_bias <= 1.0)) {
-    throw std::invalid_argument("planner goal_bias must be in [0, 1]");
+    throw std::invalid_argument("planner goal_bias must be in [0, 1] (got " +
+                                std::to_string(options.goal_bias) + ")");
   }
   if (!(options.new_tree_probability >= 0.0 && options.new_tree_probability <= 1.0)) {
-    throw std::invalid_argument("planner new_tree_probability must be in [0, 1]");
+    throw std::invalid_argument("planner new_tree_probability must be in [0, 1] (got " +
+                                std::to_string(options.new_tree_probability) + ")");
   }
   if (!(options.max_step_mm > 0.0))
-    throw std::invalid_argument("planner max_step_mm must be positive");
+    throw std::invalid_argument("planner max_step_mm must be positive (got " +
+                                std::to_string(options.max_step_mm) + ")");
   min_insertion_cosine_ = std::cos(degreesToRadians(problem_.max_insertion_angle_deg)) - 1e-12;
 
   const Environment& env = *problem_.environment;

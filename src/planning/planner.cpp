@@ -1,6 +1,7 @@
 #include "planning/planner.hpp"
 
 #include <stdexcept>
+#include <string>
 
 #include "planning/needle_rrt.hpp"
 
@@ -22,7 +23,8 @@ std::string toString(PlannerStatus status) {
 
 Termination Termination::after(double seconds, long max_iterations) {
   if (!(seconds >= 0.0))
-    throw std::invalid_argument("time budget must be >= 0 seconds");
+    throw std::invalid_argument("time budget must be >= 0 seconds (got " + std::to_string(seconds) +
+                                ")");
   Termination t;
   t.deadline_ = t.start_ +
                 std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));

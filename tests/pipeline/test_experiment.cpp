@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -42,10 +46,14 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
 
   // One run file per variant x target x run, each a finished search.
   std::size_t files = 0;
+  std::map<std::string, double> best_by_variant;
   for (const auto& entry : fs::directory_iterator(out / "runs")) {
     const nlohmann::json run = readJsonFile(entry.path());
     EXPECT_EQ(run["budget_s"].get<double>(), 1.0);
-    EXPECT_GE(run["best_radius_mm"].get<double>(), 0.0);
+    const double r = run["best_radius_mm"].get<double>();
+    EXPECT_TRUE(std::isfinite(r) && r >= 0.0) << entry.path();
+    best_by_variant[run["variant"].get<std::string>()] =
+        std::max(best_by_variant[run["variant"].get<std::string>()], r);
     if (run["plans_found"].get<long>() > 0) {
       ASSERT_TRUE(run["best_start_clearance_mm"].is_number()) << entry.path();
       ASSERT_TRUE(run["best_start_lumen_mm"].is_number()) << entry.path();
@@ -61,6 +69,10 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     ++files;
   }
   EXPECT_EQ(files, 24U);
+  // Every variant finds a start with a positive R on the phantom somewhere.
+  ASSERT_EQ(best_by_variant.size(), 4U);
+  for (const auto& [variant, r] : best_by_variant)
+    EXPECT_GT(r, 0.0) << variant;
 
   // runs.csv: every run on the common time grid, best R never decreasing in time.
   const auto runs = readCsv(out / "runs.csv");
@@ -100,7 +112,13 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
   std::ifstream md(out / "summary.md");
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("Funnel / sampling ratio"), std::string::npos);
-  EXPECT_NE(text.find("7.4 mm"), std::string::npos);
+  // summary.md shows what summary.csv holds: each variant's row, its mean R to 2 decimals.
+  for (std::size_t i = 1; i < summary.size(); ++i) {
+    char row[96];
+    std::snprintf(row, sizeof row, "| %s | 3 x 2 | %.2f |", summary[i][0].c_str(),
+                  std::stod(summary[i][3]));
+    EXPECT_NE(text.find(row), std::string::npos) << row << " missing from summary.md:\n" << text;
+  }
 
   // Interrupted experiments continue: nothing left to do, and a lost run is redone.
   EXPECT_EQ(runExperiment(c, options, out), 0U);

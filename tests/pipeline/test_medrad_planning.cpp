@@ -41,6 +41,7 @@ TEST_P(MedRadPlanning, PlansAndTheGuaranteeHolds) {
     std::cout << "Patient" << GetParam() << " " << t.target.name
               << ": R = " << t.search.best_radius_mm << " mm, " << t.search.plans_found
               << " plans, witnesses " << report.witnessed << "/" << report.sampled << "\n";
+    EXPECT_GT(report.sampled, 0u) << t.target.name << ": no point of U was checked";
     EXPECT_EQ(report.witnessed, report.sampled) << t.target.name;
   }
 }

@@ -78,10 +78,10 @@ TEST_F(PhantomPlanning, ContractForBothPlannersAndBothEvaluators) {
         double worst = 1e9;
         for (const PlanSample& s : plan.sample(0.1))
           worst = std::min(worst, exact.clearance->clearance(s.pose.position));
-        // The planner checked the interpolated field every half voxel; the exact
-        // distance may differ by the field's interpolation error (< 0.2 mm).
-        EXPECT_GE(worst, exact.needle.radius_mm() - 0.2) << o.target.name;
-        EXPECT_GE(o.search.best_radius_mm, 0.0);
+        // The planner decides with the field's certified lower bound and covers the
+        // stretch between its samples: the exact distance is never below the radius.
+        EXPECT_GE(worst, exact.needle.radius_mm() - 1e-9) << o.target.name;
+        EXPECT_GT(o.search.best_radius_mm, 0.0) << o.target.name;
       }
       EXPECT_GT(planned, 0);
     }

@@ -9,6 +9,7 @@
 #include "case_file.hpp"
 #include "environment_builder.hpp"
 #include "errors.hpp"
+#include "file_names.hpp"
 #include "image.hpp"
 #include "phantom.hpp"
 #include "pipeline/pipeline_test_support.hpp"
@@ -65,7 +66,7 @@ TEST(RenderResults, WritesEveryViewOfEveryTargetAndAnIndex) {
     ASSERT_EQ(target["views"].size(), 4U);
     for (const std::string view : {"bullseye", "overview", "slices", "chart"}) {
       const std::string file = target["views"][view];
-      EXPECT_EQ(file, safeFileStem(target["name"]) + "_" + view + ".png");
+      EXPECT_EQ(file, fileStem(target["name"]) + "_" + view + ".png");
       const render::RgbImage image = render::readPng(out / file);
       EXPECT_EQ(image.width, 160);
       EXPECT_EQ(image.height, 128);
@@ -123,7 +124,7 @@ TEST(RenderResults, BadInputsAreClearErrors) {
   nlohmann::json broken = plannedResults();
   broken["targets"][0]["evaluation"]["valid_triangles"] = "many";
   EXPECT_THROW(loadRenderInputs(broken), InputError);
-  EXPECT_EQ(safeFileStem("left lobe/1"), "left_lobe_1");
+  EXPECT_EQ(fileStem("left lobe/1"), "left_lobe_1");
 }
 
 }  // namespace

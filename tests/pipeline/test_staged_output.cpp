@@ -1,0 +1,127 @@
+#include "staged_output.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "errors.hpp"
+#include "parallel_for.hpp"
+#include "pipeline_test_support.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::expectInputError;
+using testing::TempDir;
+using testing::writeFile;
+
+std::vector<std::string> listing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir))
+    names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TEST(StagedOutput, CommitsWholeAndReplacesOnlyItsOwn) {
+  TempDir dir("staged-output");
+  const fs::path out = dir / "out";
+  {
+    StagedOutput staged(out, "test");
+    writeFileAtomically(staged.dir() / "a.txt", "one");
+    EXPECT_FALSE(fs::exists(out)) << "visible before commit";
+    staged.commit();
+  }
+  EXPECT_EQ(listing(out), (std::vector<std::string>{"a.txt", kOutputManifest}));
+  EXPECT_EQ(listing(dir.path()), (std::vector<std::string>{"out"})) << "staging or lock left";
+  EXPECT_EQ(manifestCommand(out), "test");
+  EXPECT_TRUE(foreignEntries(out).empty());
+
+  // Replaced as a whole: a file of the first output that the second does not write goes.
+  {
+    StagedOutput staged(out, "test");
+    writeFileAtomically(staged.dir() / "b.txt", "two");
+    staged.commit();
+  }
+  EXPECT_EQ(listing(out), (std::vector<std::string>{"b.txt", kOutputManifest}));
+
+  // A file added since is someone else's: refused, the folder untouched.
+  writeFile(out / "notes.txt", "mine");
+  EXPECT_EQ(foreignEntries(out), (std::vector<std::string>{"notes.txt"}));
+  expectInputError([&] { StagedOutput again(out, "test"); },
+                   {out.string(), "holds files bullseye did not write (notes.txt)", "--force"});
+  EXPECT_EQ(listing(out), (std::vector<std::string>{"b.txt", kOutputManifest, "notes.txt"}));
+  EXPECT_EQ(listing(dir.path()), (std::vector<std::string>{"out"}));
+
+  // --force moves it aside whole.
+  {
+    StagedOutput staged(out, "test", /*force=*/true);
+    writeFileAtomically(staged.dir() / "c.txt", "three");
+    staged.commit();
+    ASSERT_FALSE(staged.movedAside().empty());
+    EXPECT_EQ(listing(staged.movedAside()),
+              (std::vector<std::string>{"b.txt", kOutputManifest, "notes.txt"}));
+  }
+  EXPECT_EQ(listing(out), (std::vector<std::string>{kOutputManifest, "c.txt"}));
+}
+
+TEST(StagedOutput, AnAbandonedRunLeavesTheDestinationAsItWas) {
+  TempDir dir("staged-abandoned");
+  const fs::path out = dir / "out";
+  {
+    StagedOutput staged(out, "test");
+    writeFileAtomically(staged.dir() / "a.txt", "kept");
+    staged.commit();
+  }
+  try {
+    StagedOutput staged(out, "test");
+    writeFileAtomically(staged.dir() / "a.txt", "half");
+    throw std::runtime_error("the run failed");
+  } catch (const std::runtime_error&) {
+  }
+  std::ifstream in(out / "a.txt");
+  std::string text;
+  in >> text;
+  EXPECT_EQ(text, "kept");
+  EXPECT_EQ(listing(dir.path()), (std::vector<std::string>{"out"}));
+}
+
+TEST(StagedOutput, ASecondWriterIsRefusedWhileTheFirstHoldsTheLock) {
+  TempDir dir("staged-lock");
+  const fs::path out = dir / "out";
+  StagedOutput first(out, "test");
+  expectInputError([&] { StagedOutput second(out, "test"); },
+                   {out.string(), "another bullseye run (pid"});
+}
+
+TEST(ParallelFor, RunsEveryIndexOnceAndRethrowsTheFirstError) {
+  for (int threads : {0, 1, 2, 7}) {
+    std::vector<std::atomic<int>> hits(1000);
+    parallelFor(hits.size(), threads, [&](std::size_t i) { ++hits[i]; });
+    for (const auto& h : hits)
+      EXPECT_EQ(h.load(), 1) << threads << " threads";
+  }
+  parallelFor(0, 2, [](std::size_t) { FAIL() << "no index to run"; });
+  std::atomic<int> ran{0};
+  EXPECT_THROW(parallelFor(100, 2,
+                           [&](std::size_t i) {
+                             ++ran;
+                             if (i == 3)
+                               throw InputError("index 3");
+                             // Slow enough that the other thread cannot take every
+                             // index before the error stops the hand-out.
+                             std::this_thread::sleep_for(std::chrono::milliseconds(2));
+                           }),
+               InputError);
+  EXPECT_LT(ran.load(), 100) << "the hand-out did not stop after the error";
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline
