@@ -95,7 +95,9 @@ experiment() {
   "$bullseye" experiment phantom/case.yaml --out exp --targets 0 --runs 3 --budget 1 \
     --variants rrt-funnel --threads 1 "$@"
 }
-experiment > /dev/null 2>&1 &
+# Started directly, not through the function: $! must be bullseye's own pid.
+"$bullseye" experiment phantom/case.yaml --out exp --targets 0 --runs 3 --budget 1 \
+  --variants rrt-funnel --threads 1 > /dev/null 2>&1 &
 pid=$!
 for _ in $(seq 1 120); do
   [ "$(ls exp/runs 2> /dev/null | wc -l)" -ge 1 ] && break
