@@ -9,6 +9,7 @@ if(BULLSEYE_FUZZ)
   add_library(bullseye_input_parsers STATIC
     ../pipeline/case_file.cpp
     ../pipeline/plan_json.cpp
+    ../pipeline/plan_options.cpp
     ../pipeline/staged_output.cpp
     ../pipeline/seg_nrrd_header.cpp
   )
