@@ -40,15 +40,6 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-# The commit goes into every output so a result can be traced to its source.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-                WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
-                OUTPUT_VARIABLE BULLSEYE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT BULLSEYE_GIT_COMMIT)
-  set(BULLSEYE_GIT_COMMIT "unknown")
-endif()
-
 add_subdirectory(src)
 
 if(NOT BULLSEYE_CORE_ONLY)
@@ -61,6 +52,8 @@ if(BULLSEYE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 add_subdirectory(fuzz)
+
+include(BullseyeInstall)
 
 if(BULLSEYE_BUILD_BENCHMARKS AND NOT BULLSEYE_CORE_ONLY)
   find_package(benchmark QUIET)

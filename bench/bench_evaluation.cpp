@@ -8,8 +8,8 @@
 #include <iostream>
 #include <memory>
 
-#include "case_file.hpp"
-#include "environment_builder.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
 #include "planning/planner.hpp"
 #include "robustness/plan_evaluation.hpp"
 

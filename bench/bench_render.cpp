@@ -7,12 +7,12 @@
 #include <filesystem>
 #include <memory>
 
-#include "case_file.hpp"
-#include "environment_builder.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+#include "ingest/phantom.hpp"
+#include "jobs/planning_job.hpp"
 #include "offscreen_context.hpp"
-#include "phantom.hpp"
-#include "planning_job.hpp"
-#include "render_inputs.hpp"
+#include "report/render_inputs.hpp"
 #include "views.hpp"
 
 namespace {

@@ -7,11 +7,11 @@ if(BULLSEYE_FUZZ)
   find_package(yaml-cpp REQUIRED)
   find_package(nlohmann_json 3.10 REQUIRED)
   add_library(bullseye_input_parsers STATIC
-    ../pipeline/case_file.cpp
-    ../pipeline/plan_json.cpp
-    ../pipeline/plan_options.cpp
-    ../pipeline/staged_output.cpp
-    ../pipeline/seg_nrrd_header.cpp
+    ../pipeline/ingest/case_file.cpp
+    ../pipeline/formats/plan_json.cpp
+    ../pipeline/formats/plan_options.cpp
+    ../pipeline/formats/staged_output.cpp
+    ../pipeline/ingest/seg_nrrd_header.cpp
   )
   target_include_directories(bullseye_input_parsers PUBLIC "${PROJECT_SOURCE_DIR}/pipeline")
   target_link_libraries(bullseye_input_parsers PUBLIC bullseye_core nlohmann_json::nlohmann_json

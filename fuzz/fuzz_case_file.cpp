@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include "case_file.hpp"
 #include "errors.hpp"
+#include "ingest/case_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

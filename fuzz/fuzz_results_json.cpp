@@ -5,7 +5,7 @@
 #include <string>
 
 #include "errors.hpp"
-#include "plan_json.hpp"
+#include "formats/plan_json.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

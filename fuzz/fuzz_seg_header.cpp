@@ -6,7 +6,7 @@
 #include <string>
 
 #include "errors.hpp"
-#include "seg_nrrd_header.hpp"
+#include "ingest/seg_nrrd_header.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));

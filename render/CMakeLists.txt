@@ -12,10 +12,10 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
 
 add_library(bullseye_render STATIC
   offscreen_context.cpp
-  vtk_offscreen_window.cpp
+  detail/vtk_offscreen_window.cpp
   image.cpp
   test_scene.cpp
-  vtk_scene_tools.cpp
+  detail/vtk_scene_tools.cpp
   bullseye_view.cpp
   overview_view.cpp
   slice_view.cpp

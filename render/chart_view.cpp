@@ -17,9 +17,9 @@
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
 
+#include "detail/vtk_offscreen_window.hpp"
+#include "detail/vtk_scene_tools.hpp"
 #include "views.hpp"
-#include "vtk_offscreen_window.hpp"
-#include "vtk_scene_tools.hpp"
 
 namespace bullseye::render {
 

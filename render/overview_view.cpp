@@ -11,9 +11,10 @@
 #include <vtkRenderer.h>
 #include <vtkTextProperty.h>
 
+#include "detail/vtk_offscreen_window.hpp"
+#include "geometry/angles.hpp"
+#include "detail/vtk_scene_tools.hpp"
 #include "views.hpp"
-#include "vtk_offscreen_window.hpp"
-#include "vtk_scene_tools.hpp"
 
 namespace bullseye::render {
 
@@ -140,7 +141,7 @@ RgbImage renderOverview(const OffscreenContext& context, const AnatomyScene& ana
   const Eigen::Vector3d across =
       chord.norm() > 1e-6 ? viewUpFor(chord, Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitX())
                           : Eigen::Vector3d::UnitY();
-  const double tilt = has_plan ? options.tilt_toward_target_deg * M_PI / 180.0 : 0.0;
+  const double tilt = has_plan ? degreesToRadians(options.tilt_toward_target_deg) : 0.0;
   const Eigen::Vector3d toward_eye =
       (std::cos(tilt) * across + std::sin(tilt) * chord.normalized()).normalized();
   CameraBasis basis;
@@ -149,7 +150,7 @@ RgbImage renderOverview(const OffscreenContext& context, const AnatomyScene& ana
   basis.right = basis.direction.cross(basis.up).normalized();
   const double view_angle_deg = 30.0;
   const double aspect = static_cast<double>(width) / height;
-  const double half_angle = 0.5 * view_angle_deg * M_PI / 180.0;
+  const double half_angle = degreesToRadians(0.5 * view_angle_deg);
   double distance = frame_radius / std::sin(half_angle);
   if (aspect < 1.0)
     distance /= aspect;

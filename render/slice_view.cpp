@@ -16,9 +16,10 @@
 #include <vtkNew.h>
 #include <vtkRenderer.h>
 
+#include "detail/vtk_offscreen_window.hpp"
+#include "geometry/angles.hpp"
+#include "detail/vtk_scene_tools.hpp"
 #include "views.hpp"
-#include "vtk_offscreen_window.hpp"
-#include "vtk_scene_tools.hpp"
 
 namespace bullseye::render {
 
@@ -113,8 +114,8 @@ void drawRing(Canvas& canvas, const Eigen::Vector2d& c, double radius, const Pix
               int thickness, int x0, int y0, int side) {
   constexpr int kSegments = 48;
   for (int k = 0; k < kSegments; ++k) {
-    const double a0 = 2.0 * M_PI * k / kSegments;
-    const double a1 = 2.0 * M_PI * (k + 1) / kSegments;
+    const double a0 = 2.0 * kPi * k / kSegments;
+    const double a1 = 2.0 * kPi * (k + 1) / kSegments;
     drawLine(canvas, c + radius * Eigen::Vector2d(std::cos(a0), std::sin(a0)),
              c + radius * Eigen::Vector2d(std::cos(a1), std::sin(a1)), colour, thickness, x0, y0,
              side);

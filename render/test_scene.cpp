@@ -9,7 +9,7 @@
 #include <vtkRenderer.h>
 #include <vtkSphereSource.h>
 
-#include "vtk_offscreen_window.hpp"
+#include "detail/vtk_offscreen_window.hpp"
 
 namespace bullseye::render {
 

@@ -1,6 +1,8 @@
 # bullseye_core: pure C++17 + Eigen. No ITK or VTK header may appear here;
 # BULLSEYE_CORE_ONLY=ON configures without them to prove it.
 
+include(GNUInstallDirs)
+
 set(BULLSEYE_CORE_GEOMETRY_SOURCES
   geometry/frames.cpp
   geometry/pose.cpp
@@ -9,6 +11,7 @@ set(BULLSEYE_CORE_GEOMETRY_SOURCES
   geometry/steering.cpp
   geometry/triangle_mesh.cpp
   geometry/mesh_refinement.cpp
+  geometry/tube_mesh.cpp
   geometry/needle_parameters.cpp
 )
 
@@ -47,24 +50,45 @@ set(BULLSEYE_CORE_PLANNING_SOURCES
   planning/sampling_evaluator.cpp
 )
 
+# The commit is taken at build time: every build re-reads HEAD, and the file changes
+# (and version.cpp's object relinks) only when the commit does.
+set(_git_commit_cpp "${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.cpp")
+add_custom_target(bullseye_git_commit
+  COMMAND "${CMAKE_COMMAND}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${_git_commit_cpp}
+          -P "${PROJECT_SOURCE_DIR}/cmake/WriteGitCommit.cmake"
+  BYPRODUCTS "${_git_commit_cpp}"
+  COMMENT "Recording the git commit"
+  VERBATIM)
+
 add_library(bullseye_core STATIC
   version.cpp
+  "${_git_commit_cpp}"
   file_output.cpp
+  parallel_for.cpp
   ${BULLSEYE_CORE_GEOMETRY_SOURCES}
   ${BULLSEYE_CORE_ENV_SOURCES}
   ${BULLSEYE_CORE_ROBUSTNESS_SOURCES}
   ${BULLSEYE_CORE_PLANNING_SOURCES}
 )
+add_dependencies(bullseye_core bullseye_git_commit)
 add_library(bullseye::core ALIAS bullseye_core)
-target_include_directories(bullseye_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+# Installed, the headers are under include/bullseye/ (#include <bullseye/robustness/...>);
+# they name each other from that root, so it is on the path too.
+target_include_directories(bullseye_core PUBLIC
+  "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>"
+  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"
+  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/bullseye>")
 target_link_libraries(bullseye_core PUBLIC Eigen3::Eigen Threads::Threads)
 if(nanoflann_FOUND)
   # Public define so that tests and users can tell whether KdTreeClearance exists;
-  # nanoflann itself is an implementation detail (the header does not include it).
-  target_link_libraries(bullseye_core PRIVATE nanoflann::nanoflann)
+  # nanoflann itself is an implementation detail (header-only, and no installed
+  # header includes it), so only its include folder is used, and the installed
+  # package does not need it.
+  target_include_directories(bullseye_core SYSTEM PRIVATE
+    "$<TARGET_PROPERTY:nanoflann::nanoflann,INTERFACE_INCLUDE_DIRECTORIES>")
   target_compile_definitions(bullseye_core PUBLIC BULLSEYE_HAVE_NANOFLANN)
 endif()
-target_compile_definitions(bullseye_core PRIVATE
-  BULLSEYE_VERSION="${PROJECT_VERSION}" BULLSEYE_GIT_COMMIT="${BULLSEYE_GIT_COMMIT}")
+target_compile_definitions(bullseye_core PRIVATE BULLSEYE_VERSION="${PROJECT_VERSION}")
+set_target_properties(bullseye_core PROPERTIES EXPORT_NAME core)
 set_target_properties(bullseye_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 bullseye_set_warnings(bullseye_core)

@@ -29,10 +29,12 @@ bullseye_add_test(NAME test_geometry LABELS unit
     geometry/test_steering.cpp
     geometry/test_triangle_mesh.cpp
     geometry/test_mesh_refinement.cpp
+    geometry/test_tube_mesh.cpp
   LIBS bullseye_core)
 
-bullseye_add_test(NAME test_file_output LABELS unit
-  SOURCES test_file_output.cpp
+# src/ root: file output, the thread pool.
+bullseye_add_test(NAME test_core_services LABELS unit
+  SOURCES test_file_output.cpp test_parallel_for.cpp
   LIBS bullseye_core)
 
 # --- env (pure Eigen) --------------------------------------------------------
@@ -172,4 +174,13 @@ if(NOT BULLSEYE_CORE_ONLY)
             sh $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-phantom-seed3")
   set_tests_properties(cli_inspect_bad_case_exits_2 cli_inspect_missing_case_exits_2
     cli_phantom_refuses_foreign_folder_without_leftovers cli_phantom_then_inspect PROPERTIES LABELS integration)
+
+  # --- install tree: find_package(bullseye) from an outside project, the command from
+  # any folder (tests/install/). Not under the sanitizers: the outside project is not.
+  if(NOT BULLSEYE_SANITIZE)
+    add_test(NAME install_tree_serves_an_outside_project
+      COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh" "${PROJECT_BINARY_DIR}"
+              "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}/test-output/install-tree")
+    set_tests_properties(install_tree_serves_an_outside_project PROPERTIES LABELS integration)
+  endif()
 endif()

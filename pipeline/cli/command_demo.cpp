@@ -6,17 +6,15 @@
 #include <memory>
 #include <string>
 
-#include "case_file.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
-#include "environment_builder.hpp"
 #include "errors.hpp"
-#include "phantom.hpp"
-#include "plan_json.hpp"
-#include "planning_job.hpp"
-#include "render_results.hpp"
-#include "report.hpp"
-#include "staged_output.hpp"
+#include "formats/staged_output.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+#include "ingest/phantom.hpp"
+#include "jobs/case_outputs.hpp"
+#include "jobs/planning_job.hpp"
 
 namespace bullseye::cli {
 
@@ -35,19 +33,6 @@ struct DemoCommandOptions {
 
 double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-// Paths inside the staging folder become paths inside the final folder.
-void relocatePaths(nlohmann::json& j, const std::string& from, const std::string& to) {
-  if (j.is_string()) {
-    std::string s = j.get<std::string>();
-    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
-      s.replace(at, from.size(), to);
-    j = s;
-  } else if (j.is_structured()) {
-    for (auto& item : j)
-      relocatePaths(item, from, to);
-  }
 }
 
 int runDemo(const DemoCommandOptions& o) {
@@ -78,38 +63,23 @@ int runDemo(const DemoCommandOptions& o) {
 
   const auto outcomes = pipeline::planTargets(env, options);
   std::cerr << "  planned (" << secondsSince(start) << " s)\n";
-  const int unplanned = pipeline::writePlanFiles(staging, env, outcomes);
-  nlohmann::json results = pipeline::resultsJson(case_file, env, options, outcomes);
-  relocatePaths(results, staging.string(), destination.string());
-  pipeline::writeFileAtomically(staging / "results.json", results.dump(1) + "\n");
-
-  // The views (PNG + renders/index.json); without an OpenGL context the report
-  // says "image not rendered" for each.
-  pipeline::RenderOptions render_options;
-  render_options.width = o.image_size;
-  render_options.height = o.image_size;
-  render_options.inputs.case_file = staging / "phantom" / "case.yaml";
-  render_options.inputs.surface = env.environment.surface;
-  try {
-    pipeline::renderResults(results, render_options, staging / "renders");
-    std::cerr << "  rendered (" << secondsSince(start) << " s)\n";
-  } catch (const render::RenderError& e) {
-    std::cerr << "  rendering skipped (" << e.what() << "): the report has no images\n";
-  }
-
-  pipeline::ReportFolderOptions report_options;
-  report_options.renders = staging / "renders";
-  report_options.airway = &env.environment.surface->mesh();
-  const pipeline::ReportFolderResult written =
-      pipeline::writeReportFolder(staging, results, report_options);
+  pipeline::CaseOutputOptions outputs;
+  outputs.image_size = o.image_size;
+  outputs.staging_dir = staging;
+  outputs.final_dir = destination;
+  outputs.on_warning = [](const std::string& warning) {
+    std::cerr << "  " << warning << ": the report has no images\n";
+  };
+  const pipeline::CaseOutputSummary written =
+      pipeline::writeCaseOutputs(staging, case_file, env, options, outcomes, outputs);
   pipeline::writeFileAtomically(
       staging / "bullseye-demo.txt",
       "Written by `bullseye demo`; `bullseye demo --out` replaces this folder.\n"
       "For research use only. Not for clinical use. Coordinates: RAS, mm.\n");
   output.commit();
 
-  std::cerr << "  report and " << written.exports.size() << " export files written ("
-            << secondsSince(start) << " s)\n";
+  std::cerr << "  " << (written.rendered ? "views rendered, " : "") << "report and "
+            << written.export_files << " export files written (" << secondsSince(start) << " s)\n";
   for (const auto& outcome : outcomes) {
     std::cerr << "  " << outcome.target.name << ": ";
     if (outcome.search.best_plan)
@@ -118,7 +88,7 @@ int runDemo(const DemoCommandOptions& o) {
       std::cerr << "no plan found\n";
   }
   std::cout << (destination / "report.html").string() << '\n';
-  return unplanned > 0 ? kExitSomeTargetsUnplanned : kExitOk;
+  return written.unplanned > 0 ? kExitSomeTargetsUnplanned : kExitOk;
 }
 
 }  // namespace

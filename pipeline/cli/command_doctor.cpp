@@ -5,11 +5,11 @@
 #include <string>
 
 #include "cli/commands.hpp"
+#include "formats/versions.hpp"
 #include "image.hpp"
 #include "offscreen_context.hpp"
 #include "test_scene.hpp"
 #include "version.hpp"
-#include "versions.hpp"
 
 namespace bullseye::cli {
 

@@ -3,14 +3,14 @@
 #include <memory>
 #include <string>
 
-#include "case_file.hpp"
 #include "cli/commands.hpp"
-#include "environment_builder.hpp"
 #include "errors.hpp"
-#include "plan_json.hpp"
-#include "planning_job.hpp"
-#include "result_json.hpp"
-#include "staged_output.hpp"
+#include "formats/plan_json.hpp"
+#include "formats/result_json.hpp"
+#include "formats/staged_output.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+#include "jobs/planning_job.hpp"
 
 namespace bullseye::cli {
 

@@ -3,12 +3,12 @@
 #include <string>
 #include <vector>
 
-#include "case_file.hpp"
+#include "ingest/case_file.hpp"
 #include "cli/commands.hpp"
-#include "experiment.hpp"
+#include "jobs/experiment.hpp"
 #include "image.hpp"
 #include "offscreen_context.hpp"
-#include "staged_output.hpp"
+#include "formats/staged_output.hpp"
 #include "views.hpp"
 
 namespace bullseye::cli {

@@ -2,10 +2,10 @@
 #include <memory>
 #include <string>
 
-#include "case_file.hpp"
 #include "cli/commands.hpp"
-#include "environment_builder.hpp"
-#include "inspect_report.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+#include "ingest/inspect_report.hpp"
 
 namespace bullseye::cli {
 

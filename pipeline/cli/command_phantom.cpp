@@ -4,8 +4,8 @@
 #include <string>
 
 #include "cli/commands.hpp"
-#include "phantom.hpp"
-#include "staged_output.hpp"
+#include "formats/staged_output.hpp"
+#include "ingest/phantom.hpp"
 
 namespace bullseye::cli {
 

@@ -8,17 +8,15 @@
 #include <sstream>
 #include <string>
 
-#include "case_file.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
 #include "cli/plan_flags.hpp"
-#include "environment_builder.hpp"
 #include "errors.hpp"
-#include "plan_json.hpp"
-#include "planning_job.hpp"
-#include "render_results.hpp"
-#include "report.hpp"
-#include "staged_output.hpp"
+#include "formats/staged_output.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+#include "jobs/case_outputs.hpp"
+#include "jobs/planning_job.hpp"
 
 namespace bullseye::cli {
 
@@ -100,32 +98,19 @@ int runPlan(const PlanCommandOptions& o) {
               outcome.search.plans_found, outcome.search.best_radius_mm,
               toString(outcome.search.status));
   }
-  const int unplanned = pipeline::writePlanFiles(output.dir(), env, outcomes);
-  const nlohmann::json results = pipeline::resultsJson(case_file, env, options, outcomes);
-  pipeline::writeFileAtomically(output.dir() / "results.json", results.dump(1) + "\n");
-  bool rendered = false;
-  if (!o.no_render) {
-    if (!o.quiet)
+  pipeline::CaseOutputOptions outputs;
+  outputs.render = !o.no_render;
+  outputs.report = !o.no_report;
+  outputs.on_step = [&](const std::string& step) {
+    if (!o.quiet && step == "rendering")
       std::cerr << "Rendering ...\n";
-    try {
-      pipeline::RenderOptions render;
-      render.inputs.case_file = case_file.source;
-      render.inputs.surface = env.environment.surface;
-      pipeline::renderResults(results, render, output.dir() / "renders");
-      rendered = true;
-    } catch (const render::RenderError& e) {
-      // The plans stand without pictures; say so and go on.
-      log->warn("rendering failed: {}", e.what());
-      std::cerr << "bullseye: warning: no images rendered: " << e.what() << '\n';
-    }
-  }
-  if (!o.no_report) {
-    pipeline::ReportFolderOptions report;
-    if (rendered)
-      report.renders = output.dir() / "renders";
-    report.airway = &env.environment.surface->mesh();
-    pipeline::writeReportFolder(output.dir(), results, report);
-  }
+  };
+  outputs.on_warning = [&](const std::string& warning) {
+    log->warn("{}", warning);
+    std::cerr << "bullseye: warning: " << warning << '\n';
+  };
+  const pipeline::CaseOutputSummary written =
+      pipeline::writeCaseOutputs(output.dir(), case_file, env, options, outcomes, outputs);
   log->flush();
   spdlog::drop(log->name());
   if (!log_error->empty())
@@ -148,7 +133,7 @@ int runPlan(const PlanCommandOptions& o) {
       std::cout << "no plan found (" << toString(outcome.search.status) << ")\n";
     }
   }
-  return unplanned > 0 ? kExitSomeTargetsUnplanned : kExitOk;
+  return written.unplanned > 0 ? kExitSomeTargetsUnplanned : kExitOk;
 }
 
 }  // namespace

@@ -6,8 +6,8 @@
 
 #include "cli/commands.hpp"
 #include "errors.hpp"
-#include "plan_json.hpp"
-#include "render_results.hpp"
+#include "formats/plan_json.hpp"
+#include "report/render_results.hpp"
 
 namespace bullseye::cli {
 

@@ -4,13 +4,13 @@
 #include <memory>
 #include <string>
 
-#include "case_file.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
-#include "environment_builder.hpp"
 #include "errors.hpp"
-#include "plan_json.hpp"
-#include "plan_options.hpp"
+#include "formats/plan_json.hpp"
+#include "formats/plan_options.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
 #include "robustness/guarantee_check.hpp"
 #include "robustness/plan_evaluation.hpp"
 

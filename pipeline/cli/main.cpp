@@ -6,8 +6,8 @@
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
 #include "errors.hpp"
+#include "formats/staged_output.hpp"
 #include "offscreen_context.hpp"
-#include "staged_output.hpp"
 #include "version.hpp"
 
 int main(int argc, char** argv) {

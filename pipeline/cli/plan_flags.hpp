@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "plan_options.hpp"
+#include "formats/plan_options.hpp"
 
 namespace bullseye::cli {
 

@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "env/parallel_lines.hpp"
 #include "env/volume_ops.hpp"
+#include "parallel_for.hpp"
 
 namespace bullseye {
 

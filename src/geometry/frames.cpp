@@ -1,5 +1,9 @@
 #include "geometry/frames.hpp"
 
+#include <cmath>
+
+#include <Eigen/Geometry>
+
 namespace bullseye {
 
 Eigen::Matrix3d rasLpsFlip() {
@@ -12,6 +16,12 @@ Eigen::Vector3d rasFromLps(const Eigen::Vector3d& lps) {
 
 Eigen::Vector3d lpsFromRas(const Eigen::Vector3d& ras) {
   return {-ras.x(), -ras.y(), ras.z()};
+}
+
+Eigen::Vector3d anyPerpendicular(const Eigen::Vector3d& v) {
+  const Eigen::Vector3d helper =
+      std::abs(v.x()) < 0.9 * v.norm() ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return v.cross(helper).normalized();
 }
 
 }  // namespace bullseye

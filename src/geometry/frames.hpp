@@ -14,4 +14,9 @@ Eigen::Vector3d lpsFromRas(const Eigen::Vector3d& ras);
 // The linear part of the RAS<->LPS map, for converting direction matrices.
 Eigen::Matrix3d rasLpsFlip();
 
+// A unit vector perpendicular to `v` (non-zero, need not be unit), the same for the
+// same v: v x e_x, or v x e_y when v is within about 25 degrees of e_x. Every "some
+// perpendicular" (tube rings, camera up vectors, phantom branches) is this one.
+Eigen::Vector3d anyPerpendicular(const Eigen::Vector3d& v);
+
 }  // namespace bullseye

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "geometry/angles.hpp"
+#include "geometry/frames.hpp"
 
 namespace bullseye {
 
@@ -21,7 +22,7 @@ constexpr std::size_t kMaxNearestEvaluations = 96;
 // irrelevant because every arc chooses its own gamma.
 Eigen::Matrix3d frameWithHeading(const Eigen::Vector3d& heading) {
   const Eigen::Vector3d z = heading.normalized();
-  const Eigen::Vector3d x = z.unitOrthogonal();
+  const Eigen::Vector3d x = anyPerpendicular(z);
   Eigen::Matrix3d r;
   r.col(0) = x;
   r.col(1) = z.cross(x);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "geometry/angles.hpp"
+
 namespace bullseye {
 
 namespace {
@@ -79,7 +81,7 @@ FunnelState growFunnelBackward(const FunnelState& downstream, double curvature, 
   const Vec2 tangent = rotateCounterClockwise90(radial);
   // Clockwise angle from the plan tangent to the boundary tangent.
   const double beta = std::atan2(-cross(plan_tangent, tangent), dot(plan_tangent, tangent));
-  if (!(beta >= 0.0) || beta >= 0.5 * 3.14159265358979323846)
+  if (!(beta >= 0.0) || beta >= 0.5 * kPi)
     return downstream;
   return {t, beta};
 }
@@ -92,7 +94,7 @@ double landingTilt(double offset, double signed_curvature, double min_radius) {
   const double denominator = 2.0 * min_radius * (1.0 - k * d);
   const double cosine = (2.0 * (min_radius - d) + k * d * d) / denominator;
   if (!(cosine > 0.0))
-    return 0.5 * 3.14159265358979323846;
+    return 0.5 * kPi;
   return std::acos(std::min(1.0, cosine));
 }
 

@@ -92,6 +92,235 @@ struct Pursuit {
   }
 };
 
+// Clearance of the nominal from each of its samples to the target (suffix minima).
+std::vector<double> clearanceToTarget(const std::vector<PlanSample>& samples,
+                                      const ClearanceField& oracle) {
+  std::vector<double> suffix_clearance(samples.size());
+  double running = std::numeric_limits<double>::infinity();
+  for (std::size_t i = samples.size(); i-- > 0;) {
+    running = std::min(running, oracle.clearance(samples[i].pose.position));
+    suffix_clearance[i] = running;
+  }
+  return suffix_clearance;
+}
+
+// Arc lengths where a witness may join: on the plan, then on the straight line
+// before q_1 (negative, nearest q_1 first), never past the needle length the plan leaves.
+std::vector<double> joinCandidates(double length, const NeedleParameters& needle,
+                                   const GuaranteeCheckOptions& options) {
+  std::vector<double> joins;
+  for (double u = 0.0; u < length; u += options.join_step_mm)
+    joins.push_back(u);
+  joins.push_back(length);
+  const double back_limit =
+      std::min(std::max(0.0, options.extension_mm), std::max(0.0, needle.max_length_mm - length));
+  for (double u = -options.join_step_mm; u >= -back_limit - 1e-9; u -= options.join_step_mm)
+    joins.push_back(u);
+  return joins;
+}
+
+// Builds a witness from one sampled start point to the nominal's target; what
+// every sample shares is computed once, on construction.
+class WitnessSearch {
+ public:
+  WitnessSearch(const Plan& nominal, const InsertionSurface& surface, const ClearanceField& oracle,
+                const NeedleParameters& needle, const GuaranteeCheckOptions& options)
+      : nominal_(nominal),
+        surface_(surface),
+        oracle_(oracle),
+        needle_(needle),
+        step_(0.5 * oracle.resolution()),
+        required_(needle.radius_mm() + options.safety_margin_mm),
+        min_cosine_(std::cos(degreesToRadians(options.max_insertion_angle_deg)) - 1e-12),
+        length_(nominal.totalLength()),
+        nominal_samples_(nominal.sample(step_)),
+        suffix_clearance_(clearanceToTarget(nominal_samples_, oracle)),
+        joins_(joinCandidates(length_, needle, options)),
+        insertion_(nominal.insertionPose()) {}
+
+  // Fills in the sample's witness, or the counts of why it has none.
+  void findWitness(WitnessSample& sample) const {
+    const Eigen::Vector3d normal = surface_.normal(sample.triangle);
+    steerFromPlanParallel(sample, normal);
+    if (!sample.found)
+      joinPlanTangentially(sample, normal);
+  }
+
+ private:
+  // The needle entered parallel to the plan at the nearest plan point (the
+  // orientation the funnel's surface test assumes), steered toward the plan.
+  void steerFromPlanParallel(WitnessSample& sample, const Eigen::Vector3d& normal) const {
+    const double u0 = closestArcLength(nominal_samples_, sample.point);
+    const Eigen::Matrix3d parallel = nominal_.poseAt(u0).rotation;
+    if (parallel.col(2).dot(normal) >= min_cosine_) {
+      const Pursuit pursuit{nominal_, nominal_samples_, oracle_, needle_, step_, required_};
+      for (const double lookahead : {1e9, 40.0, 20.0, 10.0}) {
+        const auto found = pursuit.run(Pose(parallel, sample.point), lookahead, 2.0);
+        if (!found)
+          continue;
+        sample.found = true;
+        sample.witness = found->first;
+        sample.min_clearance_mm = found->second;
+        break;
+      }
+      if (!sample.found)
+        ++sample.rejected.pursuit_failed;
+    } else {
+      ++sample.rejected.insertion_angle;
+    }
+  }
+
+  // Single arcs that join the plan (or the line before q_1) tangentially, then follow it.
+  void joinPlanTangentially(WitnessSample& sample, const Eigen::Vector3d& normal) const {
+    for (const double u : joins_) {
+      const double rest_clearance =
+          std::min(nominalClearanceFrom(std::max(0.0, u)), lineClearance(u));
+      if (rest_clearance < required_) {
+        ++sample.rejected.collision;
+        continue;
+      }
+      const Pose join = poseOnPlanOrLine(u);
+      const std::optional<Arc> approach =
+          approachArc(join, u, sample.point, normal, sample.rejected);
+      if (!approach)
+        continue;
+      const double clearance = minClearanceAlong(*approach, oracle_, step_, required_);
+      if (clearance < required_) {
+        ++sample.rejected.collision;
+        continue;
+      }
+      sample.found = true;
+      sample.min_clearance_mm = std::min(clearance, rest_clearance);
+      sample.witness = witnessThroughJoin(*approach, join, u);
+      return;
+    }
+  }
+
+  // An arc from `point` that ends at `join` with its heading, found by steering
+  // backward from the join (heading reversed); nullopt, counted in `rejected`, when
+  // it is too tight, too long or too oblique to the surface.
+  std::optional<Arc> approachArc(const Pose& join, double u, const Eigen::Vector3d& point,
+                                 const Eigen::Vector3d& normal,
+                                 WitnessSample::Rejections& rejected) const {
+    const SteeringArc back = steerToPoint(join.headingReversed(), point);
+    if (!back.ahead || back.radius < needle_.min_radius_mm * (1.0 - 1e-9)) {
+      ++rejected.behind_or_too_tight;
+      return std::nullopt;
+    }
+    const Arc approach = back.fromPose(join.headingReversed()).reversed();
+    if (approach.length + (length_ - u) > needle_.max_length_mm + 1e-6) {
+      ++rejected.too_long;
+      return std::nullopt;
+    }
+    if (approach.start.heading().dot(normal) < min_cosine_) {
+      ++rejected.insertion_angle;
+      return std::nullopt;
+    }
+    return approach;
+  }
+
+  // The approach, the line from the join to q_1 when the join is before q_1, then
+  // the rest of the plan.
+  Plan witnessThroughJoin(const Arc& approach, const Pose& join, double u) const {
+    Plan witness;
+    witness.append(approach);
+    if (u < 0.0)
+      witness.append(Arc{join, kStraight, -u, 0.0});
+    const Plan rest = nominal_.tail(std::max(0.0, u));
+    for (const Arc& section : rest.sections())
+      witness.append(section);
+    return witness;
+  }
+
+  // Smallest clearance of the nominal from arc length u to the target.
+  double nominalClearanceFrom(double u) const {
+    const auto it =
+        std::lower_bound(nominal_samples_.begin(), nominal_samples_.end(), u - 1e-9,
+                         [](const PlanSample& s, double v) { return s.arc_length < v; });
+    const std::size_t i = std::min<std::size_t>(
+        static_cast<std::size_t>(it - nominal_samples_.begin()), nominal_samples_.size() - 1);
+    return suffix_clearance_[i];
+  }
+
+  // Negative u lies on the straight line before q_1.
+  Pose poseOnPlanOrLine(double u) const {
+    if (u >= 0.0)
+      return nominal_.poseAt(u);
+    Pose pose = insertion_;
+    pose.position += u * insertion_.heading();
+    return pose;
+  }
+
+  // The line before q_1 is clear where the oracle says so.
+  double lineClearance(double u) const {
+    if (u >= 0.0)
+      return std::numeric_limits<double>::infinity();
+    double worst = std::numeric_limits<double>::infinity();
+    for (double v = u; v < 0.0; v += step_)
+      worst = std::min(worst, oracle_.clearance(poseOnPlanOrLine(v).position));
+    return worst;
+  }
+
+  const Plan& nominal_;
+  const InsertionSurface& surface_;
+  const ClearanceField& oracle_;
+  const NeedleParameters& needle_;
+  const double step_;
+  const double required_;
+  const double min_cosine_;
+  const double length_;
+  const std::vector<PlanSample> nominal_samples_;
+  const std::vector<double> suffix_clearance_;  // of nominal_samples_
+  const std::vector<double> joins_;
+  const Pose insertion_;
+};
+
+// `samples` points of U uniform by area, then `rim_samples` more on U's rim when it
+// has one; only their points and triangles are filled in.
+std::vector<WitnessSample> drawStartPoints(const ValidInsertionSurface& valid,
+                                           const InsertionSurface& surface,
+                                           const GuaranteeCheckOptions& options) {
+  const SurfacePointSampler sampler(surface.mesh(), valid.valid_triangles);
+  const std::vector<int> rim = rimTriangles(valid, surface);
+  std::optional<SurfacePointSampler> rim_sampler;
+  if (!rim.empty())
+    rim_sampler.emplace(surface.mesh(), rim);
+  Random random(options.seed);
+  const int total = options.samples + (rim_sampler ? std::max(0, options.rim_samples) : 0);
+  std::vector<WitnessSample> samples;
+  samples.reserve(static_cast<std::size_t>(total));
+  for (int n = 0; n < total; ++n) {
+    WitnessSample sample;
+    sample.on_rim = n >= options.samples;
+    const SurfacePointSampler::Sample drawn =
+        sample.on_rim ? rim_sampler->draw(random) : sampler.draw(random);
+    sample.triangle = drawn.triangle;
+    sample.point = drawn.point;
+    samples.push_back(std::move(sample));
+  }
+  return samples;
+}
+
+// The counts over all samples; the worst witness clearance is 0 without a witness.
+GuaranteeReport summarise(std::vector<WitnessSample> samples) {
+  GuaranteeReport report;
+  report.worst_witness_clearance_mm = std::numeric_limits<double>::infinity();
+  for (const WitnessSample& sample : samples) {
+    ++report.sampled;
+    report.rim_sampled += sample.on_rim ? 1 : 0;
+    if (sample.found) {
+      ++report.witnessed;
+      report.rim_witnessed += sample.on_rim ? 1 : 0;
+      report.worst_witness_clearance_mm =
+          std::min(report.worst_witness_clearance_mm, sample.min_clearance_mm);
+    }
+  }
+  if (report.witnessed == 0)
+    report.worst_witness_clearance_mm = 0.0;
+  report.samples = std::move(samples);
+  return report;
+}
+
 }  // namespace
 
 std::vector<int> rimTriangles(const ValidInsertionSurface& valid, const InsertionSurface& surface) {
@@ -114,149 +343,13 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
                                const InsertionSurface& surface, const ClearanceField& oracle,
                                const NeedleParameters& needle,
                                const GuaranteeCheckOptions& options) {
-  GuaranteeReport report;
   if (valid.valid_triangles.empty() || nominal.empty() || options.samples <= 0)
-    return report;
-  const double step = 0.5 * oracle.resolution();
-  const double required = needle.radius_mm() + options.safety_margin_mm;
-  const double min_cosine = std::cos(degreesToRadians(options.max_insertion_angle_deg)) - 1e-12;
-  const double length = nominal.totalLength();
-
-  // Clearance of the nominal from each check point to the target (suffix minima).
-  const auto nominal_samples = nominal.sample(step);
-  std::vector<double> suffix_clearance(nominal_samples.size());
-  double running = std::numeric_limits<double>::infinity();
-  for (std::size_t i = nominal_samples.size(); i-- > 0;) {
-    running = std::min(running, oracle.clearance(nominal_samples[i].pose.position));
-    suffix_clearance[i] = running;
-  }
-  auto nominalClearanceFrom = [&](double u) {
-    const auto it =
-        std::lower_bound(nominal_samples.begin(), nominal_samples.end(), u - 1e-9,
-                         [](const PlanSample& s, double v) { return s.arc_length < v; });
-    const std::size_t i = std::min<std::size_t>(
-        static_cast<std::size_t>(it - nominal_samples.begin()), nominal_samples.size() - 1);
-    return suffix_clearance[i];
-  };
-
-  // Joins on the plan, then on the straight line before q_1 (nearest q_1 first).
-  std::vector<double> joins;
-  for (double u = 0.0; u < length; u += options.join_step_mm)
-    joins.push_back(u);
-  joins.push_back(length);
-  const double back_limit =
-      std::min(std::max(0.0, options.extension_mm), std::max(0.0, needle.max_length_mm - length));
-  for (double u = -options.join_step_mm; u >= -back_limit - 1e-9; u -= options.join_step_mm)
-    joins.push_back(u);
-  const Pose insertion = nominal.insertionPose();
-  const auto poseOnPlanOrLine = [&](double u) {
-    if (u >= 0.0)
-      return nominal.poseAt(u);
-    Pose pose = insertion;
-    pose.position += u * insertion.heading();
-    return pose;
-  };
-  // The line before q_1 is clear where the oracle says so.
-  const auto lineClearance = [&](double u) {
-    if (u >= 0.0)
-      return std::numeric_limits<double>::infinity();
-    double worst = std::numeric_limits<double>::infinity();
-    for (double v = u; v < 0.0; v += step)
-      worst = std::min(worst, oracle.clearance(poseOnPlanOrLine(v).position));
-    return worst;
-  };
-
-  const Pursuit pursuit{nominal, nominal_samples, oracle, needle, step, required};
-  const SurfacePointSampler sampler(surface.mesh(), valid.valid_triangles);
-  const std::vector<int> rim = rimTriangles(valid, surface);
-  std::optional<SurfacePointSampler> rim_sampler;
-  if (!rim.empty())
-    rim_sampler.emplace(surface.mesh(), rim);
-  Random random(options.seed);
-  report.worst_witness_clearance_mm = std::numeric_limits<double>::infinity();
-  const int total = options.samples + (rim_sampler ? std::max(0, options.rim_samples) : 0);
-  for (int n = 0; n < total; ++n) {
-    WitnessSample sample;
-    sample.on_rim = n >= options.samples;
-    const SurfacePointSampler::Sample drawn =
-        sample.on_rim ? rim_sampler->draw(random) : sampler.draw(random);
-    sample.triangle = drawn.triangle;
-    sample.point = drawn.point;
-    const Eigen::Vector3d normal = surface.normal(sample.triangle);
-    // First the needle entered parallel to the plan at the nearest plan point (the
-    // orientation the funnel's surface test assumes), steered toward the plan.
-    const double u0 = closestArcLength(nominal_samples, sample.point);
-    const Eigen::Matrix3d parallel = nominal.poseAt(u0).rotation;
-    if (parallel.col(2).dot(normal) >= min_cosine) {
-      for (const double lookahead : {1e9, 40.0, 20.0, 10.0}) {
-        const auto found = pursuit.run(Pose(parallel, sample.point), lookahead, 2.0);
-        if (!found)
-          continue;
-        sample.found = true;
-        sample.witness = found->first;
-        sample.min_clearance_mm = found->second;
-        break;
-      }
-      if (!sample.found)
-        ++sample.rejected.pursuit_failed;
-    } else {
-      ++sample.rejected.insertion_angle;
-    }
-    // Then single arcs that join the plan tangentially and follow it.
-    for (double u : sample.found ? std::vector<double>{} : joins) {
-      const double rest_clearance =
-          std::min(nominalClearanceFrom(std::max(0.0, u)), lineClearance(u));
-      if (rest_clearance < required) {
-        ++sample.rejected.collision;
-        continue;
-      }
-      // An arc that ends at the plan point with the plan's heading, found by steering
-      // backward from it (heading reversed) to the sample point.
-      const Pose join = poseOnPlanOrLine(u);
-      const SteeringArc back = steerToPoint(join.headingReversed(), sample.point);
-      if (!back.ahead || back.radius < needle.min_radius_mm * (1.0 - 1e-9)) {
-        ++sample.rejected.behind_or_too_tight;
-        continue;
-      }
-      const Arc approach = back.fromPose(join.headingReversed()).reversed();
-      if (approach.length + (length - u) > needle.max_length_mm + 1e-6) {
-        ++sample.rejected.too_long;
-        continue;
-      }
-      if (approach.start.heading().dot(normal) < min_cosine) {
-        ++sample.rejected.insertion_angle;
-        continue;
-      }
-      const double clearance = minClearanceAlong(approach, oracle, step, required);
-      if (clearance < required) {
-        ++sample.rejected.collision;
-        continue;
-      }
-      sample.found = true;
-      sample.min_clearance_mm = std::min(clearance, rest_clearance);
-      Plan witness;
-      witness.append(approach);
-      if (u < 0.0)
-        witness.append(Arc{join, kStraight, -u, 0.0});
-      const Plan rest = nominal.tail(std::max(0.0, u));
-      for (const Arc& section : rest.sections())
-        witness.append(section);
-      sample.witness = std::move(witness);
-      break;
-    }
-    ++report.sampled;
-    report.rim_sampled += sample.on_rim ? 1 : 0;
-    if (sample.found) {
-      ++report.witnessed;
-      report.rim_witnessed += sample.on_rim ? 1 : 0;
-      report.worst_witness_clearance_mm =
-          std::min(report.worst_witness_clearance_mm, sample.min_clearance_mm);
-    }
-    report.samples.push_back(std::move(sample));
-  }
-  if (report.witnessed == 0)
-    report.worst_witness_clearance_mm = 0.0;
-  return report;
+    return GuaranteeReport{};
+  const WitnessSearch search(nominal, surface, oracle, needle, options);
+  std::vector<WitnessSample> samples = drawStartPoints(valid, surface, options);
+  for (WitnessSample& sample : samples)
+    search.findWitness(sample);
+  return summarise(std::move(samples));
 }
 
 }  // namespace bullseye

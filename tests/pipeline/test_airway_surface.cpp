@@ -1,4 +1,4 @@
-#include "airway_surface.hpp"
+#include "ingest/airway_surface.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -8,10 +8,10 @@
 #include <gtest/gtest.h>
 
 #include "geometry/mesh_refinement.hpp"
+#include "ingest/surface_tools.hpp"
 #include "robustness/funnel_growth.hpp"
 #include "robustness/plan_evaluation.hpp"
 #include "support/analytic_clearance.hpp"
-#include "surface_tools.hpp"
 
 namespace bullseye::pipeline {
 namespace {

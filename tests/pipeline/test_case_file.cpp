@@ -1,4 +1,4 @@
-#include "case_file.hpp"
+#include "ingest/case_file.hpp"
 
 #include <cstdlib>
 

@@ -1,12 +1,12 @@
-#include "environment_builder.hpp"
+#include "ingest/environment_builder.hpp"
 
 #include <memory>
 
 #include <gtest/gtest.h>
 
-#include "image_io.hpp"
-#include "inspect_report.hpp"
-#include "phantom.hpp"
+#include "ingest/image_io.hpp"
+#include "ingest/inspect_report.hpp"
+#include "ingest/phantom.hpp"
 #include "pipeline_test_support.hpp"
 
 namespace bullseye::pipeline {

@@ -1,4 +1,4 @@
-#include "experiment.hpp"
+#include "jobs/experiment.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,9 +10,9 @@
 #include <set>
 #include <sstream>
 
-#include "phantom.hpp"
+#include "ingest/phantom.hpp"
 #include "pipeline_test_support.hpp"
-#include "plan_json.hpp"
+#include "formats/plan_json.hpp"
 
 namespace bullseye::pipeline {
 namespace {

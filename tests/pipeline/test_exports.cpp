@@ -6,8 +6,9 @@
 #include <gtest/gtest.h>
 #include <assimp/Importer.hpp>
 
-#include "exports.hpp"
-#include "mesh_io.hpp"
+#include "formats/exports.hpp"
+#include "formats/mesh_io.hpp"
+#include "geometry/tube_mesh.hpp"
 #include "pipeline_test_support.hpp"
 #include "test_report_support.hpp"
 
@@ -58,23 +59,6 @@ void expectSameCounts(const fs::path& file, const TriangleMesh& original) {
   EXPECT_EQ(back.triangles.size(), original.triangles.size()) << file;
 }
 
-TEST(Exports, TubeIsClosedAndFacesOutward) {
-  const std::vector<Eigen::Vector3d> centres = {{0, 0, 0}, {0, 0, 1}, {0, 0.1, 2}, {0, 0.3, 3}};
-  const TriangleMesh tube = tubeMesh(centres, {0.5}, 12);
-  EXPECT_EQ(tube.vertices.size(), 4u * 12u + 2u);
-  EXPECT_EQ(tube.triangles.size(), 3u * 24u + 24u);
-  const MeshAdjacency adjacency(tube);
-  EXPECT_EQ(adjacency.openEdgeCount(), 0u);
-  EXPECT_EQ(adjacency.nonManifoldEdgeCount(), 0u);
-  // Outward winding gives a positive enclosed volume (divergence theorem), close to
-  // that of the cylinder pieces.
-  double volume = 0.0;
-  for (std::size_t t = 0; t < tube.triangles.size(); ++t)
-    volume += tube.corner(t, 0).dot(tube.corner(t, 1).cross(tube.corner(t, 2))) / 6.0;
-  EXPECT_GT(volume, 0.0);
-  EXPECT_NEAR(volume, M_PI * 0.25 * 3.0, 0.2);
-}
-
 TEST(Exports, MeshesRoundTripThroughAssimp) {
   testing::TempDir dir("exports-meshes");
   const TriangleMesh grid = testing::gridTestMesh();
@@ -88,7 +72,8 @@ TEST(Exports, MeshesRoundTripThroughAssimp) {
   EXPECT_NE(readText(dir / "grid.ply").find("comment SPACE=RAS\n"), std::string::npos);
 
   const std::vector<Eigen::Vector3d> centres = {{0, 0, 0}, {0, 0, 2}, {0, 1, 4}};
-  const TriangleMesh tube = tubeMesh(centres, {1.0, 0.5, 0.02}, 16);
+  const TriangleMesh tube =
+      tubeMesh(tubeRingsThrough(centres, {1.0, 0.5, 0.02}), 16, TubeEnds::Capped);
   writeMeshFile(dir / "tube.ply", tube);
   expectSameCounts(dir / "tube.ply", tube);
   writeMeshFile(dir / "tube.glb", tube);

@@ -1,4 +1,4 @@
-#include "image_io.hpp"
+#include "ingest/image_io.hpp"
 
 #include <algorithm>
 #include <filesystem>

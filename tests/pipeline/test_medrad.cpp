@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "case_file.hpp"
 #include "env/distance_field.hpp"
-#include "environment_builder.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
 #include "pipeline_test_support.hpp"
 
 namespace bullseye::pipeline {

@@ -4,10 +4,10 @@
 #include <filesystem>
 #include <iostream>
 
-#include "case_file.hpp"
-#include "environment_builder.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+#include "jobs/planning_job.hpp"
 #include "pipeline_test_support.hpp"
-#include "planning_job.hpp"
 #include "robustness/guarantee_check.hpp"
 
 namespace bullseye::pipeline {

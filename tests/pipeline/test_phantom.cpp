@@ -1,4 +1,4 @@
-#include "phantom.hpp"
+#include "ingest/phantom.hpp"
 
 #include <algorithm>
 

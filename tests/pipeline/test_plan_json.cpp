@@ -1,4 +1,4 @@
-#include "plan_json.hpp"
+#include "formats/plan_json.hpp"
 
 #include <gtest/gtest.h>
 

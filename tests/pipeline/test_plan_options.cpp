@@ -1,4 +1,4 @@
-#include "plan_options.hpp"
+#include "formats/plan_options.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,10 +7,10 @@
 #include <limits>
 #include <sstream>
 
-#include "case_file.hpp"
 #include "errors.hpp"
+#include "ingest/case_file.hpp"
+#include "jobs/planning_job.hpp"
 #include "pipeline_test_support.hpp"
-#include "planning_job.hpp"
 
 namespace bullseye::pipeline {
 namespace {

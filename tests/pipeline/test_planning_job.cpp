@@ -1,14 +1,18 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <set>
+#include <string>
 
-#include "case_file.hpp"
-#include "environment_builder.hpp"
-#include "phantom.hpp"
+#include "formats/plan_json.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+#include "ingest/phantom.hpp"
+#include "jobs/case_outputs.hpp"
+#include "jobs/planning_job.hpp"
 #include "pipeline_test_support.hpp"
-#include "plan_json.hpp"
-#include "planning_job.hpp"
 #include "robustness/guarantee_check.hpp"
 
 namespace bullseye::pipeline {
@@ -152,6 +156,43 @@ TEST_F(PhantomPlanning, PlanFileRoundTripAndValidation) {
   broken["sections"][0].erase("pose");
   testing::expectInputError([&] { planFromJson(broken, "p.json"); },
                             {"p.json", "sections[0].pose", "missing"});
+}
+
+// plan and demo write through one sequence: plans, results.json, report and exports,
+// with the staging folder's paths named as the final folder's.
+TEST_F(PhantomPlanning, CaseOutputsAreWrittenOnceWithTheFinalFoldersPaths) {
+  const auto outcomes = planTargets(*env_, options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800));
+  const fs::path folder = dir_->path() / "outputs";
+  fs::create_directories(folder);
+  CaseOutputOptions o;
+  o.render = false;  // the views have their own tests; no GL context needed here
+  o.staging_dir = fs::absolute(dir_->path());
+  o.final_dir = "/final/place";
+  std::vector<std::string> steps;
+  o.on_step = [&](const std::string& step) { steps.push_back(step); };
+  const CaseOutputSummary written = writeCaseOutputs(
+      folder, *case_, *env_, options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800), outcomes, o);
+  EXPECT_EQ(steps, std::vector<std::string>{"report"});
+  EXPECT_FALSE(written.rendered);
+  EXPECT_GT(written.export_files, 0U);
+  int planned = 0;
+  for (const TargetOutcome& outcome : outcomes)
+    planned += outcome.search.best_plan ? 1 : 0;
+  EXPECT_EQ(written.unplanned, static_cast<int>(outcomes.size()) - planned);
+  std::size_t plan_files = 0;
+  for (const auto& entry : fs::directory_iterator(folder / "plans"))
+    plan_files += entry.path().extension() == ".json" ? 1 : 0;
+  EXPECT_EQ(plan_files, static_cast<std::size_t>(planned));
+  EXPECT_TRUE(fs::is_regular_file(folder / "report.html"));
+  EXPECT_FALSE(fs::exists(folder / "renders"));
+
+  std::ifstream in(folder / "results.json");
+  const nlohmann::json on_disk = nlohmann::json::parse(in);
+  EXPECT_EQ(on_disk, written.results);
+  const std::string text = on_disk.dump();
+  EXPECT_EQ(text.find(o.staging_dir.string()), std::string::npos)
+      << "a path still names the staging folder";
+  EXPECT_NE(text.find("/final/place/phantom/case.yaml"), std::string::npos);
 }
 
 }  // namespace

@@ -6,7 +6,7 @@
 
 #include "image.hpp"
 #include "pipeline_test_support.hpp"
-#include "report.hpp"
+#include "report/report.hpp"
 #include "test_report_support.hpp"
 
 namespace bullseye::pipeline {

@@ -4,9 +4,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "formats/plan_json.hpp"
 #include "geometry/plan.hpp"
 #include "geometry/triangle_mesh.hpp"
-#include "plan_json.hpp"
 
 namespace bullseye::pipeline::testing {
 

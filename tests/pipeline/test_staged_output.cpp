@@ -1,4 +1,4 @@
-#include "staged_output.hpp"
+#include "formats/staged_output.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "errors.hpp"
-#include "parallel_for.hpp"
 #include "pipeline_test_support.hpp"
 
 namespace bullseye::pipeline {
@@ -99,28 +98,6 @@ TEST(StagedOutput, ASecondWriterIsRefusedWhileTheFirstHoldsTheLock) {
   StagedOutput first(out, "test");
   expectInputError([&] { StagedOutput second(out, "test"); },
                    {out.string(), "another bullseye run (pid"});
-}
-
-TEST(ParallelFor, RunsEveryIndexOnceAndRethrowsTheFirstError) {
-  for (int threads : {0, 1, 2, 7}) {
-    std::vector<std::atomic<int>> hits(1000);
-    parallelFor(hits.size(), threads, [&](std::size_t i) { ++hits[i]; });
-    for (const auto& h : hits)
-      EXPECT_EQ(h.load(), 1) << threads << " threads";
-  }
-  parallelFor(0, 2, [](std::size_t) { FAIL() << "no index to run"; });
-  std::atomic<int> ran{0};
-  EXPECT_THROW(parallelFor(100, 2,
-                           [&](std::size_t i) {
-                             ++ran;
-                             if (i == 3)
-                               throw InputError("index 3");
-                             // Slow enough that the other thread cannot take every
-                             // index before the error stops the hand-out.
-                             std::this_thread::sleep_for(std::chrono::milliseconds(2));
-                           }),
-               InputError);
-  EXPECT_LT(ran.load(), 100) << "the hand-out did not stop after the error";
 }
 
 }  // namespace

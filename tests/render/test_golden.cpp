@@ -11,11 +11,11 @@
 #include <filesystem>
 #include <memory>
 
+#include "ingest/phantom.hpp"
 #include "offscreen_context.hpp"
-#include "phantom.hpp"
 #include "pipeline/pipeline_test_support.hpp"
 #include "render/golden_compare.hpp"
-#include "render_inputs.hpp"
+#include "report/render_inputs.hpp"
 #include "views.hpp"
 
 namespace bullseye::render {

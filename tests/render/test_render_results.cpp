@@ -6,15 +6,15 @@
 #include <filesystem>
 #include <memory>
 
-#include "case_file.hpp"
-#include "environment_builder.hpp"
 #include "errors.hpp"
-#include "file_names.hpp"
+#include "formats/file_names.hpp"
 #include "image.hpp"
-#include "phantom.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+#include "ingest/phantom.hpp"
+#include "jobs/planning_job.hpp"
 #include "pipeline/pipeline_test_support.hpp"
-#include "planning_job.hpp"
-#include "render_results.hpp"
+#include "report/render_results.hpp"
 
 namespace bullseye::pipeline {
 namespace {

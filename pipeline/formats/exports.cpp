@@ -1,0 +1,180 @@
+#include "formats/exports.hpp"
+
+#include <cctype>
+#include <set>
+
+#include "errors.hpp"
+#include "formats/file_names.hpp"
+#include "formats/plan_json.hpp"
+#include "formats/staged_output.hpp"
+#include "geometry/tube_mesh.hpp"
+
+namespace bullseye::pipeline {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kMarkupsSchema =
+    "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/"
+    "Schema/markups-schema-v1.0.3.json#";
+
+bool vector3(const json& j, const char* key, Eigen::Vector3d& v) {
+  if (!j.is_object() || !j.contains(key))
+    return false;
+  const json& a = j[key];
+  if (!a.is_array() || a.size() != 3 || !a[0].is_number() || !a[1].is_number() || !a[2].is_number())
+    return false;
+  v = {a[0].get<double>(), a[1].get<double>(), a[2].get<double>()};
+  return true;
+}
+
+// Plan points every `step` mm plus every section joint and the end, no duplicates.
+std::vector<Eigen::Vector3d> planPoints(const Plan& plan, double step) {
+  std::vector<Eigen::Vector3d> points;
+  for (const PlanSample& s : plan.sample(step)) {
+    if (points.empty() || (s.pose.position - points.back()).norm() > 1e-3)
+      points.push_back(s.pose.position);
+  }
+  return points;
+}
+
+void writeJson(const fs::path& file, const json& doc) {
+  writeFileAtomically(file, doc.dump(2) + "\n");
+}
+
+}  // namespace
+
+json markupsDocument(const std::string& type, const std::string& name,
+                     const std::vector<MarkupPoint>& points, const std::array<double, 3>& colour) {
+  json control_points = json::array();
+  int id = 0;
+  for (const MarkupPoint& p : points) {
+    control_points.push_back({{"id", std::to_string(++id)},
+                              {"label", p.label},
+                              {"description", p.description},
+                              {"associatedNodeID", ""},
+                              {"position", {p.position.x(), p.position.y(), p.position.z()}},
+                              {"orientation", {-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0}},
+                              {"selected", false},
+                              {"locked", true},
+                              {"visibility", true},
+                              {"positionStatus", "defined"}});
+  }
+  json markup = {{"type", type},
+                 {"name", name},
+                 {"coordinateSystem", "RAS"},
+                 {"coordinateUnits", "mm"},
+                 {"locked", true},
+                 {"fixedNumberOfControlPoints", true},
+                 {"labelFormat", "%N-%d"},
+                 {"lastUsedControlPointNumber", id},
+                 {"controlPoints", control_points},
+                 {"measurements", json::array()},
+                 {"display",
+                  {{"visibility", true},
+                   {"opacity", 1.0},
+                   {"color", colour},
+                   {"selectedColor", colour},
+                   {"propertiesLabelVisibility", true},
+                   {"pointLabelsVisibility", type == "Fiducial"},
+                   {"textScale", 3.0},
+                   {"glyphType", "Sphere3D"},
+                   {"glyphScale", 2.0},
+                   {"lineThickness", 0.3}}}};
+  return {{"@schema", kMarkupsSchema}, {"markups", json::array({markup})}};
+}
+
+std::vector<fs::path> writeExports(const fs::path& dir, const json& results,
+                                   const TriangleMesh* airway) {
+  if (!results.is_object() || results.value("format", std::string()) != "bullseye-results/1")
+    throw InputError("results.json: format: expected \"bullseye-results/1\"");
+  if (!results.contains("targets") || !results["targets"].is_array())
+    throw InputError("results.json: targets: missing or not a list");
+  fs::create_directories(dir);
+  std::vector<fs::path> written;
+  if (airway && !airway->triangles.empty()) {
+    writeMeshFile(dir / "airway.ply", *airway);
+    written.push_back(dir / "airway.ply");
+  }
+  const double needle_radius =
+      0.5 * results.value("needle", json::object()).value("diameter_mm", 1.0);
+  std::vector<std::string> names;
+  for (const json& target : results["targets"])
+    names.push_back(target.value("name", "target-" + std::to_string(names.size() + 1)));
+  const std::vector<std::string> stems = uniqueFileStems(names);
+  std::size_t index = 0;
+  for (const json& target : results["targets"]) {
+    ++index;
+    const std::string& name = names[index - 1];
+    const std::string& stem = stems[index - 1];
+    const std::string where = "results.json: targets[" + std::to_string(index - 1) + "]";
+
+    std::vector<MarkupPoint> points;
+    Eigen::Vector3d p;
+    if (vector3(target, "target_ras", p))
+      points.push_back({name + " target", "biopsy target, RAS mm", p});
+    const json evaluation = target.value("evaluation", json());
+    if (vector3(evaluation, "insertion_point_ras", p))
+      points.push_back({name + " insertion", "planned insertion point p_1, RAS mm", p});
+    if (!points.empty()) {
+      const fs::path file = dir / (stem + ".points.mrk.json");
+      writeJson(file, markupsDocument("Fiducial", name + " points", points, {1.0, 0.5, 0.0}));
+      written.push_back(file);
+    }
+
+    if (!target.contains("plan") || !target["plan"].is_object())
+      continue;
+    const PlanFile plan = planFromJson(target["plan"], where + ".plan", 0.05);
+    const std::vector<Eigen::Vector3d> centreline = planPoints(plan.plan, 2.0);
+    std::vector<MarkupPoint> curve;
+    for (std::size_t i = 0; i < centreline.size(); ++i)
+      curve.push_back({name + " plan " + std::to_string(i + 1), "", centreline[i]});
+    const fs::path curve_file = dir / (stem + ".plan.mrk.json");
+    writeJson(curve_file, markupsDocument("Curve", name + " plan", curve, {0.1, 0.4, 1.0}));
+    written.push_back(curve_file);
+
+    if (centreline.size() >= 2) {
+      const fs::path tube = dir / (stem + ".plan-tube.ply");
+      writeMeshFile(tube, tubeMesh(tubeRingsThrough(planPoints(plan.plan, 1.0), {needle_radius}),
+                                   12, TubeEnds::Capped));
+      written.push_back(tube);
+    }
+
+    // The funnel: its discs (every ~1 mm), radius kept above zero so no ring collapses.
+    if (evaluation.is_object() && evaluation.contains("funnel") &&
+        evaluation["funnel"].contains("discs") && evaluation["funnel"]["discs"].is_array()) {
+      std::vector<Eigen::Vector3d> centres;
+      std::vector<double> radii;
+      const json& discs = evaluation["funnel"]["discs"];
+      for (std::size_t i = 0; i < discs.size(); ++i) {
+        Eigen::Vector3d c;
+        if (!vector3(discs[i], "centre_ras", c))
+          throw InputError(where + ".evaluation.funnel.discs[" + std::to_string(i) +
+                           "].centre_ras: expected three numbers");
+        const bool last = i + 1 == discs.size();
+        if (!centres.empty() && (c - centres.back()).norm() < (last ? 1e-3 : 1.0))
+          continue;
+        centres.push_back(c);
+        radii.push_back(std::max(discs[i].value("radius_mm", 0.0), 0.02));
+      }
+      if (centres.size() >= 2) {
+        const fs::path funnel = dir / (stem + ".funnel.ply");
+        writeMeshFile(funnel, tubeMesh(tubeRingsThrough(centres, radii), 24, TubeEnds::Capped));
+        written.push_back(funnel);
+      }
+    }
+
+    if (airway && evaluation.is_object() && evaluation.contains("valid_triangles") &&
+        !evaluation["valid_triangles"].empty()) {
+      const ColouredMesh u = validSurfaceMesh(*airway, evaluation);
+      const fs::path file = dir / (stem + ".valid-surface.ply");
+      writeMeshFile(file, u.mesh, u.colours);
+      written.push_back(file);
+    }
+  }
+  return written;
+}
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,105 @@
+#include "formats/result_json.hpp"
+
+#include "formats/plan_json.hpp"
+#include "formats/versions.hpp"
+#include "version.hpp"
+
+namespace bullseye::pipeline {
+
+using nlohmann::json;
+
+std::string toString(RadiusLimit limit) {
+  switch (limit) {
+    case RadiusLimit::None:
+      return "none";
+    case RadiusLimit::RejectedTriangle:
+      return "rejected_triangle";
+    case RadiusLimit::OpenEdge:
+      return "open_edge";
+    case RadiusLimit::EmptySurface:
+      return "empty_surface";
+    case RadiusLimit::WholeComponentValid:
+      return "whole_component_valid";
+  }
+  return "unknown";
+}
+
+json softwareJson() {
+  json libraries = json::object();
+  for (const auto& [name, version] : libraryVersions())
+    libraries[name] = version;
+  return {{"name", "bullseye"},
+          {"version", softwareVersion()},
+          {"commit", softwareCommit()},
+          {"libraries", libraries}};
+}
+
+json evaluationToJson(const PlanEvaluation& e) {
+  json discs = json::array();
+  for (const FunnelSample& s : e.funnel.samples) {
+    discs.push_back({{"arc_length_mm", s.arc_length},
+                     {"section", s.section},
+                     {"centre_ras", toJson(s.centre)},
+                     {"tangent", toJson(s.tangent)},
+                     {"radius_mm", s.radius},
+                     {"beta_rad", s.beta},
+                     {"clearance_mm", s.clearance},
+                     {"shrunk", s.shrunk}});
+  }
+  json open_edges = json::array();
+  for (const auto& edge : e.surface.open_edges)
+    open_edges.push_back({edge[0], edge[1]});
+  return {
+      {"robustness_radius_mm", e.radius.radius_mm},
+      {"radius_limited_by", toString(e.radius.limited_by)},
+      {"limiting_triangle", e.radius.limiting_triangle},
+      {"insertion_point_ras", toJson(e.surface.insertion_point)},
+      {"insertion_normal_ras", toJson(e.surface.insertion_normal)},
+      {"insertion_direction_ras", toJson(e.funnel.atInsertion().tangent)},
+      {"start_triangle", e.surface.start_triangle},
+      {"start_offset_mm", e.surface.start_offset_mm},
+      {"funnel_radius_at_insertion_mm", e.funnel.atInsertion().radius},
+      {"valid_area_mm2", e.surface.valid_area_mm2},
+      {"valid_triangles", e.surface.valid_triangles},
+      {"valid_boundary_distance_mm", e.surface.boundary_distance_mm},
+      {"rejected_triangles", e.surface.rejected_triangles},
+      {"open_edges", open_edges},
+      {"funnel",
+       {{"extension_length_mm", e.funnel.extension_length},
+        {"plan_collides", e.funnel.plan_collides},
+        {"min_plan_clearance_mm", e.funnel.min_plan_clearance},
+        {"split_sections", e.funnel.split_plan.sections().size()},
+        {"discs", discs}}},
+      {"timings_ms",
+       {{"funnel", e.funnel_ms}, {"surface_search", e.search_ms}, {"metric", e.metric_ms}}},
+  };
+}
+
+json searchToJson(const TargetSearchResult& r, const NeedleParameters& needle,
+                  const Eigen::Vector3d& target) {
+  json history = json::array();
+  for (const HistoryPoint& h : r.history) {
+    history.push_back(
+        {{"seconds", h.seconds}, {"iteration", h.iteration}, {"best_radius_mm", h.best_radius_mm}});
+  }
+  json out = {{"status", toString(r.status)},
+              {"plans_found", r.plans_found},
+              {"best_radius_mm", r.best_radius_mm},
+              {"first_plan_seconds",
+               r.first_plan_seconds < 0.0 ? json(nullptr) : json(r.first_plan_seconds)},
+              {"seconds", r.seconds},
+              {"evaluation_seconds", r.evaluation_seconds},
+              {"history", history},
+              {"statistics",
+               {{"iterations", r.statistics.iterations},
+                {"nodes", r.statistics.nodes},
+                {"trees", r.statistics.trees},
+                {"connections", r.statistics.plans},
+                {"collision_rejections", r.statistics.collision_rejections},
+                {"pruned", r.statistics.pruned}}}};
+  out["plan"] = r.best_plan ? planToJson(*r.best_plan, needle, target) : json(nullptr);
+  out["evaluation"] = r.best_evaluation ? evaluationToJson(*r.best_evaluation) : json(nullptr);
+  return out;
+}
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,116 @@
+#include "ingest/compressed_stream.hpp"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "errors.hpp"
+
+namespace bullseye::pipeline {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+[[noreturn]] void fail(const fs::path& file, const std::string& what) {
+  throw InputError(file.string() + ": " + what);
+}
+
+}  // namespace
+
+bool startsWithGzip(const fs::path& file, std::uint64_t offset) {
+  std::ifstream in(file, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(offset));
+  unsigned char magic[2] = {0, 0};
+  in.read(reinterpret_cast<char*>(magic), 2);
+  return in.gcount() == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
+}
+
+namespace {
+
+// Decodes `file` from `offset` on: gzip members (16 + MAX_WBITS: zlib checks each
+// member's CRC-32 and length) or one zlib stream (MAX_WBITS: its Adler-32).
+std::uint64_t verifyDeflateData(const fs::path& file, std::uint64_t offset, bool gzip) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    fail(file, "cannot open");
+  in.seekg(static_cast<std::streamoff>(offset));
+  z_stream stream{};
+  const char* framing = gzip ? "gzip" : "zlib";
+  if (inflateInit2(&stream, gzip ? 16 + MAX_WBITS : MAX_WBITS) != Z_OK)
+    fail(file, std::string("cannot start the ") + framing + " decoder");
+  std::vector<unsigned char> input(1 << 18);
+  std::vector<unsigned char> output(1 << 20);
+  std::uint64_t decoded = 0;
+  std::uint64_t members = 0;
+  bool in_member = false;
+  int status = Z_OK;
+  for (;;) {
+    if (stream.avail_in == 0) {
+      in.read(reinterpret_cast<char*>(input.data()), static_cast<std::streamsize>(input.size()));
+      stream.next_in = input.data();
+      stream.avail_in = static_cast<uInt>(in.gcount());
+      if (stream.avail_in == 0)
+        break;
+    }
+    if (!in_member) {
+      // Between gzip members only another member may follow (or padding zeros,
+      // which some writers add); anything else is damage. A zlib stream is one.
+      if (members > 0 && !gzip) {
+        inflateEnd(&stream);
+        fail(file, "compressed data is followed by " + std::to_string(stream.avail_in) +
+                       " or more bytes that are not part of it");
+      }
+      if (members > 0 && stream.next_in[0] == 0) {
+        ++stream.next_in;
+        --stream.avail_in;
+        continue;
+      }
+      in_member = true;
+    }
+    stream.next_out = output.data();
+    stream.avail_out = static_cast<uInt>(output.size());
+    status = inflate(&stream, Z_NO_FLUSH);
+    decoded += output.size() - stream.avail_out;
+    if (status == Z_STREAM_END) {
+      ++members;
+      in_member = false;
+      inflateReset(&stream);
+      continue;
+    }
+    if (status == Z_DATA_ERROR) {
+      const std::string message = stream.msg != nullptr ? stream.msg : "invalid data";
+      inflateEnd(&stream);
+      fail(file, "compressed data is corrupt after " + std::to_string(decoded) +
+                     " decoded bytes (" + framing + ": " + message + ")");
+    }
+    if (status != Z_OK && status != Z_BUF_ERROR) {
+      inflateEnd(&stream);
+      fail(file, std::string("cannot decode the ") + framing + " data (zlib status " +
+                     std::to_string(status) + ")");
+    }
+  }
+  inflateEnd(&stream);
+  if (in_member || members == 0) {
+    fail(file, std::string("compressed data is truncated: the ") + framing + " stream ends after " +
+                   std::to_string(decoded) + " decoded bytes, before its end marker");
+  }
+  return decoded;
+}
+
+}  // namespace
+
+std::uint64_t verifyGzipData(const fs::path& file, std::uint64_t offset) {
+  return verifyDeflateData(file, offset, true);
+}
+
+std::uint64_t verifyZlibData(const fs::path& file, std::uint64_t offset) {
+  return verifyDeflateData(file, offset, false);
+}
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,429 @@
+#include "ingest/environment_builder.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "env/distance_field.hpp"
+#include "env/morphology.hpp"
+#include "env/volume_ops.hpp"
+#ifdef BULLSEYE_HAVE_NANOFLANN
+#include "env/kdtree_clearance.hpp"
+#include "geometry/mesh_refinement.hpp"
+#endif
+#include "errors.hpp"
+#include "formats/mesh_io.hpp"
+#include "ingest/image_io.hpp"
+#include "ingest/resample.hpp"
+#include "ingest/surface_tools.hpp"
+#include "parallel_for.hpp"
+
+namespace bullseye::pipeline {
+
+namespace {
+
+std::size_t countNonZero(const LabelVolume& v) {
+  std::size_t n = 0;
+  for (std::uint8_t x : v.data)
+    n += x != 0 ? 1 : 0;
+  return n;
+}
+
+LabelVolume readLabelSource(const LabelSource& source, const ImageReadOptions& options) {
+  return source.segment.empty() ? readLabelVolume(source.file, options)
+                                : readSegment(source.file, source.segment, options);
+}
+
+// Reads the label maps of one case onto one reference grid.
+class LabelReader {
+ public:
+  LabelReader(const CaseFile& c, const EnvironmentBuildOptions& o, BuiltEnvironment& out)
+      : case_(c), options_(o), out_(out) {
+    read_.max_voxels = c.limits.max_voxels;
+  }
+
+  void setReference(const GridGeometry& grid, const std::string& source) {
+    reference_ = grid;
+    reference_source_ = source;
+    has_reference_ = true;
+  }
+  bool hasReference() const { return has_reference_; }
+  const GridGeometry& reference() const { return reference_; }
+
+  // Checks a label map against the reference grid (the first one becomes it), or
+  // resamples it onto the reference when the case asks for that.
+  LabelVolume conform(LabelVolume v, const LabelSource& source, const std::string& role,
+                      bool require_nonzero, double seconds) {
+    ImageSummary summary{role, source.describe(), v.grid, 0, false, seconds};
+    if (!has_reference_) {
+      setReference(v.grid, source.describe());
+    } else if (!v.grid.matches(reference_, options_.grid_tolerance_mm)) {
+      if (case_.resample != ResampleMode::Nearest) {
+        throw InputError(source.describe() + ": " + role + " grid (" + v.grid.describe() +
+                         ") does not match the reference grid of " + reference_source_ + " (" +
+                         reference_.describe() + "); set 'resample: nearest' to resample");
+      }
+      v = resampleNearest(v, reference_);
+      summary.resampled = true;
+      if (require_nonzero && countNonZero(v) == 0) {
+        throw InputError(source.describe() + ": " + role +
+                         " has no non-zero voxel after resampling onto the reference grid");
+      }
+    }
+    summary.nonzero = countNonZero(v);
+    out_.images.push_back(summary);
+    return v;
+  }
+
+  const ImageReadOptions& readOptions() const { return read_; }
+
+ private:
+  const CaseFile& case_;
+  const EnvironmentBuildOptions& options_;
+  BuiltEnvironment& out_;
+  ImageReadOptions read_;
+  GridGeometry reference_;
+  std::string reference_source_;
+  bool has_reference_ = false;
+};
+
+std::string formatPoint(const Eigen::Vector3d& p) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(2) << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
+  return s.str();
+}
+
+}  // namespace
+
+SurfaceSummary summarizeMesh(const TriangleMesh& mesh) {
+  SurfaceSummary s;
+  s.triangles = mesh.triangleCount();
+  s.vertices = mesh.vertices.size();
+  if (mesh.triangles.empty())
+    return s;
+  s.area_mm2 = mesh.totalArea();
+  s.mean_edge_mm = meanEdgeLength(mesh);
+  const MeshAdjacency adjacency(mesh);
+  s.open_edges = adjacency.openEdgeCount();
+  s.non_manifold_edges = adjacency.nonManifoldEdgeCount();
+  s.bounds_min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  s.bounds_max = -s.bounds_min;
+  Eigen::Vector3d weighted = Eigen::Vector3d::Zero();
+  for (std::size_t t = 0; t < mesh.triangleCount(); ++t) {
+    weighted += mesh.area(t) * mesh.centroid(t);
+    for (int c = 0; c < 3; ++c) {
+      s.bounds_min = s.bounds_min.cwiseMin(mesh.corner(t, c));
+      s.bounds_max = s.bounds_max.cwiseMax(mesh.corner(t, c));
+    }
+  }
+  if (s.area_mm2 > 0.0)
+    s.centroid = weighted / s.area_mm2;
+  return s;
+}
+
+namespace {
+
+// One label map of the case, read on a worker thread, checked in case order.
+struct LabelJob {
+  const LabelSource* source;
+  std::string role;  // "airways", "lung", "vessels", "fissures", "extra_obstacles[i]", a target key
+  bool required;
+  LabelVolume volume;
+  double seconds = 0.0;
+  std::exception_ptr error;
+};
+// The first two jobs are always these two.
+constexpr std::size_t kAirwaysJob = 0;
+constexpr std::size_t kLungJob = 1;
+
+void readCt(const CaseFile& c, LabelReader& reader, BuiltEnvironment& out) {
+  ImageReadOptions ro = reader.readOptions();
+  ro.dicom_series_uid = c.ct_series_uid;
+  const ScalarVolume ct = readScalarVolume(*c.ct, ro);
+  reader.setReference(ct.grid, c.ct->string());
+  out.images.push_back({"ct", c.ct->string(), ct.grid, 0, false, 0.0});
+}
+
+std::vector<LabelJob> labelJobs(const CaseFile& c) {
+  std::vector<LabelJob> jobs;
+  jobs.push_back({&c.airways, "airways", true, {}, 0.0, nullptr});
+  jobs.push_back({&c.lung, "lung", true, {}, 0.0, nullptr});
+  jobs.push_back({&c.vessels, "vessels", true, {}, 0.0, nullptr});
+  if (c.fissures)
+    jobs.push_back({&*c.fissures, "fissures", false, {}, 0.0, nullptr});
+  for (std::size_t i = 0; i < c.extra_obstacles.size(); ++i) {
+    jobs.push_back({&c.extra_obstacles[i],
+                    "extra_obstacles[" + std::to_string(i) + "]",
+                    false,
+                    {},
+                    0.0,
+                    nullptr});
+  }
+  for (const TargetSpec& spec : c.targets) {
+    if (spec.kind == TargetSpec::Kind::FromLabel)
+      jobs.push_back({&spec.label, spec.key, true, {}, 0.0, nullptr});
+  }
+  return jobs;
+}
+
+// Every label map is read in parallel (decompression dominates), then checked
+// against the reference grid in case order.
+std::vector<LabelJob> readLabelMaps(const CaseFile& c, const EnvironmentBuildOptions& options,
+                                    LabelReader& reader) {
+  std::vector<LabelJob> jobs = labelJobs(c);
+  // Each job keeps its own error so that the one reported is the first in case order,
+  // whatever thread finished first.
+  parallelFor(jobs.size(), options.threads, [&](std::size_t j) {
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      ImageReadOptions ro = reader.readOptions();
+      ro.require_nonzero = jobs[j].required;
+      jobs[j].volume = readLabelSource(*jobs[j].source, ro);
+    } catch (...) {
+      jobs[j].error = std::current_exception();
+    }
+    jobs[j].seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
+  for (const LabelJob& job : jobs) {
+    if (job.error)
+      std::rethrow_exception(job.error);
+  }
+  for (LabelJob& job : jobs) {
+    job.volume =
+        reader.conform(std::move(job.volume), *job.source, job.role, job.required, job.seconds);
+  }
+  return jobs;
+}
+
+// The planning domain: the lung's bounding box plus a margin, on which every volume
+// is cropped.
+struct Domain {
+  Eigen::Vector3i lo;
+  Eigen::Vector3i hi;
+  LabelVolume lung;
+  LabelVolume airways;
+  LabelVolume obstacles;  // vessels OR outside the lung [OR fissures] OR extra obstacles
+};
+
+// A segmentation with nothing near the lung is of another patient, another frame, or
+// the wrong file: refused, not planned around.
+void requireNearLung(const LabelVolume& cropped, const LabelJob& job, double margin_mm) {
+  if (countNonZero(cropped) != 0)
+    return;
+  std::ostringstream margin;
+  margin << margin_mm;
+  throw InputError(job.source->describe() + ": segmentations." + job.role +
+                   " has no voxel within " + margin.str() +
+                   " mm of the lung (segmentations.lung): another patient, another "
+                   "frame, or the wrong file?");
+}
+
+// Crops the lung and airways, and marks the obstacles; the obstacle label maps are
+// freed once marked (target label maps are kept for the targets).
+Domain cropAndMarkObstacles(const CaseFile& c, const EnvironmentBuildOptions& options,
+                            std::vector<LabelJob>& jobs) {
+  Domain d;
+  d.lung = std::move(jobs[kLungJob].volume);
+  const auto bounds = nonZeroBounds(d.lung);  // non-empty: checked on read
+  for (int a = 0; a < 3; ++a) {
+    const int margin = static_cast<int>(std::ceil(options.crop_margin_mm / d.lung.grid.spacing[a]));
+    d.lo[a] = bounds->first[a] - margin;
+    d.hi[a] = bounds->second[a] + margin;
+  }
+  d.lung = cropVolume(d.lung, d.lo, d.hi);
+  d.airways = cropVolume(jobs[kAirwaysJob].volume, d.lo, d.hi);
+  jobs[kAirwaysJob].volume = LabelVolume();
+  requireNearLung(d.airways, jobs[kAirwaysJob], options.crop_margin_mm);
+  d.obstacles = LabelVolume(d.lung.grid, 0);
+  for (std::size_t i = 0; i < d.lung.data.size(); ++i)
+    d.obstacles.data[i] = d.lung.data[i] == 0 ? 1 : 0;
+  for (std::size_t j = kLungJob + 1; j < jobs.size(); ++j) {
+    const bool is_target = jobs[j].role.rfind("targets", 0) == 0;
+    const bool use = jobs[j].role != "fissures" || c.obstacles.fissures_are_obstacles;
+    if (is_target || !use)
+      continue;
+    LabelVolume cropped = cropVolume(jobs[j].volume, d.lo, d.hi);
+    if (countNonZero(jobs[j].volume) != 0)  // an empty optional map is not misplaced
+      requireNearLung(cropped, jobs[j], options.crop_margin_mm);
+    if (jobs[j].role == "vessels" && c.obstacles.min_vessel_diameter_mm > 0.0)
+      cropped = openWithBall(cropped, 0.5 * c.obstacles.min_vessel_diameter_mm, options.threads);
+    for (std::size_t i = 0; i < cropped.data.size(); ++i) {
+      if (cropped.data[i] != 0)
+        d.obstacles.data[i] = 1;
+    }
+    jobs[j].volume = LabelVolume();  // free it
+  }
+  return d;
+}
+
+std::shared_ptr<const ClearanceField> buildClearance(const LabelVolume& obstacles,
+                                                     const EnvironmentBuildOptions& options) {
+  if (options.clearance == ClearanceKind::KdTree) {
+#ifdef BULLSEYE_HAVE_NANOFLANN
+    return std::make_shared<KdTreeClearance>(obstacles);
+#else
+    throw InputError("the k-d tree clearance needs nanoflann, which this build lacks");
+#endif
+  }
+  return makeDistanceFieldClearance(obstacles, options.threads);
+}
+
+// The airway wall inside the lung (read, or extracted from the airway labels), normals
+// out of the lumen, triangles capped in size; fills out.surface.
+TriangleMesh buildInsertionSurface(const CaseFile& c, const EnvironmentBuildOptions& options,
+                                   const Domain& d, BuiltEnvironment& out) {
+  TriangleMesh m;
+  if (c.insertion_surface) {
+    m = readTriangleMesh(*c.insertion_surface);
+    out.surface.source = c.insertion_surface->string();
+    out.surface.raw_triangles = m.triangleCount();
+  } else {
+    LabelSurfaceStats stats;
+    m = extractLabelSurface(d.airways, options.surface, &stats);
+    out.surface.source = c.airways.describe() + " (VTK discrete flying edges)";
+    out.surface.raw_triangles = stats.raw_triangles;
+    m = keepTrianglesInside(m, d.lung);
+  }
+  const std::string named =
+      c.insertion_surface ? c.insertion_surface->string() : c.airways.describe();
+  if (m.triangles.empty())
+    throw InputError(named + ": no airway wall inside the lung (check segmentations.lung)");
+  // The probe must leave the boundary voxel: at least 0.6 of the coarsest spacing.
+  const double probe = std::max(options.normal_probe_mm, 0.6 * d.airways.grid.spacing.maxCoeff());
+  const OrientationResult orientation = orientOutOfLumen(m, d.airways, probe);
+  if (orientation.outward_fraction < options.min_outward_fraction) {
+    std::ostringstream s;
+    s << named << ": only " << std::fixed << std::setprecision(1)
+      << 100.0 * orientation.outward_fraction
+      << "% of the surface normals point out of the airway lumen; is the surface the airway "
+         "wall?";
+    throw InputError(s.str());
+  }
+  // R must not depend on the mesher: cap the triangle size, tied to the voxel size.
+  const double max_edge = options.surface_max_edge_mm > 0.0
+                              ? options.surface_max_edge_mm
+                              : 2.0 * d.airways.grid.spacing.minCoeff();
+  m = subdivideLongEdges(std::move(m), max_edge);
+  const std::size_t raw = out.surface.raw_triangles;
+  const std::string source = out.surface.source;
+  out.surface = summarizeMesh(m);
+  out.surface.raw_triangles = raw;
+  out.surface.source = source;
+  out.surface.outward_fraction = orientation.outward_fraction;
+  out.surface.flipped = orientation.flipped;
+  return m;
+}
+
+// The targets one case entry names: a point, the components of a label map, or
+// random free points in the lung.
+std::vector<Target> targetsOf(const TargetSpec& spec, const CaseFile& c,
+                              const std::vector<LabelJob>& jobs, const Domain& d,
+                              const ClearanceField& clearance, double min_clearance) {
+  std::vector<Target> resolved;
+  if (spec.kind == TargetSpec::Kind::Point) {
+    resolved.push_back({spec.name, spec.ras, 0.0, "ras", 0});
+  } else if (spec.kind == TargetSpec::Kind::FromLabel) {
+    const auto job = std::find_if(jobs.begin(), jobs.end(),
+                                  [&](const LabelJob& j) { return j.role == spec.key; });
+    const auto components = connectedComponents26(job->volume);
+    for (std::size_t i = 0; i < components.size(); ++i) {
+      resolved.push_back({spec.name_prefix + "-" + std::to_string(i + 1),
+                          components[i].centroid_ras, 0.0, "label " + spec.label.describe(),
+                          components[i].voxels});
+    }
+  } else {
+    const auto points = sampleFreePoints(d.lung, clearance, spec.count, spec.seed, min_clearance,
+                                         c.source.string() + ": " + spec.key);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      resolved.push_back({spec.name_prefix + "-" + std::to_string(i + 1), points[i], 0.0,
+                          "random seed " + std::to_string(spec.seed), 0});
+    }
+  }
+  return resolved;
+}
+
+void requireUniqueTargetNames(const CaseFile& c, const std::vector<Target>& targets) {
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (targets[i].name == targets[j].name) {
+        throw InputError(c.source.string() + ": two targets are named '" + targets[i].name +
+                         "' (at " + formatPoint(targets[j].ras) + " and " +
+                         formatPoint(targets[i].ras) + ")");
+      }
+    }
+  }
+}
+
+// Every target of the case, each checked (inside the lung, free of obstacles, with
+// the clearance its entry asks for).
+std::vector<Target> resolveTargets(const CaseFile& c, const std::vector<LabelJob>& jobs,
+                                   const Domain& d, const BuiltEnvironment& out) {
+  const double needed = out.environment.collisionDistance();
+  const ClearanceField& clearance = *out.environment.clearance;
+  std::vector<Target> targets;
+  for (const TargetSpec& spec : c.targets) {
+    const double min_clearance =
+        spec.kind == TargetSpec::Kind::Random ? std::max(needed, spec.min_clearance_mm) : needed;
+    for (Target& t : targetsOf(spec, c, jobs, d, clearance, min_clearance)) {
+      try {
+        checkTarget(t, out.reference_grid, d.lung, &d.obstacles, clearance, min_clearance);
+      } catch (const InputError& e) {
+        throw InputError(c.source.string() + ": " + spec.key + ": " + e.what());
+      }
+      targets.push_back(t);
+    }
+  }
+  requireUniqueTargetNames(c, targets);
+  return targets;
+}
+
+}  // namespace
+
+BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    validateNeedleParameters(c.needle);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(c.source.string() + ": needle: " + e.what());
+  }
+  BuiltEnvironment out;
+  LabelReader reader(c, options, out);
+  auto& stages = out.stages;
+
+  // The CT first: it is the reference grid.
+  if (c.ct)
+    timeStage(stages, "read ct", [&] { readCt(c, reader, out); });
+  std::vector<LabelJob> jobs =
+      timeStage(stages, "read labels", [&] { return readLabelMaps(c, options, reader); });
+  out.reference_grid = reader.reference();
+
+  const Domain domain =
+      timeStage(stages, "crop + obstacles", [&] { return cropAndMarkObstacles(c, options, jobs); });
+  out.domain_grid = domain.lung.grid;
+  out.lung_voxels = countNonZero(domain.lung);
+  out.obstacle_voxels = countNonZero(domain.obstacles);
+  const double voxel_ml = out.domain_grid.spacing.prod() / 1000.0;
+  out.obstacle_volume_ml = static_cast<double>(out.obstacle_voxels) * voxel_ml;
+
+  out.environment.clearance =
+      timeStage(stages, "clearance", [&] { return buildClearance(domain.obstacles, options); });
+  TriangleMesh mesh =
+      timeStage(stages, "surface", [&] { return buildInsertionSurface(c, options, domain, out); });
+  out.environment.surface = timeStage(stages, "surface index", [&] {
+    return std::make_shared<const InsertionSurface>(std::move(mesh));
+  });
+  out.environment.needle = c.needle;
+  out.environment.safety_margin_mm = c.obstacles.safety_margin_mm;
+
+  out.targets = timeStage(stages, "targets", [&] { return resolveTargets(c, jobs, domain, out); });
+  out.total_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace bullseye::pipeline

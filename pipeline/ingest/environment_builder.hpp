@@ -1,0 +1,90 @@
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "env/environment.hpp"
+#include "env/voxel_grid.hpp"
+#include "ingest/airway_surface.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/stage_stats.hpp"
+#include "ingest/targets.hpp"
+
+namespace bullseye::pipeline {
+
+// Case file -> planning Environment. Stages (each timed, with peak memory):
+//   read     every image of the case, checked against the reference grid (the CT's,
+//            else the airway map's) or resampled onto it (resample: nearest);
+//   crop     the lung's bounding box plus crop_margin_mm: nothing outside the lung
+//            is free, so clearance is exact inside the box;
+//   obstacles  vessels OR outside the lung [OR fissures] OR extra obstacles; the
+//            airway lumen is not an obstacle (the lung mask contains the airways);
+//   clearance  distance field (default) or k-d tree over the obstacle voxels;
+//   surface  the airway wall inside the lung (VTK), or the case's mesh file, with
+//            normals out of the lumen, wrapped in an InsertionSurface;
+//   targets  resolved and checked (inside the image and the lung, clear of obstacles).
+// Every problem with the input throws bullseye::InputError naming the file or key.
+
+enum class ClearanceKind { DistanceField, KdTree };
+
+struct EnvironmentBuildOptions {
+  ClearanceKind clearance = ClearanceKind::DistanceField;
+  double crop_margin_mm = 5.0;
+  double grid_tolerance_mm = 1e-3;  // spacing/origin (mm) and direction cosines
+  LabelSurfaceOptions surface;
+  // Longest edge of the insertion surface the funnel search and R see (whatever
+  // meshed it): longer edges are bisected. 0 = twice the airway map's finest spacing.
+  double surface_max_edge_mm = 0.0;
+  double normal_probe_mm = 0.5;       // raised to 0.6 x the coarsest spacing on coarse grids
+  double min_outward_fraction = 0.8;  // below this after orientation: refuse the mesh
+  int threads = 0;                    // 0 = hardware concurrency
+};
+
+struct ImageSummary {
+  std::string
+      role;  // "ct", "airways", "vessels", "lung", "fissures", "extra_obstacles[0]", "targets[1]"
+  std::string source;
+  GridGeometry grid;        // as read (before resampling)
+  std::size_t nonzero = 0;  // label maps: voxels with a non-zero label
+  bool resampled = false;
+  double read_seconds = 0.0;  // reading alone (label maps are read in parallel)
+};
+
+struct SurfaceSummary {
+  std::string source;  // "airways (VTK flying edges)" or the mesh file
+  std::size_t raw_triangles = 0;
+  std::size_t triangles = 0;
+  std::size_t vertices = 0;
+  double area_mm2 = 0.0;
+  double mean_edge_mm = 0.0;
+  std::size_t open_edges = 0;
+  std::size_t non_manifold_edges = 0;
+  double outward_fraction = 0.0;
+  bool flipped = false;
+  Eigen::Vector3d bounds_min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bounds_max = Eigen::Vector3d::Zero();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // area-weighted
+};
+
+struct BuiltEnvironment {
+  Environment environment;  // clearance, surface, needle, safety margin
+  std::vector<Target> targets;
+  GridGeometry reference_grid;  // every label map is on this grid
+  GridGeometry domain_grid;     // the cropped grid of the clearance field
+  std::vector<ImageSummary> images;
+  std::size_t obstacle_voxels = 0;  // inside the domain
+  double obstacle_volume_ml = 0.0;
+  std::size_t lung_voxels = 0;
+  SurfaceSummary surface;
+  std::vector<StageRecord> stages;
+  double total_seconds = 0.0;
+};
+
+BuiltEnvironment buildEnvironment(const CaseFile& case_file,
+                                  const EnvironmentBuildOptions& options = {});
+
+// Summary of an arbitrary mesh (what SurfaceSummary reports), for tests and exports.
+SurfaceSummary summarizeMesh(const TriangleMesh& mesh);
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,71 @@
+#include "jobs/case_outputs.hpp"
+
+#include "file_output.hpp"
+#include "report/render_results.hpp"
+#include "report/report.hpp"
+
+namespace bullseye::pipeline {
+
+namespace {
+
+// Every string in `j` that names a path under `from` names it under `to` instead.
+void relocatePaths(nlohmann::json& j, const std::string& from, const std::string& to) {
+  if (j.is_string()) {
+    std::string s = j.get<std::string>();
+    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+      s.replace(at, from.size(), to);
+    j = s;
+  } else if (j.is_structured()) {
+    for (auto& item : j)
+      relocatePaths(item, from, to);
+  }
+}
+
+}  // namespace
+
+CaseOutputSummary writeCaseOutputs(const std::filesystem::path& folder, const CaseFile& case_file,
+                                   const BuiltEnvironment& environment,
+                                   const PlanJobOptions& options,
+                                   const std::vector<TargetOutcome>& outcomes,
+                                   const CaseOutputOptions& output_options) {
+  const auto step = [&](const std::string& name) {
+    if (output_options.on_step)
+      output_options.on_step(name);
+  };
+  CaseOutputSummary summary;
+  summary.unplanned = writePlanFiles(folder, environment, outcomes);
+  summary.results = resultsJson(case_file, environment, options, outcomes);
+  if (!output_options.staging_dir.empty() && !output_options.final_dir.empty()) {
+    relocatePaths(summary.results, output_options.staging_dir.string(),
+                  output_options.final_dir.string());
+  }
+  writeFileAtomically(folder / "results.json", summary.results.dump(1) + "\n");
+
+  if (output_options.render) {
+    step("rendering");
+    RenderOptions render;
+    render.width = output_options.image_size;
+    render.height = output_options.image_size;
+    render.inputs.case_file = case_file.source;
+    render.inputs.surface = environment.environment.surface;
+    try {
+      renderResults(summary.results, render, folder / "renders");
+      summary.rendered = true;
+    } catch (const render::RenderError& e) {
+      // The plans stand without pictures: the report says "image not rendered".
+      if (output_options.on_warning)
+        output_options.on_warning(std::string("no images rendered: ") + e.what());
+    }
+  }
+  if (output_options.report) {
+    step("report");
+    ReportFolderOptions report;
+    if (summary.rendered)
+      report.renders = folder / "renders";
+    report.airway = &environment.environment.surface->mesh();
+    summary.export_files = writeReportFolder(folder, summary.results, report).exports.size();
+  }
+  return summary;
+}
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,47 @@
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+#include "jobs/planning_job.hpp"
+
+namespace bullseye::pipeline {
+
+struct CaseOutputOptions {
+  bool render = true;     // FOLDER/renders/ (PNG views + index.json)
+  bool report = true;     // FOLDER/report.html and FOLDER/exports/
+  int image_size = 1024;  // width and height of each rendered view, pixels
+  // Where the results name a path under `staging_dir`, they name it under
+  // `final_dir` instead: the folder is written in a StagedOutput and renamed.
+  std::filesystem::path staging_dir;
+  std::filesystem::path final_dir;
+  // Told each step as it starts ("rendering", "report"), and every warning (no
+  // OpenGL context: the report then says "image not rendered").
+  std::function<void(const std::string& step)> on_step;
+  std::function<void(const std::string& warning)> on_warning;
+};
+
+struct CaseOutputSummary {
+  nlohmann::json results;  // as written to FOLDER/results.json
+  int unplanned = 0;       // targets without a plan
+  bool rendered = false;
+  std::size_t export_files = 0;
+};
+
+// The one sequence that writes a planned case's outputs into FOLDER (a
+// StagedOutput's dir()), for `plan` and `demo` alike: FOLDER/plans/, results.json,
+// renders/, report.html and exports/. A missing OpenGL context is a warning, every
+// other failure throws (InputError, OutputError) and leaves FOLDER to be discarded.
+CaseOutputSummary writeCaseOutputs(const std::filesystem::path& folder, const CaseFile& case_file,
+                                   const BuiltEnvironment& environment,
+                                   const PlanJobOptions& options,
+                                   const std::vector<TargetOutcome>& outcomes,
+                                   const CaseOutputOptions& output_options = {});
+
+}  // namespace bullseye::pipeline

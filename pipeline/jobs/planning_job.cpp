@@ -1,0 +1,129 @@
+#include "jobs/planning_job.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <mutex>
+#include <stdexcept>
+
+#include "errors.hpp"
+#include "formats/file_names.hpp"
+#include "formats/plan_json.hpp"
+#include "formats/result_json.hpp"
+#include "geometry/random.hpp"
+#include "parallel_for.hpp"
+
+namespace bullseye::pipeline {
+
+using nlohmann::json;
+
+PlanJobOptions planJobOptionsFromCase(const CaseFile& c) {
+  PlanJobOptions o;
+  for (const auto& [key, value] : c.planner)
+    setPlanOption(o, key, value, c.source.string() + ": planner.");
+  return o;
+}
+
+std::unique_ptr<RobustnessEvaluator> makeEvaluator(const PlanJobOptions& o,
+                                                   const std::shared_ptr<const Environment>& env,
+                                                   const Eigen::Vector3d& target,
+                                                   const PlannerOptions& planner) {
+  if (o.evaluator == EvaluatorKind::Funnel)
+    return std::make_unique<FunnelEvaluator>(env, o.evaluation);
+  SamplingEvaluationOptions sampling = o.sampling;
+  sampling.search_budget_s = std::min(sampling.search_budget_s, o.budget_s);
+  sampling.max_insertion_angle_deg = o.evaluation.surface.max_insertion_angle_deg;
+  return std::make_unique<SamplingEvaluator>(env, target, o.planner, planner, sampling);
+}
+
+std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const PlanJobOptions& options,
+                                       const TargetProgress& progress) {
+  // The planners share one immutable environment; it outlives every worker.
+  const std::shared_ptr<const Environment> env(&built.environment, [](const Environment*) {});
+  std::vector<TargetOutcome> outcomes(built.targets.size());
+  std::mutex progress_mutex;
+  parallelFor(outcomes.size(), options.threads, [&](std::size_t i) {
+    const Target& target = built.targets[i];
+    PlannerOptions planner_options = options.planner_options;
+    planner_options.seed = Random::derive(options.seed, i);
+    PlanningProblem problem{
+        env, target.ras, options.evaluation.surface.max_insertion_angle_deg, {}};
+    auto planner = makePlanner(options.planner, problem, planner_options);
+    auto evaluator = makeEvaluator(options, env, target.ras, planner_options);
+    const long iterations =
+        options.max_iterations > 0 ? options.max_iterations : std::numeric_limits<long>::max();
+    const Termination termination = Termination::after(options.budget_s, iterations);
+    SearchProgress report;
+    if (progress) {
+      report = [&, i](double seconds, long plans, double best) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(i, seconds, plans, best);
+      };
+    }
+    outcomes[i] = {target, runAnytimeSearch(*planner, *evaluator, termination, report)};
+  });
+  return outcomes;
+}
+
+json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
+                 const PlanJobOptions& options, const std::vector<TargetOutcome>& outcomes) {
+  const NeedleParameters& needle = built.environment.needle;
+  json targets = json::array();
+  for (const TargetOutcome& o : outcomes) {
+    json t = searchToJson(o.search, needle, o.target.ras);
+    t["name"] = o.target.name;
+    t["target_ras"] = toJson(o.target.ras);
+    t["target_source"] = o.target.source;
+    t["target_clearance_mm"] = o.target.clearance_mm;
+    targets.push_back(std::move(t));
+  }
+  const std::time_t now = std::time(nullptr);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return {{"format", "bullseye-results/1"},
+          {"coordinate_system", "RAS"},
+          {"units", "mm"},
+          {"research_use_only", true},
+          {"case_id", case_file.case_id},
+          {"case_file", std::filesystem::absolute(case_file.source).string()},
+          {"created_utc", stamp},
+          {"software", softwareJson()},
+          {"options", planOptionsJson(options)},
+          {"needle",
+           {{"r_min_mm", needle.min_radius_mm},
+            {"max_length_mm", needle.max_length_mm},
+            {"diameter_mm", needle.diameter_mm}}},
+          {"safety_margin_mm", built.environment.safety_margin_mm},
+          {"environment",
+           {{"clearance", built.environment.clearance->name()},
+            {"resolution_mm", built.environment.clearance->resolution()},
+            {"surface_triangles", built.surface.triangles},
+            {"surface_area_mm2", built.surface.area_mm2},
+            {"surface_open_edges", built.surface.open_edges},
+            {"obstacle_volume_ml", built.obstacle_volume_ml},
+            {"min_vessel_diameter_mm", case_file.obstacles.min_vessel_diameter_mm},
+            {"ingest_seconds", built.total_seconds}}},
+          {"targets", targets}};
+}
+
+int writePlanFiles(const std::filesystem::path& folder, const BuiltEnvironment& environment,
+                   const std::vector<TargetOutcome>& outcomes) {
+  std::vector<std::string> names;
+  for (const auto& outcome : outcomes)
+    names.push_back(outcome.target.name);
+  const std::vector<std::string> stems = uniqueFileStems(names);
+  std::filesystem::create_directories(folder / "plans");
+  int unplanned = 0;
+  for (std::size_t t = 0; t < outcomes.size(); ++t) {
+    if (!outcomes[t].search.best_plan) {
+      ++unplanned;
+      continue;
+    }
+    writePlanFile(
+        folder / "plans" / (stems[t] + ".plan.json"),
+        {environment.environment.needle, outcomes[t].target.ras, *outcomes[t].search.best_plan});
+  }
+  return unplanned;
+}
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,53 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "formats/plan_options.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+
+namespace bullseye::pipeline {
+
+// Throws InputError naming the case file and the key for a bad value.
+PlanJobOptions planJobOptionsFromCase(const CaseFile& case_file);
+
+// The evaluator of `options` for one target (the sampling evaluation re-plans
+// with the same planner kind and stays inside options.budget_s).
+std::unique_ptr<RobustnessEvaluator> makeEvaluator(
+    const PlanJobOptions& options, const std::shared_ptr<const Environment>& environment,
+    const Eigen::Vector3d& target, const PlannerOptions& planner);
+
+struct TargetOutcome {
+  Target target;
+  TargetSearchResult search;
+};
+
+// Per-target progress for a display: index into the targets, elapsed seconds,
+// plans found, best R so far. Called from worker threads, serialised by the job.
+using TargetProgress =
+    std::function<void(std::size_t target, double seconds, long plans, double best_r)>;
+
+// Plans every target in parallel (per-target seeds derived from options.seed and
+// the target's index, so the result does not depend on the thread count).
+std::vector<TargetOutcome> planTargets(const BuiltEnvironment& environment,
+                                       const PlanJobOptions& options,
+                                       const TargetProgress& progress = {});
+
+// Writes FOLDER/plans/STEM.plan.json for every target with a plan, one file each
+// (stems unique, file_names.hpp). Returns how many targets have none.
+int writePlanFiles(const std::filesystem::path& folder, const BuiltEnvironment& environment,
+                   const std::vector<TargetOutcome>& outcomes);
+
+// results.json ("bullseye-results/1", docs/results-format.md).
+nlohmann::json resultsJson(const CaseFile& case_file, const BuiltEnvironment& environment,
+                           const PlanJobOptions& options,
+                           const std::vector<TargetOutcome>& outcomes);
+
+}  // namespace bullseye::pipeline
