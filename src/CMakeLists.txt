@@ -65,6 +65,7 @@ add_library(bullseye_core STATIC
   "${_git_commit_cpp}"
   file_output.cpp
   parallel_for.cpp
+  sha256.cpp
   ${BULLSEYE_CORE_GEOMETRY_SOURCES}
   ${BULLSEYE_CORE_ENV_SOURCES}
   ${BULLSEYE_CORE_ROBUSTNESS_SOURCES}

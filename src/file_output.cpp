@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstring>
 #include <functional>
+#include <random>
 #include <system_error>
 #include <thread>
 
@@ -15,14 +16,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Unique among the writers of this process; the staging folder it sits in is
-// unique to the process.
+// Unique among every writer: a random token drawn once per process (two processes
+// may write the same file, e.g. one cache entry), the thread, and a counter.
 fs::path partialSibling(const fs::path& file) {
   static std::atomic<unsigned long> counter{0};
+  static const unsigned long long process_token = [] {
+    std::random_device device;
+    return (static_cast<unsigned long long>(device()) << 32) ^ device();
+  }();
   const std::size_t thread = std::hash<std::thread::id>{}(std::this_thread::get_id());
   const fs::path parent = file.has_parent_path() ? file.parent_path() : fs::path(".");
-  return parent / ("." + file.filename().string() + ".partial-" + std::to_string(thread % 100000) +
-                   "-" + std::to_string(counter++));
+  return parent / ("." + file.filename().string() + ".partial-" +
+                   std::to_string(process_token % 1000000007ULL) + "-" +
+                   std::to_string(thread % 100000) + "-" + std::to_string(counter++));
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Tests never read or fill the user's environment cache: theirs is in the build tree.
+set(BULLSEYE_TEST_ENVIRONMENT "XDG_CACHE_HOME=${PROJECT_BINARY_DIR}/test-output/xdg-cache")
+
 # bullseye_add_test(NAME <target> LABELS <labels...> SOURCES <files...> LIBS <targets...>)
 # Each test case becomes its own CTest test carrying the given labels, so a user can
 # run a subset with `ctest -L unit` (labels: unit, integration, golden, slow).
@@ -15,7 +18,7 @@ function(bullseye_add_test)
   bullseye_set_warnings(${ARG_NAME})
   gtest_discover_tests(${ARG_NAME}
     WORKING_DIRECTORY "${PROJECT_BINARY_DIR}"
-    PROPERTIES LABELS "${ARG_LABELS}"
+    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${BULLSEYE_TEST_ENVIRONMENT}"
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -34,7 +37,7 @@ bullseye_add_test(NAME test_geometry LABELS unit
 
 # src/ root: file output, the thread pool.
 bullseye_add_test(NAME test_core_services LABELS unit
-  SOURCES test_file_output.cpp test_parallel_for.cpp
+  SOURCES test_file_output.cpp test_parallel_for.cpp test_sha256.cpp
   LIBS bullseye_core)
 
 # --- env (pure Eigen) --------------------------------------------------------
@@ -71,6 +74,8 @@ add_test(NAME core_has_no_itk_or_vtk
 set_tests_properties(core_has_no_itk_or_vtk PROPERTIES LABELS unit)
 
 if(NOT BULLSEYE_CORE_ONLY)
+  find_package(ZLIB REQUIRED)  # test_itk_bridge writes gzip NIfTI files byte by byte
+
   # --- render (VTK + EGL) ----------------------------------------------------
   bullseye_add_test(NAME test_render LABELS integration
     SOURCES render/test_offscreen.cpp
@@ -114,7 +119,9 @@ if(NOT BULLSEYE_CORE_ONLY)
       pipeline/test_file_names.cpp
       pipeline/test_staged_output.cpp
       pipeline/test_plan_options.cpp
-    LIBS bullseye_pipeline)
+      pipeline/test_itk_bridge.cpp
+      pipeline/test_environment_cache.cpp
+    LIBS bullseye_pipeline ZLIB::ZLIB)
   bullseye_add_test(NAME test_planning_job LABELS integration
     SOURCES pipeline/test_planning_job.cpp
     LIBS bullseye_pipeline)
@@ -175,6 +182,11 @@ if(NOT BULLSEYE_CORE_ONLY)
   set_tests_properties(cli_inspect_bad_case_exits_2 cli_inspect_missing_case_exits_2
     cli_phantom_refuses_foreign_folder_without_leftovers cli_phantom_then_inspect PROPERTIES LABELS integration)
 
+  add_test(NAME cli_environment_cache
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_environment_cache.sh"
+            $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-environment-cache")
+  set_tests_properties(cli_environment_cache PROPERTIES LABELS integration)
+
   # --- install tree: find_package(bullseye) from an outside project, the command from
   # any folder (tests/install/). Not under the sanitizers: the outside project is not.
   if(NOT BULLSEYE_SANITIZE)
@@ -184,3 +196,9 @@ if(NOT BULLSEYE_CORE_ONLY)
     set_tests_properties(install_tree_serves_an_outside_project PROPERTIES LABELS integration)
   endif()
 endif()
+
+# The same for the tests that run the command (add_test above).
+get_property(_bullseye_command_tests DIRECTORY PROPERTY TESTS)
+foreach(_test IN LISTS _bullseye_command_tests)
+  set_property(TEST ${_test} APPEND PROPERTY ENVIRONMENT "${BULLSEYE_TEST_ENVIRONMENT}")
+endforeach()

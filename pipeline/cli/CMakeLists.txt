@@ -6,6 +6,7 @@ add_executable(bullseye
   command_phantom.cpp
   command_inspect.cpp
   plan_flags.cpp
+  cache_flags.cpp
   command_plan.cpp
   command_experiment.cpp
   command_evaluate.cpp

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "cli/cache_flags.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
 #include "errors.hpp"
@@ -29,6 +30,7 @@ struct DemoCommandOptions {
   int threads = 2;
   std::uint64_t seed = 1;
   int image_size = 768;
+  CacheFlags cache;
 };
 
 double secondsSince(Clock::time_point start) {
@@ -57,7 +59,8 @@ int runDemo(const DemoCommandOptions& o) {
   options.budget_s = o.budget_s;
   options.threads = o.threads;
   options.seed = o.seed;
-  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file);
+  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, o.cache.options());
+  reportCacheProblems(env);
   std::cerr << "  environment ready: " << env.surface.triangles << " airway triangles, "
             << env.targets.size() << " targets (" << secondsSince(start) << " s)\n";
 
@@ -108,6 +111,7 @@ void addDemoCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Phantom and planner seed")->capture_default_str();
+  o->cache.add(*cmd);
   cmd->add_option("--image-size", o->image_size, "Width and height of each rendered view, pixels")
       ->check(CLI::Range(64, 4096))
       ->capture_default_str();

@@ -1,4 +1,3 @@
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -6,9 +5,7 @@
 
 #include "cli/commands.hpp"
 #include "formats/versions.hpp"
-#include "image.hpp"
-#include "offscreen_context.hpp"
-#include "test_scene.hpp"
+#include "report/render_check.hpp"
 #include "version.hpp"
 
 namespace bullseye::cli {
@@ -26,39 +23,24 @@ void runDoctor(const DoctorOptions& options) {
   for (const auto& [name, version] : pipeline::libraryVersions()) {
     std::cout << "  " << name << ' ' << version << '\n';
   }
-  const auto start = std::chrono::steady_clock::now();
-  const auto context = render::OffscreenContext::create(options.size, options.size,
-                                                        render::parseEglPlatform(options.platform));
-  const render::GlInfo& gl = context->info();
+  const std::filesystem::path out(options.out);
+  const pipeline::RenderCheck check = pipeline::checkHeadlessRendering(
+      options.size, render::parseEglPlatform(options.platform), out);
+  const render::GlInfo& gl = check.gl;
   std::cout << "EGL platform: " << gl.platform << " (" << gl.egl_vendor << ", EGL "
             << gl.egl_version << ")\n"
             << "GL vendor:    " << gl.vendor << '\n'
             << "GL renderer:  " << gl.renderer << '\n'
             << "GL version:   " << gl.version << '\n';
-
-  const render::RgbImage image = render::renderTestScene(*context);
-  const auto centre = image.at(image.width / 2, image.height / 2);
-  const auto corner = image.at(0, 0);
-  const bool object_seen = render::channelDifference(centre, render::kTestSceneObjectColour) <= 8;
-  const bool background_seen = render::channelDifference(corner, render::kTestSceneBackground) <= 8;
-
-  // Written beside the destination, then renamed: never a half-written PNG.
-  const std::filesystem::path out(options.out);
-  if (out.has_parent_path())
-    std::filesystem::create_directories(out.parent_path());
-  const std::filesystem::path partial = out.string() + ".partial";
-  render::writePng(image, partial);
-  std::filesystem::rename(partial, out);
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-
-  if (!object_seen || !background_seen) {
+  if (!check.object_seen || !check.background_seen) {
     throw render::RenderError("the test scene rendered wrongly (centre " +
-                              std::to_string(centre[0]) + "," + std::to_string(centre[1]) + "," +
-                              std::to_string(centre[2]) + "); see " + out.string());
+                              std::to_string(check.centre[0]) + "," +
+                              std::to_string(check.centre[1]) + "," +
+                              std::to_string(check.centre[2]) + "); see " + out.string());
   }
-  std::cout << "Rendered a " << image.width << "x" << image.height << " test scene to "
-            << out.string() << " in " << static_cast<int>(ms) << " ms: headless rendering works.\n";
+  std::cout << "Rendered a " << check.width << "x" << check.height << " test scene to "
+            << out.string() << " in " << static_cast<int>(check.milliseconds)
+            << " ms: headless rendering works.\n";
 }
 
 }  // namespace

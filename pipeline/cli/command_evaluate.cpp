@@ -3,6 +3,7 @@
 #include <memory>
 #include <string>
 
+#include "cli/cache_flags.hpp"
 #include "cli/commands.hpp"
 #include "errors.hpp"
 #include "formats/plan_json.hpp"
@@ -20,13 +21,15 @@ struct EvaluateOptions {
   std::string case_file;
   std::string plan;
   std::string out;
+  CacheFlags cache;
 };
 
 void runEvaluate(const EvaluateOptions& o) {
   const pipeline::CaseFile case_file = pipeline::loadCaseFile(o.case_file);
   const pipeline::PlanFile plan = pipeline::readPlanFile(o.plan);
   const pipeline::PlanJobOptions options = pipeline::planJobOptionsFromCase(case_file);
-  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file);
+  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, o.cache.options());
+  reportCacheProblems(env);
   const NeedleParameters& needle = env.environment.needle;
   if (plan.needle.min_radius_mm != needle.min_radius_mm ||
       plan.needle.diameter_mm != needle.diameter_mm ||
@@ -83,6 +86,7 @@ void addEvaluateCommand(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "Result file (JSON)")->required();
+  o->cache.add(*cmd);
   cmd->callback([o] { runEvaluate(*o); });
 }
 

@@ -3,13 +3,13 @@
 #include <string>
 #include <vector>
 
-#include "ingest/case_file.hpp"
+#include "cli/cache_flags.hpp"
 #include "cli/commands.hpp"
-#include "jobs/experiment.hpp"
-#include "image.hpp"
-#include "offscreen_context.hpp"
 #include "formats/staged_output.hpp"
-#include "views.hpp"
+#include "ingest/case_file.hpp"
+#include "jobs/experiment.hpp"
+#include "offscreen_context.hpp"
+#include "report/convergence_chart.hpp"
 
 namespace bullseye::cli {
 
@@ -24,23 +24,22 @@ struct ExperimentCommandOptions {
   std::string variants = "rrt-funnel,rrt-sampling,aorrt-funnel,aorrt-sampling";
   long long seed = 1;
   int threads = 0;
+  CacheFlags cache;
 };
 
 void writeConvergencePlot(const std::filesystem::path& out, double budget_s) {
-  render::TargetScene scene;
-  scene.name = out.filename().string();
+  std::vector<pipeline::ConvergenceSeries> series;
   for (const pipeline::VariantCurve& curve : pipeline::readExperimentCurves(out)) {
-    render::HistorySeries mean{curve.variant, {}};
+    pipeline::ConvergenceSeries mean{curve.variant, {}};
     for (std::size_t i = 0; i < curve.seconds.size(); ++i)
       mean.points.emplace_back(curve.seconds[i], curve.mean_r_mm[i]);
-    scene.history.push_back(std::move(mean));
+    series.push_back(std::move(mean));
   }
-  const auto context = render::OffscreenContext::create(1200, 800);
-  render::ChartViewOptions options;
-  options.title = "Best R over time, mean over targets and runs (sd in summary.md), " +
-                  std::to_string(static_cast<int>(budget_s)) + " s budget";
-  options.show_result = false;
-  render::writePng(render::renderConvergence(*context, scene, options), out / "convergence.png");
+  pipeline::writeConvergenceChart(
+      series,
+      "Best R over time, mean over targets and runs (sd in summary.md), " +
+          std::to_string(static_cast<int>(budget_s)) + " s budget",
+      out / "convergence.png");
 }
 
 void runExperimentCommand(const ExperimentCommandOptions& o) {
@@ -52,6 +51,7 @@ void runExperimentCommand(const ExperimentCommandOptions& o) {
   options.variants = pipeline::parseExperimentVariants(o.variants);
   options.seed = static_cast<std::uint64_t>(o.seed);
   options.threads = o.threads;
+  options.environment = o.cache.options();
   const std::filesystem::path out(o.out);
   // Written in place (finished runs are kept for a resume), so never into a folder
   // of someone else's: an earlier experiment of bullseye's, or a replaceable folder.
@@ -104,6 +104,7 @@ void addExperimentCommand(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "Seed")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", o->threads, "Runs at once (0 = all cores)")
       ->check(CLI::Range(0, 256));
+  o->cache.add(*cmd);
   cmd->callback([o] { runExperimentCommand(*o); });
 }
 

@@ -2,6 +2,7 @@
 #include <memory>
 #include <string>
 
+#include "cli/cache_flags.hpp"
 #include "cli/commands.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
@@ -16,15 +17,17 @@ struct InspectOptions {
   bool json = false;
   std::string clearance = "distance-field";
   int threads = 0;
+  CacheFlags cache;
 };
 
 void runInspect(const InspectOptions& o) {
   const pipeline::CaseFile case_file = pipeline::loadCaseFile(o.case_file);
-  pipeline::EnvironmentBuildOptions options;
+  pipeline::EnvironmentBuildOptions options = o.cache.options();
   options.clearance = o.clearance == "kd-tree" ? pipeline::ClearanceKind::KdTree
                                                : pipeline::ClearanceKind::DistanceField;
   options.threads = o.threads;
   const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, options);
+  reportCacheProblems(env);
   if (o.json) {
     std::cout << pipeline::inspectJson(case_file, env).dump(2) << '\n';
   } else {
@@ -48,6 +51,7 @@ void addInspectCommand(CLI::App& app) {
                   "Threads for the distance transform (0 = all cores)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  options->cache.add(*cmd);
   cmd->callback([options] { runInspect(*options); });
 }
 

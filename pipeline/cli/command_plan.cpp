@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli/cache_flags.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
 #include "cli/plan_flags.hpp"
@@ -25,7 +26,8 @@ namespace {
 struct PlanCommandOptions {
   std::string case_file;
   std::string out;
-  PlanOptionFlags planning;  // --planner, --evaluator, --budget, --iterations, --seed, --threads
+  PlanOptionFlags planning;
+  CacheFlags cache;  // --planner, --evaluator, --budget, --iterations, --seed, --threads
   bool quiet = false;
   bool verbose = false;
   bool no_render = false;
@@ -78,9 +80,11 @@ int runPlan(const PlanCommandOptions& o) {
 
   if (!o.quiet)
     std::cerr << "Loading " << case_file.source.string() << " ...\n";
-  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file);
-  log->info("environment ready in {:.2f} s: {} surface triangles, {} targets", env.total_seconds,
-            env.surface.triangles, env.targets.size());
+  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, o.cache.options());
+  reportCacheProblems(env);
+  log->info("environment ready in {:.2f} s (cache {}): {} surface triangles, {} targets",
+            env.total_seconds, pipeline::toString(env.cache.outcome), env.surface.triangles,
+            env.targets.size());
   if (!o.quiet) {
     std::cerr << "Environment ready in " << std::fixed << std::setprecision(1) << env.total_seconds
               << " s: " << env.surface.triangles << " surface triangles, " << env.targets.size()
@@ -150,6 +154,7 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   o->planning.add(*cmd, "--iterations", "iterations", "default: case, else 0");
   o->planning.add(*cmd, "--seed", "seed", "default: case, else 1");
   o->planning.add(*cmd, "--threads", "threads", "default: case, else 0");
+  o->cache.add(*cmd);
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--force", o->force,
                 "If --out holds files bullseye did not write, move them aside (to "

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/cache_flags.hpp"
 #include "cli/commands.hpp"
 #include "errors.hpp"
 #include "formats/plan_json.hpp"
@@ -21,6 +22,7 @@ struct RenderCommandOptions {
   std::string platform = "auto";
   std::string case_file;
   bool force = false;
+  CacheFlags cache;
 };
 
 void parseSize(const std::string& text, int& width, int& height) {
@@ -50,6 +52,7 @@ void runRender(const RenderCommandOptions& o) {
   options.platform = render::parseEglPlatform(o.platform);
   options.inputs.case_file = o.case_file;
   options.force = o.force;
+  options.inputs.environment = o.cache.options();
   const nlohmann::json index = pipeline::renderResults(results, options, o.out);
   std::size_t files = 0;
   for (const auto& target : index["targets"])
@@ -77,6 +80,7 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("--views", o->views, "Comma-separated views: bullseye,overview,slices,chart")
       ->capture_default_str();
   cmd->add_option("--size", o->size, "Image size WIDTHxHEIGHT in pixels")->capture_default_str();
+  o->cache.add(*cmd);
   cmd->add_option("--egl-platform", o->platform, "auto, surfaceless or device")
       ->capture_default_str();
   cmd->add_option("--case", o->case_file,

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "cli/cache_flags.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
 #include "errors.hpp"
@@ -23,6 +24,7 @@ struct VerifyOptions {
   int samples = 200;
   int rim_samples = 100;
   long long seed = 1;
+  CacheFlags cache;
 };
 
 int runVerify(const VerifyOptions& o) {
@@ -35,7 +37,9 @@ int runVerify(const VerifyOptions& o) {
   // The file's U and R are recomputed from its plan in the environment the planner
   // used (the distance field); the witnesses are checked against an independent
   // clearance: the exact k-d tree over obstacle voxels.
-  const pipeline::BuiltEnvironment planned = pipeline::buildEnvironment(case_file);
+  const pipeline::BuiltEnvironment planned =
+      pipeline::buildEnvironment(case_file, o.cache.options());
+  reportCacheProblems(planned);
   pipeline::EnvironmentBuildOptions build;
   build.clearance = pipeline::ClearanceKind::KdTree;
   const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, build);
@@ -131,6 +135,7 @@ void addVerifyCommand(CLI::App& app, int& exit_code) {
                   "More points on U's rim (the triangles next to its frontier)")
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--seed", o->seed, "Sampling seed")->check(CLI::NonNegativeNumber);
+  o->cache.add(*cmd);
   cmd->callback([o, &exit_code] { exit_code = runVerify(*o); });
 }
 

@@ -12,6 +12,7 @@ bullseye_pipeline_room(bullseye_ingest
   surface_tools.cpp
   airway_surface.cpp
   targets.cpp
+  environment_cache.cpp
   environment_builder.cpp
   phantom.cpp
   inspect_report.cpp

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cstring>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -33,9 +34,28 @@ bool startsWithGzip(const fs::path& file, std::uint64_t offset) {
 
 namespace {
 
+// Decoded bytes [begin, begin + length) go to `keep` (the rest is only checked).
+struct DecodedRange {
+  std::uint64_t begin = 0;
+  std::uint64_t length = 0;
+  unsigned char* keep = nullptr;
+};
+
+// Copies what of decoded[at, at + n) falls in the range.
+void keepOverlap(const DecodedRange& range, std::uint64_t at, const unsigned char* decoded,
+                 std::size_t n) {
+  if (range.keep == nullptr)
+    return;
+  const std::uint64_t from = std::max(at, range.begin);
+  const std::uint64_t to = std::min<std::uint64_t>(at + n, range.begin + range.length);
+  if (from < to)
+    std::memcpy(range.keep + (from - range.begin), decoded + (from - at), to - from);
+}
+
 // Decodes `file` from `offset` on: gzip members (16 + MAX_WBITS: zlib checks each
 // member's CRC-32 and length) or one zlib stream (MAX_WBITS: its Adler-32).
-std::uint64_t verifyDeflateData(const fs::path& file, std::uint64_t offset, bool gzip) {
+std::uint64_t decodeDeflateData(const fs::path& file, std::uint64_t offset, bool gzip,
+                                const DecodedRange& range) {
   std::ifstream in(file, std::ios::binary);
   if (!in)
     fail(file, "cannot open");
@@ -76,7 +96,9 @@ std::uint64_t verifyDeflateData(const fs::path& file, std::uint64_t offset, bool
     stream.next_out = output.data();
     stream.avail_out = static_cast<uInt>(output.size());
     status = inflate(&stream, Z_NO_FLUSH);
-    decoded += output.size() - stream.avail_out;
+    const std::size_t produced = output.size() - stream.avail_out;
+    keepOverlap(range, decoded, output.data(), produced);
+    decoded += produced;
     if (status == Z_STREAM_END) {
       ++members;
       in_member = false;
@@ -106,11 +128,16 @@ std::uint64_t verifyDeflateData(const fs::path& file, std::uint64_t offset, bool
 }  // namespace
 
 std::uint64_t verifyGzipData(const fs::path& file, std::uint64_t offset) {
-  return verifyDeflateData(file, offset, true);
+  return decodeDeflateData(file, offset, true, {});
 }
 
 std::uint64_t verifyZlibData(const fs::path& file, std::uint64_t offset) {
-  return verifyDeflateData(file, offset, false);
+  return decodeDeflateData(file, offset, false, {});
+}
+
+std::uint64_t decodeGzipData(const fs::path& file, std::uint64_t offset, std::uint64_t begin,
+                             std::uint64_t length, unsigned char* keep) {
+  return decodeDeflateData(file, offset, true, {begin, length, keep});
 }
 
 }  // namespace bullseye::pipeline

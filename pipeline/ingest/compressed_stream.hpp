@@ -19,6 +19,12 @@ std::uint64_t verifyGzipData(const std::filesystem::path& file, std::uint64_t of
 // Whether the file starts (at `offset`) with the gzip magic bytes 1f 8b.
 bool startsWithGzip(const std::filesystem::path& file, std::uint64_t offset = 0);
 
+// verifyGzipData that also keeps decoded bytes [begin, begin + length) in `keep`
+// (length bytes; what the stream does not reach stays as it was): one decode both
+// checks the stream and yields the voxels. Returns the decoded size in bytes.
+std::uint64_t decodeGzipData(const std::filesystem::path& file, std::uint64_t offset,
+                             std::uint64_t begin, std::uint64_t length, unsigned char* keep);
+
 // The same for one zlib stream (MetaImage's CompressedData), checked by its Adler-32.
 std::uint64_t verifyZlibData(const std::filesystem::path& file, std::uint64_t offset = 0);
 

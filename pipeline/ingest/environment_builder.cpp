@@ -6,6 +6,7 @@
 #include <exception>
 #include <iomanip>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -18,6 +19,7 @@
 #endif
 #include "errors.hpp"
 #include "formats/mesh_io.hpp"
+#include "ingest/environment_cache.hpp"
 #include "ingest/image_io.hpp"
 #include "ingest/resample.hpp"
 #include "ingest/surface_tools.hpp"
@@ -173,9 +175,8 @@ std::vector<LabelJob> labelJobs(const CaseFile& c) {
 
 // Every label map is read in parallel (decompression dominates), then checked
 // against the reference grid in case order.
-std::vector<LabelJob> readLabelMaps(const CaseFile& c, const EnvironmentBuildOptions& options,
-                                    LabelReader& reader) {
-  std::vector<LabelJob> jobs = labelJobs(c);
+std::vector<LabelJob> readLabelMaps(std::vector<LabelJob> jobs,
+                                    const EnvironmentBuildOptions& options, LabelReader& reader) {
   // Each job keeps its own error so that the one reported is the first in case order,
   // whatever thread finished first.
   parallelFor(jobs.size(), options.threads, [&](std::size_t j) {
@@ -384,6 +385,78 @@ std::vector<Target> resolveTargets(const CaseFile& c, const std::vector<LabelJob
 
 }  // namespace
 
+namespace {
+
+// The anatomy of a finished build, as the cache keeps it.
+CachedAnatomy anatomyOf(const BuiltEnvironment& out, const Domain& domain) {
+  CachedAnatomy a;
+  a.reference_grid = out.reference_grid;
+  for (const ImageSummary& image : out.images) {
+    if (image.role.rfind("targets", 0) != 0)
+      a.images.push_back(image);
+  }
+  a.lung = domain.lung;
+  a.obstacles = domain.obstacles;
+  a.surface = out.environment.surface->mesh();
+  a.surface_summary = out.surface;
+  a.lung_voxels = out.lung_voxels;
+  a.obstacle_voxels = out.obstacle_voxels;
+  a.obstacle_volume_ml = out.obstacle_volume_ml;
+  return a;
+}
+
+// The environment from a cache entry; what the anatomy does not hold (the target
+// label maps, the needle, the safety margin) is read from the case as always, and
+// the distance field is computed from the obstacles as in a build.
+Domain useCachedAnatomy(CachedAnatomy anatomy, const CaseFile& c,
+                        const EnvironmentBuildOptions& options, BuiltEnvironment& out) {
+  out.reference_grid = anatomy.reference_grid;
+  out.domain_grid = anatomy.lung.grid;
+  out.images = std::move(anatomy.images);
+  out.lung_voxels = anatomy.lung_voxels;
+  out.obstacle_voxels = anatomy.obstacle_voxels;
+  out.obstacle_volume_ml = anatomy.obstacle_volume_ml;
+  out.surface = anatomy.surface_summary;
+  Domain d;
+  d.lung = std::move(anatomy.lung);
+  d.obstacles = std::move(anatomy.obstacles);
+  out.environment.clearance =
+      timeStage(out.stages, "clearance", [&] { return buildClearance(d.obstacles, options); });
+  out.environment.surface = timeStage(out.stages, "surface index", [&] {
+    return std::make_shared<const InsertionSurface>(std::move(anatomy.surface));
+  });
+  out.environment.needle = c.needle;
+  out.environment.safety_margin_mm = c.obstacles.safety_margin_mm;
+  return d;
+}
+
+// The label maps only the targets need (from_label), read onto the cached reference.
+std::vector<LabelJob> readTargetLabelMaps(const CaseFile& c, const EnvironmentBuildOptions& options,
+                                          LabelReader& reader) {
+  std::vector<LabelJob> jobs;
+  for (const TargetSpec& spec : c.targets) {
+    if (spec.kind == TargetSpec::Kind::FromLabel)
+      jobs.push_back({&spec.label, spec.key, true, {}, 0.0, nullptr});
+  }
+  return readLabelMaps(jobs, options, reader);
+}
+
+}  // namespace
+
+std::string toString(EnvironmentCacheUse::Outcome outcome) {
+  switch (outcome) {
+    case EnvironmentCacheUse::Outcome::Off:
+      return "off";
+    case EnvironmentCacheUse::Outcome::Hit:
+      return "hit";
+    case EnvironmentCacheUse::Outcome::Miss:
+      return "miss";
+    case EnvironmentCacheUse::Outcome::Rebuilt:
+      return "rebuilt";
+  }
+  return "off";
+}
+
 BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   try {
@@ -394,12 +467,39 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
   BuiltEnvironment out;
   LabelReader reader(c, options, out);
   auto& stages = out.stages;
+  const auto finish = [&](std::vector<LabelJob>& jobs, const Domain& domain) {
+    out.targets =
+        timeStage(stages, "targets", [&] { return resolveTargets(c, jobs, domain, out); });
+    out.total_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+
+  std::optional<EnvironmentCache> cache;
+  std::string key;
+  if (!options.cache_dir.empty() && options.clearance == ClearanceKind::DistanceField) {
+    cache.emplace(options.cache_dir, options.cache_max_bytes);
+    key = timeStage(stages, "cache key", [&] { return anatomyCacheKey(c, options); });
+    out.cache.entry = cache->entryPath(key);
+    std::optional<CachedAnatomy> anatomy =
+        timeStage(stages, "cache read", [&] { return cache->load(key, &out.cache.note); });
+    if (anatomy) {
+      out.cache.outcome = EnvironmentCacheUse::Outcome::Hit;
+      reader.setReference(anatomy->reference_grid, c.ct ? c.ct->string() : c.airways.describe());
+      const Domain domain = useCachedAnatomy(std::move(*anatomy), c, options, out);
+      std::vector<LabelJob> jobs =
+          timeStage(stages, "read labels", [&] { return readTargetLabelMaps(c, options, reader); });
+      finish(jobs, domain);
+      return out;
+    }
+    out.cache.outcome = out.cache.note.empty() ? EnvironmentCacheUse::Outcome::Miss
+                                               : EnvironmentCacheUse::Outcome::Rebuilt;
+  }
 
   // The CT first: it is the reference grid.
   if (c.ct)
     timeStage(stages, "read ct", [&] { readCt(c, reader, out); });
-  std::vector<LabelJob> jobs =
-      timeStage(stages, "read labels", [&] { return readLabelMaps(c, options, reader); });
+  std::vector<LabelJob> jobs = timeStage(
+      stages, "read labels", [&] { return readLabelMaps(labelJobs(c), options, reader); });
   out.reference_grid = reader.reference();
 
   const Domain domain =
@@ -420,9 +520,18 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
   out.environment.needle = c.needle;
   out.environment.safety_margin_mm = c.obstacles.safety_margin_mm;
 
-  out.targets = timeStage(stages, "targets", [&] { return resolveTargets(c, jobs, domain, out); });
-  out.total_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (cache) {
+    // The cache only saves time: a full disk there costs the next run, not this one.
+    timeStage(stages, "cache write", [&] {
+      try {
+        cache->store(key, anatomyOf(out, domain));
+      } catch (const OutputError& e) {
+        out.cache.note +=
+            std::string(out.cache.note.empty() ? "" : "; ") + "not stored: " + e.what();
+      }
+    });
+  }
+  finish(jobs, domain);
   return out;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -39,7 +41,21 @@ struct EnvironmentBuildOptions {
   double normal_probe_mm = 0.5;       // raised to 0.6 x the coarsest spacing on coarse grids
   double min_outward_fraction = 0.8;  // below this after orientation: refuse the mesh
   int threads = 0;                    // 0 = hardware concurrency
+  // The environment cache (environment_cache.hpp, docs/environment-cache.md): the
+  // anatomy of a case built once is read back while no input byte and no option
+  // that shapes it changes. Empty = off. Only for the distance-field clearance.
+  std::filesystem::path cache_dir;
+  std::uint64_t cache_max_bytes = 4ULL << 30;  // least recently used entries go first
 };
+
+// What the cache did for one build.
+struct EnvironmentCacheUse {
+  enum class Outcome { Off, Hit, Miss, Rebuilt };  // Rebuilt: a damaged entry was replaced
+  Outcome outcome = Outcome::Off;
+  std::filesystem::path entry;
+  std::string note;  // why an entry was rebuilt, or why a new one could not be stored
+};
+std::string toString(EnvironmentCacheUse::Outcome outcome);
 
 struct ImageSummary {
   std::string
@@ -79,6 +95,7 @@ struct BuiltEnvironment {
   SurfaceSummary surface;
   std::vector<StageRecord> stages;
   double total_seconds = 0.0;
+  EnvironmentCacheUse cache;
 };
 
 BuiltEnvironment buildEnvironment(const CaseFile& case_file,

@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <string>
 
 #include "errors.hpp"
@@ -60,25 +61,36 @@ bool namesSeveralFiles(const std::string& name) {
          name.find(' ') != std::string::npos;
 }
 
-ImageDataLayout niftiLayout(const fs::path& file) {
-  ImageDataLayout layout;
-  layout.data_file = file;
-  unsigned char header[544] = {};
+// The first bytes of a NIfTI file, or of its decompressed stream: enough for either
+// header version. Returns how many were read.
+std::size_t readNiftiHeaderBytes(const fs::path& file, bool gzip, unsigned char (&header)[544]) {
   std::size_t size = 0;
-  if (startsWithGzip(file)) {
-    layout.encoding = ImageDataLayout::Encoding::Gzip;
+  if (gzip) {
     gzFile gz = gzopen(file.c_str(), "rb");
     if (gz != nullptr) {
       const int n = gzread(gz, header, sizeof header);
       size = n > 0 ? static_cast<std::size_t>(n) : 0;
       gzclose(gz);
     }
-    layout.skip = niftiDataOffset(header, size);
   } else {
-    layout.encoding = ImageDataLayout::Encoding::Raw;
     std::ifstream in(file, std::ios::binary);
     in.read(reinterpret_cast<char*>(header), sizeof header);
     size = static_cast<std::size_t>(in.gcount());
+  }
+  return size;
+}
+
+ImageDataLayout niftiLayout(const fs::path& file) {
+  ImageDataLayout layout;
+  layout.data_file = file;
+  unsigned char header[544] = {};
+  const bool gzip = startsWithGzip(file);
+  const std::size_t size = readNiftiHeaderBytes(file, gzip, header);
+  if (gzip) {
+    layout.encoding = ImageDataLayout::Encoding::Gzip;
+    layout.skip = niftiDataOffset(header, size);
+  } else {
+    layout.encoding = ImageDataLayout::Encoding::Raw;
     layout.offset = niftiDataOffset(header, size);
   }
   return layout;
@@ -221,6 +233,77 @@ std::uint64_t niftiDataOffset(const unsigned char* header, std::size_t size) {
     return offset >= 544 ? offset : 544;
   }
   return 352;
+}
+
+namespace {
+
+// Voxel bytes as stored: dim[1..dim[0]] times bitpix / 8; 0 when the header's numbers
+// cannot be a volume.
+template <typename Dim>
+std::uint64_t storedBytes(std::int64_t bitpix, const Dim& dim) {
+  const std::int64_t axes = dim(0);
+  if (axes < 1 || axes > 7 || bitpix <= 0 || bitpix % 8 != 0)
+    return 0;
+  std::uint64_t bytes = static_cast<std::uint64_t>(bitpix / 8);
+  for (int d = 1; d <= axes; ++d) {
+    const std::int64_t n = dim(d);
+    if (n < 1 || static_cast<std::uint64_t>(n) > (1ULL << 40) / bytes)
+      return 0;
+    bytes *= static_cast<std::uint64_t>(n);
+  }
+  return bytes;
+}
+
+}  // namespace
+
+std::optional<NiftiHeaderFacts> niftiHeaderFacts(const fs::path& file) {
+  unsigned char header[544] = {};
+  const std::size_t size = readNiftiHeaderBytes(file, startsWithGzip(file), header);
+  if (size < 352)
+    return std::nullopt;
+  const auto bytesAt = [&](std::size_t at, std::size_t n, bool swapped) {
+    std::uint64_t v = 0;
+    for (std::size_t b = 0; b < n; ++b)
+      v |= static_cast<std::uint64_t>(header[at + (swapped ? n - 1 - b : b)]) << (8 * b);
+    return v;
+  };
+  NiftiHeaderFacts facts;
+  std::uint64_t sizeof_hdr = bytesAt(0, 4, false);
+  if (sizeof_hdr != 348 && sizeof_hdr != 540) {
+    facts.big_endian = true;
+    sizeof_hdr = bytesAt(0, 4, true);
+  }
+  if (sizeof_hdr == 348) {  // NIfTI-1: float scl_slope at 112, scl_inter at 116
+    const auto f32 = [&](std::size_t at) {
+      const auto bits = static_cast<std::uint32_t>(bytesAt(at, 4, facts.big_endian));
+      float f = 0.0F;
+      std::memcpy(&f, &bits, sizeof f);
+      return static_cast<double>(f);
+    };
+    facts.scl_slope = f32(112);
+    facts.scl_inter = f32(116);
+    const auto i16 = [&](std::size_t at) {
+      return static_cast<std::int16_t>(bytesAt(at, 2, facts.big_endian));
+    };
+    facts.stored_bytes = storedBytes(i16(72), [&](int d) { return i16(40 + 2 * d); });
+  } else if (sizeof_hdr == 540 && size >= 544) {  // NIfTI-2: doubles at 176 and 184
+    const auto f64 = [&](std::size_t at) {
+      const std::uint64_t bits = bytesAt(at, 8, facts.big_endian);
+      double d = 0.0;
+      std::memcpy(&d, &bits, sizeof d);
+      return d;
+    };
+    facts.scl_slope = f64(176);
+    facts.scl_inter = f64(184);
+    const auto bitpix = static_cast<std::int16_t>(bytesAt(14, 2, facts.big_endian));
+    facts.stored_bytes = storedBytes(bitpix, [&](int d) {
+      return static_cast<std::int64_t>(
+          bytesAt(16 + 8 * static_cast<std::size_t>(d), 8, facts.big_endian));
+    });
+  } else {
+    return std::nullopt;
+  }
+  return facts;
 }
 
 ImageDataLayout imageDataLayout(const fs::path& file) {

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 
 namespace bullseye::pipeline {
 
@@ -34,6 +35,20 @@ void requireImageDataFile(const std::filesystem::path& file);
 // (whole compressed streams, CRCs checked; raw data long enough, attached or detached).
 // Throws bullseye::InputError naming the file and the shortfall.
 void verifyImageData(const std::filesystem::path& file, std::uint64_t image_bytes);
+
+// What a NIfTI-1/2 header says beyond ITK's image information: the byte order of the
+// header and voxels, and the scaling a reader applies to the stored values.
+struct NiftiHeaderFacts {
+  bool big_endian = false;
+  double scl_slope = 0.0;  // 0: no scaling
+  double scl_inter = 0.0;
+  // The voxel bytes the file stores (dims times bitpix): what ITK reports differs
+  // when it rescales (an int16 file with scl_slope 2 reads as float). 0: unknown.
+  std::uint64_t stored_bytes = 0;
+};
+// From the first bytes of `file` (or of its decompressed stream); nullopt when they
+// are not a NIfTI-1 or NIfTI-2 header.
+std::optional<NiftiHeaderFacts> niftiHeaderFacts(const std::filesystem::path& file);
 
 // vox_offset of a NIfTI-1 or NIfTI-2 header (first bytes of the file, or of its
 // decompressed stream): where its voxel data start.

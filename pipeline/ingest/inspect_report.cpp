@@ -107,6 +107,9 @@ nlohmann::json inspectJson(const CaseFile& c, const BuiltEnvironment& env) {
     peak = std::max(peak, st.peak_rss_mb);
   }
   j["stages"] = stages;
+  j["environment_cache"] = {{"outcome", toString(env.cache.outcome)},
+                            {"entry", env.cache.entry.string()},
+                            {"note", env.cache.note}};
   j["total_seconds"] = env.total_seconds;
   j["peak_rss_mb"] = peak;
   return j;
@@ -163,6 +166,12 @@ std::string inspectText(const CaseFile& c, const BuiltEnvironment& env) {
       << std::setprecision(2) << " MiB\n";
   }
   o << "total " << env.total_seconds << " s\n";
+  o << "environment cache: " << toString(env.cache.outcome);
+  if (!env.cache.entry.empty())
+    o << " (" << env.cache.entry.string() << ")";
+  if (!env.cache.note.empty())
+    o << "; " << env.cache.note;
+  o << "\n";
   return o.str();
 }
 

@@ -4,22 +4,22 @@
 
 #include <fcntl.h>
 #include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include <itkGDCMImageIO.h>
 #include <itkGDCMSeriesFileNames.h>
 #include <itkImage.h>
 #include <itkImageFileReader.h>
-
-#include "ingest/image_completeness.hpp"
-
 #include <itkImageFileWriter.h>
 #include <itkImageSeriesReader.h>
 #include <itkImageSeriesWriter.h>
@@ -29,10 +29,10 @@
 #include <itkNrrdImageIO.h>
 #include <itkNumericSeriesFileNames.h>
 #include <itkVectorImage.h>
-#include <cstring>
-#include <fstream>
 
 #include "errors.hpp"
+#include "ingest/compressed_stream.hpp"
+#include "ingest/image_completeness.hpp"
 
 namespace bullseye::pipeline::itk_bridge {
 
@@ -158,8 +158,20 @@ const char* formatName(Format format) {
 }
 
 // The IO of a file to read, with its header read and checked.
+// The voxel bytes the file holds. A NIfTI file that ITK rescales reads as floats,
+// more bytes than it stores: its own header says how many it stores.
+std::uint64_t storedVoxelBytes(const fs::path& file, Format format, itk::ImageIOBase& io) {
+  if (format == Format::Nifti) {
+    const std::optional<NiftiHeaderFacts> facts = niftiHeaderFacts(file);
+    if (facts && facts->stored_bytes > 0)
+      return facts->stored_bytes;
+  }
+  return io.GetImageSizeInBytes();
+}
+
+// verify_data = false: the caller decodes and checks the data itself.
 itk::ImageIOBase::Pointer openChecked(const fs::path& file, bool allow_components,
-                                      std::size_t max_voxels) {
+                                      std::size_t max_voxels, bool verify_data = true) {
   std::error_code ec;
   if (!fs::exists(file, ec))
     fail(file, "file not found");
@@ -193,7 +205,8 @@ itk::ImageIOBase::Pointer openChecked(const fs::path& file, bool allow_component
   }
   // ITK decodes a damaged gzip stream as far as it goes, and reads a file cut short,
   // without a word: the data must be whole and as long as the header promises.
-  verifyImageData(file, io->GetImageSizeInBytes());
+  if (verify_data)
+    verifyImageData(file, storedVoxelBytes(file, format, *io));
   const unsigned int dims = io->GetNumberOfDimensions();
   // Trailing axes of size one (a "4D" file holding one volume) are harmless.
   unsigned int effective = dims;
@@ -483,10 +496,100 @@ std::string joined(const std::vector<std::string>& items) {
   return s;
 }
 
+// Whether `file` is a gzip NIfTI file whose stored values are the labels (no
+// scaling), so that decodeNiftiLabels may read it.
+bool decodableNiftiLabels(const fs::path& file) {
+  if (formatOf(file) != Format::Nifti || !startsWithGzip(file))
+    return false;
+  const std::optional<NiftiHeaderFacts> facts = niftiHeaderFacts(file);
+  return facts && (facts->scl_slope == 0.0 || (facts->scl_slope == 1.0 && facts->scl_inter == 0.0));
+}
+
+template <typename T>
+T storedValue(const unsigned char* bytes, bool swap) {
+  unsigned char v[sizeof(T)];
+  for (std::size_t b = 0; b < sizeof(T); ++b)
+    v[b] = bytes[swap ? sizeof(T) - 1 - b : b];
+  T out;
+  std::memcpy(&out, v, sizeof(T));
+  return out;
+}
+
+// The same narrowing and refusal as readLabelsAs, from the stored bytes.
+template <typename T>
+void narrowStoredLabels(const fs::path& file, const std::vector<unsigned char>& stored, bool swap,
+                        std::vector<std::uint8_t>& data) {
+  const std::size_t n = stored.size() / sizeof(T);
+  data.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const T v = storedValue<T>(stored.data() + i * sizeof(T), swap);
+    if (!(v >= T(0) && v <= T(255)) || v != static_cast<T>(static_cast<int>(v))) {
+      std::ostringstream s;
+      s << "label value " << +v << " is not an integer in 0..255";
+      fail(file, s.str());
+    }
+    data[i] = static_cast<std::uint8_t>(v);
+  }
+}
+
+// One decode of a gzip NIfTI label map that checks the whole stream (as
+// verifyImageData) and keeps the voxels; the grid is ITK's reading of the header.
+void decodeNiftiLabels(const fs::path& file, const itk::ImageIOBase::Pointer& io, RawGrid& grid,
+                       std::vector<std::uint8_t>& data) {
+  const ImageDataLayout layout = imageDataLayout(file);
+  const std::uint64_t bytes = io->GetImageSizeInBytes();
+  const bool swap = niftiHeaderFacts(file)->big_endian;
+  std::vector<unsigned char> stored(static_cast<std::size_t>(bytes));
+  const std::uint64_t decoded = decodeGzipData(file, 0, layout.skip, bytes, stored.data());
+  if (decoded < layout.skip + bytes) {
+    fail(file, "is truncated: its compressed data decode to " + std::to_string(decoded) +
+                   " bytes, but its header promises " + std::to_string(layout.skip + bytes));
+  }
+  for (unsigned int r = 0; r < kDim; ++r) {
+    grid.size[r] = static_cast<int>(io->GetDimensions(r));
+    grid.spacing[r] = io->GetSpacing(r);
+    grid.origin_lps[r] = io->GetOrigin(r);
+    for (unsigned int c = 0; c < kDim; ++c)
+      grid.direction_lps[3 * r + c] = io->GetDirection(c)[r];
+  }
+  switch (io->GetComponentType()) {
+    case itk::IOComponentEnum::UCHAR:
+      data = std::move(stored);
+      return;
+    case itk::IOComponentEnum::CHAR:
+      return narrowStoredLabels<signed char>(file, stored, swap, data);
+    case itk::IOComponentEnum::SHORT:
+      return narrowStoredLabels<std::int16_t>(file, stored, swap, data);
+    case itk::IOComponentEnum::USHORT:
+      return narrowStoredLabels<std::uint16_t>(file, stored, swap, data);
+    case itk::IOComponentEnum::INT:
+      return narrowStoredLabels<std::int32_t>(file, stored, swap, data);
+    case itk::IOComponentEnum::UINT:
+      return narrowStoredLabels<std::uint32_t>(file, stored, swap, data);
+    case itk::IOComponentEnum::LONG:
+    case itk::IOComponentEnum::LONGLONG:
+      return narrowStoredLabels<std::int64_t>(file, stored, swap, data);
+    case itk::IOComponentEnum::ULONG:
+    case itk::IOComponentEnum::ULONGLONG:
+      return narrowStoredLabels<std::uint64_t>(file, stored, swap, data);
+    case itk::IOComponentEnum::FLOAT:
+      return narrowStoredLabels<float>(file, stored, swap, data);
+    case itk::IOComponentEnum::DOUBLE:
+      return narrowStoredLabels<double>(file, stored, swap, data);
+    default:
+      fail(file, "unsupported voxel type for a label map");
+  }
+}
+
 }  // namespace
 
 void readLabels(const fs::path& file, std::size_t max_voxels, RawGrid& grid,
-                std::vector<std::uint8_t>& data) {
+                std::vector<std::uint8_t>& data, LabelDecoding decoding) {
+  if (decoding == LabelDecoding::Fastest && decodableNiftiLabels(file)) {
+    const auto io = openChecked(file, false, max_voxels, false);
+    decodeNiftiLabels(file, io, grid, data);
+    return;
+  }
   const auto io = openChecked(file, false, max_voxels);
   switch (io->GetComponentType()) {
     case itk::IOComponentEnum::UCHAR:

@@ -29,8 +29,13 @@ struct RawGrid {
 // Reads a 3D scalar image (checks: exists, readable, 3D, scalar, positive spacing,
 // at most max_voxels), converting the stored values to the requested type.
 // Label maps: values outside 0..255 are refused.
+// A gzip NIfTI label map is decoded once, by bullseye, which checks the stream and
+// keeps the voxels (ITK would decode it a second time); every other file, and a NIfTI
+// file whose header scales its values, is read by ITK. ItkOnly forces ITK (the tests
+// compare the two).
+enum class LabelDecoding { Fastest, ItkOnly };
 void readLabels(const std::filesystem::path& file, std::size_t max_voxels, RawGrid& grid,
-                std::vector<std::uint8_t>& data);
+                std::vector<std::uint8_t>& data, LabelDecoding decoding = LabelDecoding::Fastest);
 void readScalars(const std::filesystem::path& file, std::size_t max_voxels, RawGrid& grid,
                  std::vector<float>& data);
 // Header only.

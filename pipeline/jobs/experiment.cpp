@@ -453,7 +453,7 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
                           const fs::path& out, const ExperimentProgress& progress) {
   requireRunnableOptions(options);
   const CaseFile c = experimentCase(case_file, options);
-  const BuiltEnvironment built = buildEnvironment(c);
+  const BuiltEnvironment built = buildEnvironment(c, options.environment);
   fs::create_directories(out / "runs");
   const RunFiles files = runFilesIn(out, options, built.targets);
   removePartialRecords(files.dir);

@@ -28,8 +28,9 @@ struct ExperimentOptions {
   std::vector<ExperimentVariant> variants =
       parseExperimentVariants("rrt-funnel,rrt-sampling,aorrt-funnel,aorrt-sampling");
   std::uint64_t seed = 1;
-  int threads = 0;       // runs at once; 0 = all cores
-  int time_points = 21;  // the common time grid of runs.csv, 0 .. budget
+  int threads = 0;                      // runs at once; 0 = all cores
+  int time_points = 21;                 // the common time grid of runs.csv, 0 .. budget
+  EnvironmentBuildOptions environment;  // the cache, threads of the distance transform
 };
 
 // Reproduces the paper's section V experiment on a case: every variant on every

@@ -102,7 +102,8 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
             {"surface_open_edges", built.surface.open_edges},
             {"obstacle_volume_ml", built.obstacle_volume_ml},
             {"min_vessel_diameter_mm", case_file.obstacles.min_vessel_diameter_mm},
-            {"ingest_seconds", built.total_seconds}}},
+            {"ingest_seconds", built.total_seconds},
+            {"cache", toString(built.cache.outcome)}}},
           {"targets", targets}};
 }
 

@@ -23,6 +23,8 @@ bullseye_pipeline_room(bullseye_report
   report_images.cpp
   report_model.cpp
   report.cpp
+  render_check.cpp
+  convergence_chart.cpp
 )
 target_include_directories(bullseye_report PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
 target_include_directories(bullseye_report SYSTEM PRIVATE "${KAINJOW_MUSTACHE_INCLUDE_DIR}")

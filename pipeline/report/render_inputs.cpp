@@ -122,7 +122,7 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
   // The insertion surface exactly as the planner built it: U's ids index it.
   std::shared_ptr<const InsertionSurface> surface = options.surface;
   if (!surface)
-    surface = buildEnvironment(case_file).environment.surface;
+    surface = buildEnvironment(case_file, options.environment).environment.surface;
   inputs.anatomy.airway_wall = std::shared_ptr<const TriangleMesh>(surface, &surface->mesh());
 
   ImageReadOptions read;

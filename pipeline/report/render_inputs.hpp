@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "env/insertion_surface.hpp"
+#include "ingest/environment_builder.hpp"
 #include "scene.hpp"
 
 namespace bullseye::pipeline {
@@ -23,6 +24,8 @@ struct RenderInputOptions {
   // it (plan, demo): rebuilding it from the case would cost a whole ingest (about
   // 10 s on Med-RAD). Null: rebuild it from the case.
   std::shared_ptr<const InsertionSurface> surface;
+  // How to rebuild it (the environment cache makes that a read).
+  EnvironmentBuildOptions environment;
   bool load_volumes = true;     // CT and label maps (the slice view needs them)
   bool build_meshes = true;     // lung and vessel meshes (the overview needs them)
   double lung_edge_mm = 2.0;    // decimation target of the lung mesh

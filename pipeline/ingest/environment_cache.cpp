@@ -1,0 +1,491 @@
+#include "ingest/environment_cache.hpp"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "errors.hpp"
+#include "file_output.hpp"
+#include "ingest/image_completeness.hpp"
+#include "sha256.hpp"
+#include "version.hpp"
+
+namespace bullseye::pipeline {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char kMagic[16] = {'B', 'U', 'L', 'L', 'S', 'E', 'Y', 'E',
+                             '-', 'A', 'N', 'A', 'T', 'O', 'M', 'Y'};
+constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kByteOrderMark = 0x01020304;
+constexpr const char* kEntrySuffix = ".bullseye-anatomy";
+constexpr std::size_t kKeyLength = 64;  // SHA-256, hex
+constexpr std::size_t kHeaderSize = sizeof kMagic + 4 + 4 + kKeyLength + 8 + 4;
+
+// ---- the key -----------------------------------------------------------------
+
+std::string fileSha256(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw InputError(file.string() + ": cannot open to compute the cache key");
+  Sha256 h;
+  std::vector<char> buffer(1 << 20);
+  while (in) {
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    h.update(buffer.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad())
+    throw InputError(file.string() + ": read error while computing the cache key");
+  return h.hexDigest();
+}
+
+// A file's bytes, and those of the data file its header names (.nhdr, .mhd); a
+// folder's (a DICOM series): every regular file in it, by name.
+std::string contentKey(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(path, ec)) {
+      if (entry.is_regular_file(ec))
+        files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    std::string key = "folder";
+    for (const fs::path& f : files)
+      key += " " + f.filename().string() + "=" + fileSha256(f);
+    return key;
+  }
+  std::string key = fileSha256(path);
+  try {
+    const ImageDataLayout layout = imageDataLayout(path);
+    if (!layout.data_file.empty() && layout.data_file != path && fs::exists(layout.data_file, ec))
+      key += " data=" + fileSha256(layout.data_file);
+  } catch (const InputError&) {
+    // Not an image header (a mesh): its own bytes are the whole content.
+  }
+  return key;
+}
+
+std::string labelKey(const LabelSource& source) {
+  return "segment=" + source.segment + " " + contentKey(source.file);
+}
+
+std::string exact(double value) {
+  std::ostringstream s;
+  s << std::hexfloat << value;
+  return s.str();
+}
+
+// ---- bytes -------------------------------------------------------------------
+
+class ByteWriter {
+ public:
+  template <typename T>
+  void put(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* p = reinterpret_cast<const char*>(&value);
+    bytes_.append(p, sizeof(T));
+  }
+  void text(const std::string& s) {
+    put<std::uint64_t>(s.size());
+    bytes_ += s;
+  }
+  template <typename T>
+  void array(const std::vector<T>& values) {
+    put<std::uint64_t>(values.size());
+    bytes_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+  }
+  void grid(const GridGeometry& g) {
+    for (int a = 0; a < 3; ++a)
+      put<std::int32_t>(g.size[a]);
+    for (int a = 0; a < 3; ++a)
+      put(g.spacing[a]);
+    for (int a = 0; a < 3; ++a)
+      put(g.origin[a]);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        put(g.direction(r, c));
+  }
+  void vector3(const Eigen::Vector3d& v) {
+    for (int a = 0; a < 3; ++a)
+      put(v[a]);
+  }
+  std::string& bytes() { return bytes_; }
+
+ private:
+  std::string bytes_;
+};
+
+// Every read is bounds-checked: a damaged payload throws, it never reads past its end.
+class ByteReader {
+ public:
+  ByteReader(const char* data, std::size_t size) : data_(data), size_(size) {}
+  template <typename T>
+  T get() {
+    static_assert(std::is_trivially_copyable_v<T>);
+    need(sizeof(T));
+    T value;
+    std::memcpy(&value, data_ + at_, sizeof(T));
+    at_ += sizeof(T);
+    return value;
+  }
+  std::string text() {
+    const auto n = get<std::uint64_t>();
+    need(n);
+    std::string s(data_ + at_, static_cast<std::size_t>(n));
+    at_ += static_cast<std::size_t>(n);
+    return s;
+  }
+  template <typename T>
+  std::vector<T> array() {
+    const auto n = get<std::uint64_t>();
+    if (n > (size_ - at_) / sizeof(T))
+      throw std::runtime_error("an array runs past the end of the entry");
+    std::vector<T> values(static_cast<std::size_t>(n));
+    std::memcpy(values.data(), data_ + at_, values.size() * sizeof(T));
+    at_ += values.size() * sizeof(T);
+    return values;
+  }
+  GridGeometry grid() {
+    GridGeometry g;
+    for (int a = 0; a < 3; ++a)
+      g.size[a] = get<std::int32_t>();
+    for (int a = 0; a < 3; ++a)
+      g.spacing[a] = get<double>();
+    for (int a = 0; a < 3; ++a)
+      g.origin[a] = get<double>();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        g.direction(r, c) = get<double>();
+    g.validate();
+    return g;
+  }
+  Eigen::Vector3d vector3() {
+    Eigen::Vector3d v;
+    for (int a = 0; a < 3; ++a)
+      v[a] = get<double>();
+    return v;
+  }
+  bool atEnd() const { return at_ == size_; }
+
+ private:
+  void need(std::uint64_t n) const {
+    if (n > size_ - at_)
+      throw std::runtime_error("the entry ends early");
+  }
+  const char* data_;
+  std::size_t size_;
+  std::size_t at_ = 0;
+};
+
+// A label mask as (value, run) pairs: the lung mask shrinks a thousandfold.
+void putRuns(ByteWriter& w, const std::vector<std::uint8_t>& data) {
+  std::vector<std::uint8_t> values;
+  std::vector<std::uint32_t> runs;
+  for (std::size_t i = 0; i < data.size();) {
+    std::size_t j = i;
+    while (j < data.size() && data[j] == data[i] && j - i < 0xffffffffU)
+      ++j;
+    values.push_back(data[i]);
+    runs.push_back(static_cast<std::uint32_t>(j - i));
+    i = j;
+  }
+  w.array(values);
+  w.array(runs);
+}
+
+std::vector<std::uint8_t> getRuns(ByteReader& r, std::size_t expected) {
+  const auto values = r.array<std::uint8_t>();
+  const auto runs = r.array<std::uint32_t>();
+  if (values.size() != runs.size())
+    throw std::runtime_error("label runs do not pair up");
+  std::vector<std::uint8_t> data;
+  data.reserve(expected);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (data.size() + runs[i] > expected)
+      throw std::runtime_error("label runs overflow their grid");
+    data.insert(data.end(), runs[i], values[i]);
+  }
+  if (data.size() != expected)
+    throw std::runtime_error("label runs do not fill their grid");
+  return data;
+}
+
+std::string payloadOf(const CachedAnatomy& a) {
+  ByteWriter w;
+  w.grid(a.reference_grid);
+  w.put<std::uint64_t>(a.images.size());
+  for (const ImageSummary& image : a.images) {
+    w.text(image.role);
+    w.text(image.source);
+    w.grid(image.grid);
+    w.put<std::uint64_t>(image.nonzero);
+    w.put<std::uint8_t>(image.resampled ? 1 : 0);
+    w.put(image.read_seconds);
+  }
+  w.grid(a.lung.grid);
+  putRuns(w, a.lung.data);
+  w.grid(a.obstacles.grid);
+  putRuns(w, a.obstacles.data);
+  std::vector<double> coordinates;
+  coordinates.reserve(3 * a.surface.vertices.size());
+  for (const Eigen::Vector3d& v : a.surface.vertices)
+    coordinates.insert(coordinates.end(), {v.x(), v.y(), v.z()});
+  w.array(coordinates);
+  w.array(a.surface.triangles);
+  const SurfaceSummary& s = a.surface_summary;
+  w.text(s.source);
+  for (std::size_t n :
+       {s.raw_triangles, s.triangles, s.vertices, s.open_edges, s.non_manifold_edges})
+    w.put<std::uint64_t>(n);
+  w.put(s.area_mm2);
+  w.put(s.mean_edge_mm);
+  w.put(s.outward_fraction);
+  w.put<std::uint8_t>(s.flipped ? 1 : 0);
+  w.vector3(s.bounds_min);
+  w.vector3(s.bounds_max);
+  w.vector3(s.centroid);
+  w.put<std::uint64_t>(a.lung_voxels);
+  w.put<std::uint64_t>(a.obstacle_voxels);
+  w.put(a.obstacle_volume_ml);
+  return std::move(w.bytes());
+}
+
+CachedAnatomy anatomyFrom(ByteReader& r) {
+  CachedAnatomy a;
+  a.reference_grid = r.grid();
+  const auto images = r.get<std::uint64_t>();
+  if (images > 10000)
+    throw std::runtime_error("implausible image count");
+  for (std::uint64_t i = 0; i < images; ++i) {
+    ImageSummary image;
+    image.role = r.text();
+    image.source = r.text();
+    image.grid = r.grid();
+    image.nonzero = static_cast<std::size_t>(r.get<std::uint64_t>());
+    image.resampled = r.get<std::uint8_t>() != 0;
+    image.read_seconds = r.get<double>();
+    a.images.push_back(std::move(image));
+  }
+  a.lung.grid = r.grid();
+  a.lung.data = getRuns(r, a.lung.grid.voxelCount());
+  a.obstacles.grid = r.grid();
+  if (!a.obstacles.grid.matches(a.lung.grid, 0.0))
+    throw std::runtime_error("the obstacles are not on the lung's grid");
+  a.obstacles.data = getRuns(r, a.obstacles.grid.voxelCount());
+  const auto coordinates = r.array<double>();
+  if (coordinates.size() % 3 != 0)
+    throw std::runtime_error("surface coordinates do not come in threes");
+  for (std::size_t i = 0; i < coordinates.size(); i += 3)
+    a.surface.vertices.emplace_back(coordinates[i], coordinates[i + 1], coordinates[i + 2]);
+  a.surface.triangles = r.array<std::array<int, 3>>();
+  for (const auto& t : a.surface.triangles) {
+    for (int v : t) {
+      if (v < 0 || static_cast<std::size_t>(v) >= a.surface.vertices.size())
+        throw std::runtime_error("a surface triangle names a vertex that is not there");
+    }
+  }
+  SurfaceSummary& s = a.surface_summary;
+  s.source = r.text();
+  for (std::size_t* n :
+       {&s.raw_triangles, &s.triangles, &s.vertices, &s.open_edges, &s.non_manifold_edges})
+    *n = static_cast<std::size_t>(r.get<std::uint64_t>());
+  s.area_mm2 = r.get<double>();
+  s.mean_edge_mm = r.get<double>();
+  s.outward_fraction = r.get<double>();
+  s.flipped = r.get<std::uint8_t>() != 0;
+  s.bounds_min = r.vector3();
+  s.bounds_max = r.vector3();
+  s.centroid = r.vector3();
+  a.lung_voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
+  a.obstacle_voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
+  a.obstacle_volume_ml = r.get<double>();
+  if (!r.atEnd())
+    throw std::runtime_error("bytes follow the last field");
+  return a;
+}
+
+std::uint32_t crc32Of(const char* bytes, std::size_t size) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  const auto* p = reinterpret_cast<const Bytef*>(bytes);
+  for (std::size_t at = 0; at < size;) {
+    const auto n = static_cast<uInt>(std::min<std::size_t>(size - at, 1U << 30));
+    crc = crc32(crc, p + at, n);
+    at += n;
+  }
+  return static_cast<std::uint32_t>(crc);
+}
+
+bool isEntryName(const std::string& name) {
+  const std::size_t suffix = std::strlen(kEntrySuffix);
+  if (name.size() != kKeyLength + suffix || name.compare(kKeyLength, suffix, kEntrySuffix) != 0)
+    return false;
+  return std::all_of(name.begin(), name.begin() + kKeyLength,
+                     [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
+}  // namespace
+
+std::string anatomyCacheKey(const CaseFile& c, const EnvironmentBuildOptions& o) {
+  std::ostringstream k;
+  k << "bullseye-anatomy/" << kFormatVersion << "\n";
+  k << "software " << softwareVersion() << " " << softwareCommit() << "\n";
+  k << "ct " << (c.ct ? contentKey(*c.ct) : std::string("none")) << " series " << c.ct_series_uid
+    << "\n";
+  k << "airways " << labelKey(c.airways) << "\n";
+  k << "lung " << labelKey(c.lung) << "\n";
+  k << "vessels " << labelKey(c.vessels) << "\n";
+  k << "fissures " << (c.fissures ? labelKey(*c.fissures) : std::string("none")) << "\n";
+  for (std::size_t i = 0; i < c.extra_obstacles.size(); ++i)
+    k << "extra_obstacles[" << i << "] " << labelKey(c.extra_obstacles[i]) << "\n";
+  k << "insertion_surface "
+    << (c.insertion_surface ? contentKey(*c.insertion_surface) : std::string("none")) << "\n";
+  k << "resample " << static_cast<int>(c.resample) << "\n";
+  k << "obstacles " << c.obstacles.fissures_are_obstacles << " "
+    << exact(c.obstacles.min_vessel_diameter_mm) << "\n";
+  k << "max_voxels " << c.limits.max_voxels << "\n";
+  k << "build " << exact(o.crop_margin_mm) << " " << exact(o.grid_tolerance_mm) << " "
+    << o.surface.smoothing_iterations << " " << exact(o.surface.smoothing_pass_band) << " "
+    << exact(o.surface.target_edge_mm) << " " << exact(o.surface.max_reduction) << " "
+    << o.surface.sample_step << " " << exact(o.surface_max_edge_mm) << " "
+    << exact(o.normal_probe_mm) << " " << exact(o.min_outward_fraction) << "\n";
+  Sha256 h;
+  h.update(k.str());
+  return h.hexDigest();
+}
+
+fs::path defaultEnvironmentCacheDir() {
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  if (xdg != nullptr && *xdg == '/')
+    return fs::path(xdg) / "bullseye" / "environments";
+  const char* home = std::getenv("HOME");
+  if (home != nullptr && *home != '\0')
+    return fs::path(home) / ".cache" / "bullseye" / "environments";
+  return {};
+}
+
+EnvironmentCache::EnvironmentCache(fs::path dir, std::uint64_t max_bytes)
+    : dir_(std::move(dir)), max_bytes_(max_bytes) {}
+
+fs::path EnvironmentCache::entryPath(const std::string& key) const {
+  return dir_ / (key + kEntrySuffix);
+}
+
+std::optional<CachedAnatomy> EnvironmentCache::load(const std::string& key,
+                                                    std::string* problem) const {
+  const fs::path path = entryPath(key);
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    return std::nullopt;
+  std::string bytes;
+  {
+    const std::uintmax_t size = fs::file_size(path, ec);
+    std::ifstream in(path, std::ios::binary);
+    if (!ec && in) {
+      bytes.resize(static_cast<std::size_t>(size));
+      in.read(bytes.data(), static_cast<std::streamsize>(size));
+      bytes.resize(static_cast<std::size_t>(in.gcount()));
+    }
+  }
+  std::string wrong;
+  std::optional<CachedAnatomy> anatomy;
+  if (bytes.size() < kHeaderSize || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+    wrong = "not a bullseye anatomy entry, or cut short in its header";
+  } else {
+    ByteReader header(bytes.data() + sizeof kMagic, kHeaderSize - sizeof kMagic);
+    const auto version = header.get<std::uint32_t>();
+    const auto mark = header.get<std::uint32_t>();
+    std::string stored_key(kKeyLength, ' ');
+    for (char& ch : stored_key)
+      ch = header.get<char>();
+    const auto size = header.get<std::uint64_t>();
+    const auto crc = header.get<std::uint32_t>();
+    const char* payload = bytes.data() + kHeaderSize;
+    const std::size_t payload_size = bytes.size() - kHeaderSize;
+    if (version != kFormatVersion || mark != kByteOrderMark) {
+      wrong = "written in format " + std::to_string(version) + " or another byte order";
+    } else if (stored_key != key) {
+      wrong = "holds another key";
+    } else if (size != payload_size) {
+      wrong = "holds " + std::to_string(payload_size) + " bytes of data, its header " +
+              std::to_string(size) + " (truncated?)";
+    } else if (crc32Of(payload, payload_size) != crc) {
+      wrong = "its data do not match their CRC-32 (damaged)";
+    } else {
+      try {
+        ByteReader reader(payload, payload_size);
+        anatomy = anatomyFrom(reader);
+      } catch (const std::exception& e) {
+        wrong = std::string("cannot be decoded: ") + e.what();
+      }
+    }
+  }
+  if (!wrong.empty()) {
+    if (problem != nullptr)
+      *problem = path.string() + ": " + wrong + "; rebuilt";
+    fs::remove(path, ec);
+    return std::nullopt;
+  }
+  // Marks the entry as recently used, for the eviction order.
+  fs::last_write_time(path, fs::file_time_type::clock::now(), ec);
+  return anatomy;
+}
+
+void EnvironmentCache::store(const std::string& key, const CachedAnatomy& anatomy) const {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec)
+    throw OutputError("cannot create the cache folder " + dir_.string() + ": " + ec.message());
+  const std::string payload = payloadOf(anatomy);
+  ByteWriter header;
+  header.bytes().append(kMagic, sizeof kMagic);
+  header.put(kFormatVersion);
+  header.put(kByteOrderMark);
+  header.bytes() += key;
+  header.put<std::uint64_t>(payload.size());
+  header.put(crc32Of(payload.data(), payload.size()));
+  std::string bytes = std::move(header.bytes());
+  bytes += payload;
+  const fs::path path = entryPath(key);
+  writeFileAtomically(path, bytes);
+  evict(path);
+}
+
+void EnvironmentCache::evict(const fs::path& keep) const {
+  struct Entry {
+    fs::path path;
+    std::uint64_t bytes;
+    fs::file_time_type used;
+  };
+  std::vector<Entry> entries;
+  std::uint64_t total = 0;
+  std::error_code ec;
+  for (const auto& item : fs::directory_iterator(dir_, ec)) {
+    if (!isEntryName(item.path().filename().string()) || !item.is_regular_file(ec))
+      continue;
+    const std::uint64_t bytes = item.file_size(ec);
+    entries.push_back({item.path(), bytes, item.last_write_time(ec)});
+    total += bytes;
+  }
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.used < b.used; });
+  for (const Entry& e : entries) {
+    if (total <= max_bytes_)
+      break;
+    if (e.path == keep)
+      continue;
+    if (fs::remove(e.path, ec))
+      total -= e.bytes;
+  }
+}
+
+}  // namespace bullseye::pipeline

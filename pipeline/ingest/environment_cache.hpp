@@ -1,0 +1,71 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "env/voxel_grid.hpp"
+#include "geometry/triangle_mesh.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+
+namespace bullseye::pipeline {
+
+// The environment cache (docs/environment-cache.md). What it keeps is the part of a
+// built environment that depends on the anatomy alone, not on the targets, the
+// needle or the safety margin: a planning team changing those plans again without
+// reading, checking, cropping and meshing the images again.
+struct CachedAnatomy {
+  GridGeometry reference_grid;
+  std::vector<ImageSummary> images;  // the anatomy maps and the CT, not the target maps
+  // On the domain grid (cropped). The distance field is not kept: it is the
+  // obstacles' distance transform, recomputed bit for bit in about 2 s on a Med-RAD
+  // lung, where reading it back (4 bytes a voxel, some 300 MB) would take longer.
+  LabelVolume lung;
+  LabelVolume obstacles;
+  TriangleMesh surface;  // the insertion surface
+  SurfaceSummary surface_summary;
+  std::size_t lung_voxels = 0;
+  std::size_t obstacle_voxels = 0;
+  double obstacle_volume_ml = 0.0;
+};
+
+// SHA-256 over every byte of every anatomy input (the CT, every segmentation except
+// the targets', the insertion surface mesh, detached data files, a DICOM folder's
+// files), every case key and build option that shapes the anatomy, and bullseye's
+// version and commit. Throws InputError for an input that cannot be read.
+std::string anatomyCacheKey(const CaseFile& case_file, const EnvironmentBuildOptions& options);
+
+// $XDG_CACHE_HOME/bullseye/environments, else $HOME/.cache/bullseye/environments;
+// empty when neither is set.
+std::filesystem::path defaultEnvironmentCacheDir();
+
+// Entries are KEY.bullseye-anatomy files in one folder; nothing else there is ever
+// touched. Safe to share between processes: an entry is written whole beside its
+// place and renamed.
+class EnvironmentCache {
+ public:
+  EnvironmentCache(std::filesystem::path dir, std::uint64_t max_bytes);
+
+  // The entry of `key`, checked whole (format, key, size, CRC-32 of the payload, and
+  // every count against its grid); nullopt on a miss. A damaged entry is removed and
+  // what was wrong with it is put in `problem`.
+  std::optional<CachedAnatomy> load(const std::string& key, std::string* problem) const;
+
+  // Writes the entry, then removes the least recently used entries until the folder's
+  // entries hold at most max_bytes (the new one is kept even when larger). Throws
+  // OutputError when it cannot be written.
+  void store(const std::string& key, const CachedAnatomy& anatomy) const;
+
+  std::filesystem::path entryPath(const std::string& key) const;
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  void evict(const std::filesystem::path& keep) const;
+  std::filesystem::path dir_;
+  std::uint64_t max_bytes_;
+};
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,241 @@
+#include "ingest/environment_cache.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "env/distance_field.hpp"
+#include "ingest/case_file.hpp"
+#include "ingest/environment_builder.hpp"
+#include "ingest/phantom.hpp"
+#include "pipeline_test_support.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using Outcome = EnvironmentCacheUse::Outcome;
+
+class EnvironmentCacheTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<testing::TempDir>("environment-cache");
+    writePhantom(generatePhantom({}), dir_->path() / "phantom", PhantomOptions{});
+    case_ = std::make_unique<CaseFile>(loadCaseFile(dir_->path() / "phantom" / "case.yaml"));
+    fresh_ = std::make_unique<BuiltEnvironment>(buildEnvironment(*case_));
+  }
+  static void TearDownTestSuite() {
+    fresh_.reset();
+    case_.reset();
+    dir_.reset();
+  }
+
+  static EnvironmentBuildOptions cached(const std::string& name) {
+    EnvironmentBuildOptions o;
+    o.cache_dir = dir_->path() / name;
+    return o;
+  }
+
+  // A cached build must be the build: every field a planner, the report or inspect
+  // reads, bit for bit, and the clearance at points all over the domain.
+  static void expectSameEnvironment(const BuiltEnvironment& a, const BuiltEnvironment& b) {
+    ASSERT_EQ(a.targets.size(), b.targets.size());
+    for (std::size_t i = 0; i < a.targets.size(); ++i) {
+      EXPECT_EQ(a.targets[i].name, b.targets[i].name);
+      EXPECT_EQ(a.targets[i].ras, b.targets[i].ras);
+      EXPECT_EQ(a.targets[i].source, b.targets[i].source);
+    }
+    EXPECT_TRUE(a.reference_grid.matches(b.reference_grid, 0.0));
+    EXPECT_TRUE(a.domain_grid.matches(b.domain_grid, 0.0));
+    ASSERT_EQ(a.images.size(), b.images.size());
+    for (std::size_t i = 0; i < a.images.size(); ++i) {
+      EXPECT_EQ(a.images[i].role, b.images[i].role);
+      EXPECT_EQ(a.images[i].nonzero, b.images[i].nonzero);
+    }
+    EXPECT_EQ(a.lung_voxels, b.lung_voxels);
+    EXPECT_EQ(a.obstacle_voxels, b.obstacle_voxels);
+    EXPECT_EQ(a.obstacle_volume_ml, b.obstacle_volume_ml);
+    EXPECT_EQ(a.surface.triangles, b.surface.triangles);
+    EXPECT_EQ(a.surface.area_mm2, b.surface.area_mm2);
+    EXPECT_EQ(a.surface.outward_fraction, b.surface.outward_fraction);
+    EXPECT_EQ(a.surface.source, b.surface.source);
+    const TriangleMesh& ma = a.environment.surface->mesh();
+    const TriangleMesh& mb = b.environment.surface->mesh();
+    EXPECT_EQ(ma.vertices, mb.vertices);
+    EXPECT_EQ(ma.triangles, mb.triangles);
+    const auto& da = dynamic_cast<const DistanceFieldClearance&>(*a.environment.clearance);
+    const auto& db = dynamic_cast<const DistanceFieldClearance&>(*b.environment.clearance);
+    EXPECT_EQ(da.distances().data, db.distances().data);
+    const GridGeometry& g = a.domain_grid;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int n = 0; n < 2000; ++n) {
+      const Eigen::Vector3d ijk(unit(rng) * g.size.x(), unit(rng) * g.size.y(),
+                                unit(rng) * g.size.z());
+      const Eigen::Vector3d p = g.origin + g.direction * ijk.cwiseProduct(g.spacing);
+      ASSERT_EQ(a.environment.clearance->clearance(p), b.environment.clearance->clearance(p));
+    }
+    EXPECT_EQ(a.environment.needle.min_radius_mm, b.environment.needle.min_radius_mm);
+    EXPECT_EQ(a.environment.safety_margin_mm, b.environment.safety_margin_mm);
+  }
+
+  static std::unique_ptr<testing::TempDir> dir_;
+  static std::unique_ptr<CaseFile> case_;
+  static std::unique_ptr<BuiltEnvironment> fresh_;
+};
+
+std::unique_ptr<testing::TempDir> EnvironmentCacheTest::dir_;
+std::unique_ptr<CaseFile> EnvironmentCacheTest::case_;
+std::unique_ptr<BuiltEnvironment> EnvironmentCacheTest::fresh_;
+
+TEST_F(EnvironmentCacheTest, ASecondBuildReadsTheEntryAndIsTheSameEnvironment) {
+  const EnvironmentBuildOptions o = cached("hit");
+  const BuiltEnvironment first = buildEnvironment(*case_, o);
+  EXPECT_EQ(first.cache.outcome, Outcome::Miss);
+  EXPECT_TRUE(fs::is_regular_file(first.cache.entry)) << first.cache.note;
+  const BuiltEnvironment second = buildEnvironment(*case_, o);
+  EXPECT_EQ(second.cache.outcome, Outcome::Hit);
+  EXPECT_EQ(second.cache.entry, first.cache.entry);
+  expectSameEnvironment(*fresh_, first);
+  expectSameEnvironment(*fresh_, second);
+  for (const StageRecord& s : second.stages) {
+    EXPECT_NE(s.name, "surface") << "a hit must not mesh the airways again";
+    EXPECT_NE(s.name, "crop + obstacles") << "a hit must not crop the label maps again";
+  }
+}
+
+// What does not shape the anatomy (targets, needle, margin, the planner) shares the
+// entry; the targets are still resolved and checked against the case.
+TEST_F(EnvironmentCacheTest, TargetsNeedleAndMarginChangesReuseTheAnatomy) {
+  const EnvironmentBuildOptions o = cached("reuse");
+  buildEnvironment(*case_, o);
+  CaseFile changed = *case_;
+  changed.needle.diameter_mm = 1.4;
+  changed.obstacles.safety_margin_mm = 0.25;
+  changed.planner["budget_s"] = "3";
+  changed.targets.resize(1);
+  const BuiltEnvironment hit = buildEnvironment(changed, o);
+  EXPECT_EQ(hit.cache.outcome, Outcome::Hit);
+  EXPECT_EQ(hit.targets.size(), buildEnvironment(changed).targets.size());
+  EXPECT_EQ(hit.environment.needle.diameter_mm, 1.4);
+  EXPECT_EQ(hit.environment.safety_margin_mm, 0.25);
+}
+
+TEST_F(EnvironmentCacheTest, AChangedInputByteOrBuildOptionMisses) {
+  const std::string base = anatomyCacheKey(*case_, {});
+  EXPECT_EQ(base.size(), 64U);
+  EXPECT_EQ(anatomyCacheKey(*case_, {}), base);
+
+  // One byte more in each anatomy input gives a new key (the key reads bytes; it
+  // does not parse them).
+  for (const fs::path* file : {&case_->airways.file, &case_->lung.file, &case_->vessels.file}) {
+    SCOPED_TRACE(file->string());
+    const fs::path copy = dir_->path() / ("copy-" + file->filename().string());
+    fs::copy_file(*file, copy, fs::copy_options::overwrite_existing);
+    CaseFile changed = *case_;
+    (file == &case_->airways.file ? changed.airways.file
+     : file == &case_->lung.file  ? changed.lung.file
+                                  : changed.vessels.file) = copy;
+    EXPECT_EQ(anatomyCacheKey(changed, {}), base) << "the same bytes elsewhere share the key";
+    std::ofstream(copy, std::ios::binary | std::ios::app) << '\0';
+    EXPECT_NE(anatomyCacheKey(changed, {}), base);
+  }
+  CaseFile fissures = *case_;
+  fissures.obstacles.fissures_are_obstacles = !fissures.obstacles.fissures_are_obstacles;
+  EXPECT_NE(anatomyCacheKey(fissures, {}), base);
+  CaseFile opened = *case_;
+  opened.obstacles.min_vessel_diameter_mm = 1.5;
+  EXPECT_NE(anatomyCacheKey(opened, {}), base);
+  EnvironmentBuildOptions margin;
+  margin.crop_margin_mm = 5.5;
+  EXPECT_NE(anatomyCacheKey(*case_, margin), base);
+  EnvironmentBuildOptions edges;
+  edges.surface.target_edge_mm = 0.7;
+  EXPECT_NE(anatomyCacheKey(*case_, edges), base);
+  EnvironmentBuildOptions cap;
+  cap.surface_max_edge_mm = 1.0;
+  EXPECT_NE(anatomyCacheKey(*case_, cap), base);
+  // The thread count does not change the result, so not the key either.
+  EnvironmentBuildOptions threads;
+  threads.threads = 1;
+  EXPECT_EQ(anatomyCacheKey(*case_, threads), base);
+}
+
+// A damaged entry is found, reported, removed and rebuilt; it is never used.
+TEST_F(EnvironmentCacheTest, TruncatedOrDamagedEntriesAreRebuiltNeverTrusted) {
+  const EnvironmentBuildOptions o = cached("damage");
+  const fs::path entry = buildEnvironment(*case_, o).cache.entry;
+  const std::string whole = testing::readBytes(entry);
+  ASSERT_GT(whole.size(), 1000U);
+  const std::vector<std::pair<std::string, std::string>> damages = {
+      {"truncated", whole.substr(0, whole.size() / 2)},
+      {"header only", whole.substr(0, 40)},
+      {"a flipped byte",
+       [&] {
+         std::string bytes = whole;
+         bytes[bytes.size() / 3] = static_cast<char>(bytes[bytes.size() / 3] ^ 0x20);
+         return bytes;
+       }()},
+      {"another file", std::string("not an entry at all\n")},
+      {"empty", std::string()}};
+  for (const auto& [what, bytes] : damages) {
+    SCOPED_TRACE(what);
+    testing::writeFile(entry, bytes);
+    const BuiltEnvironment rebuilt = buildEnvironment(*case_, o);
+    EXPECT_EQ(rebuilt.cache.outcome, Outcome::Rebuilt);
+    EXPECT_NE(rebuilt.cache.note.find(entry.string()), std::string::npos) << rebuilt.cache.note;
+    expectSameEnvironment(*fresh_, rebuilt);
+    EnvironmentCache check(o.cache_dir, 1ULL << 40);
+    std::string problem;
+    EXPECT_TRUE(check.load(anatomyCacheKey(*case_, {}), &problem)) << "written anew: " << problem;
+  }
+  EnvironmentCache cache(o.cache_dir, 1ULL << 40);
+  std::string problem;
+  testing::writeFile(entry, testing::readBytes(entry).substr(0, whole.size() - 1));
+  EXPECT_FALSE(cache.load(anatomyCacheKey(*case_, {}), &problem));
+  EXPECT_NE(problem.find("truncated"), std::string::npos) << problem;
+  EXPECT_FALSE(fs::exists(entry)) << "a damaged entry is removed";
+}
+
+// Over the limit, the least recently used entries go; nothing but entries is touched.
+TEST_F(EnvironmentCacheTest, EvictionKeepsTheNewestWithinTheLimitAndNothingElse) {
+  EnvironmentBuildOptions o = cached("evict");
+  fs::create_directories(o.cache_dir);
+  testing::writeFile(o.cache_dir / "notes.txt", "mine\n");
+  testing::writeFile(o.cache_dir / (std::string(64, 'a') + ".txt"), "mine too\n");
+  o.cache_max_bytes = 1;  // every older entry must go
+  const fs::path first = buildEnvironment(*case_, o).cache.entry;
+  EXPECT_TRUE(fs::exists(first)) << "the newest entry stays even above the limit";
+  o.crop_margin_mm = 6.0;
+  const BuiltEnvironment second = buildEnvironment(*case_, o);
+  EXPECT_NE(second.cache.entry, first);
+  EXPECT_TRUE(fs::exists(second.cache.entry));
+  EXPECT_FALSE(fs::exists(first)) << "the older entry is evicted";
+  EXPECT_TRUE(fs::exists(o.cache_dir / "notes.txt"));
+  EXPECT_TRUE(fs::exists(o.cache_dir / (std::string(64, 'a') + ".txt")));
+}
+
+TEST_F(EnvironmentCacheTest, TheKdTreeClearanceAndAnEmptyFolderNameTurnItOff) {
+  EnvironmentBuildOptions kd = cached("off");
+  kd.clearance = ClearanceKind::KdTree;
+  EXPECT_EQ(buildEnvironment(*case_, kd).cache.outcome, Outcome::Off);
+  EXPECT_FALSE(fs::exists(kd.cache_dir));
+  EXPECT_EQ(fresh_->cache.outcome, Outcome::Off);
+}
+
+// A cache folder that cannot be written costs the next run its speed, not this run.
+TEST_F(EnvironmentCacheTest, AnUnwritableCacheIsANoteNotAFailure) {
+  EnvironmentBuildOptions o;
+  o.cache_dir = dir_->path() / "phantom" / "case.yaml" / "cache";  // below a file
+  const BuiltEnvironment built = buildEnvironment(*case_, o);
+  EXPECT_EQ(built.cache.outcome, Outcome::Miss);
+  EXPECT_NE(built.cache.note.find("not stored"), std::string::npos) << built.cache.note;
+  expectSameEnvironment(*fresh_, built);
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline
