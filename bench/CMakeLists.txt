@@ -15,3 +15,7 @@ bullseye_set_warnings(bench_evaluation)
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE bullseye_pipeline bullseye_render benchmark::benchmark benchmark::benchmark_main)
 bullseye_set_warnings(bench_render)
+
+add_executable(bench_ingest bench_ingest.cpp)
+target_link_libraries(bench_ingest PRIVATE bullseye_pipeline benchmark::benchmark benchmark::benchmark_main)
+bullseye_set_warnings(bench_ingest)

@@ -64,6 +64,7 @@ add_library(bullseye_core STATIC
   version.cpp
   "${_git_commit_cpp}"
   file_output.cpp
+  large_buffer.cpp
   parallel_for.cpp
   sha256.cpp
   ${BULLSEYE_CORE_GEOMETRY_SOURCES}

@@ -37,7 +37,7 @@ bullseye_add_test(NAME test_geometry LABELS unit
 
 # src/ root: file output, the thread pool.
 bullseye_add_test(NAME test_core_services LABELS unit
-  SOURCES test_file_output.cpp test_parallel_for.cpp test_sha256.cpp
+  SOURCES test_file_output.cpp test_parallel_for.cpp test_sha256.cpp test_large_buffer.cpp
   LIBS bullseye_core)
 
 # --- env (pure Eigen) --------------------------------------------------------

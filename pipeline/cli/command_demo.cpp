@@ -67,6 +67,7 @@ int runDemo(const DemoCommandOptions& o) {
   const auto outcomes = pipeline::planTargets(env, options);
   std::cerr << "  planned (" << secondsSince(start) << " s)\n";
   pipeline::CaseOutputOptions outputs;
+  outputs.environment = o.cache.options();
   outputs.image_size = o.image_size;
   outputs.staging_dir = staging;
   outputs.final_dir = destination;

@@ -103,6 +103,7 @@ int runPlan(const PlanCommandOptions& o) {
               toString(outcome.search.status));
   }
   pipeline::CaseOutputOptions outputs;
+  outputs.environment = o.cache.options();
   outputs.render = !o.no_render;
   outputs.report = !o.no_report;
   outputs.on_step = [&](const std::string& step) {

@@ -12,6 +12,7 @@ bullseye_pipeline_room(bullseye_ingest
   surface_tools.cpp
   airway_surface.cpp
   targets.cpp
+  cache_codec.cpp
   environment_cache.cpp
   environment_builder.cpp
   phantom.cpp
@@ -20,6 +21,7 @@ bullseye_pipeline_room(bullseye_ingest
 target_include_directories(bullseye_ingest SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_link_libraries(bullseye_ingest
   PUBLIC bullseye_core bullseye_formats
-  PRIVATE ${ITK_LIBRARIES} ${VTK_LIBRARIES} yaml-cpp ZLIB::ZLIB)
+  PRIVATE ${ITK_LIBRARIES} ${VTK_LIBRARIES} yaml-cpp ZLIB::ZLIB
+          PkgConfig::LIBDEFLATE)
 # The Med-RAD data lies beside the checkout (../shared/data); case files may name it.
 target_compile_definitions(bullseye_ingest PRIVATE BULLSEYE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

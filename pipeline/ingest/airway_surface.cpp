@@ -12,6 +12,7 @@
 #include <vtkIdList.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
+#include <vtkOutputWindow.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -22,6 +23,7 @@
 
 #include "env/volume_ops.hpp"
 #include "errors.hpp"
+#include "parallel_for.hpp"
 
 namespace bullseye::pipeline {
 
@@ -173,6 +175,19 @@ TriangleMesh extractLabelSurface(const LabelVolume& label, const LabelSurfaceOpt
   if (stats)
     *stats = local;
   return mesh;
+}
+
+std::vector<TriangleMesh> extractLabelSurfaces(const std::vector<LabelSurfaceJob>& jobs,
+                                               int threads) {
+  // The first New() initializes VTK's object factory list, and the first warning
+  // its output window: neither is guarded against two threads at once.
+  vtkNew<vtkPolyData> first_object;
+  vtkOutputWindow::GetInstance();
+  std::vector<TriangleMesh> meshes(jobs.size());
+  parallelFor(jobs.size(), threads, [&](std::size_t i) {
+    meshes[i] = extractLabelSurface(*jobs[i].label, jobs[i].options);
+  });
+  return meshes;
 }
 
 }  // namespace bullseye::pipeline

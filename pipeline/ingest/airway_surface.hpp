@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "env/voxel_grid.hpp"
 #include "geometry/triangle_mesh.hpp"
@@ -36,5 +37,17 @@ struct LabelSurfaceStats {
 // Throws bullseye::InputError when the label map has no non-zero voxel.
 TriangleMesh extractLabelSurface(const LabelVolume& label, const LabelSurfaceOptions& options = {},
                                  LabelSurfaceStats* stats = nullptr);
+
+// Several surfaces at once, one per job on up to `threads` threads (0 = all cores),
+// each exactly what extractLabelSurface gives it. VTK filters run concurrently only
+// on their own data; what VTK initializes lazily and shares (its object factory,
+// its output window) is set up on the calling thread first. Errors as
+// parallelFor: the first job's error, once all have finished.
+struct LabelSurfaceJob {
+  const LabelVolume* label = nullptr;
+  LabelSurfaceOptions options;
+};
+std::vector<TriangleMesh> extractLabelSurfaces(const std::vector<LabelSurfaceJob>& jobs,
+                                               int threads);
 
 }  // namespace bullseye::pipeline

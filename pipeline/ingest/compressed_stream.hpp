@@ -21,7 +21,9 @@ bool startsWithGzip(const std::filesystem::path& file, std::uint64_t offset = 0)
 
 // verifyGzipData that also keeps decoded bytes [begin, begin + length) in `keep`
 // (length bytes; what the stream does not reach stays as it was): one decode both
-// checks the stream and yields the voxels. Returns the decoded size in bytes.
+// checks the stream and yields the voxels. Returns the decoded size in bytes. Asking
+// for the whole stream (begin 0, length its decoded size) is the fast way: one gzip
+// member is then decoded in one piece (libdeflate).
 std::uint64_t decodeGzipData(const std::filesystem::path& file, std::uint64_t offset,
                              std::uint64_t begin, std::uint64_t length, unsigned char* keep);
 

@@ -457,6 +457,17 @@ std::string toString(EnvironmentCacheUse::Outcome outcome) {
   return "off";
 }
 
+std::shared_ptr<const InsertionSurface> loadInsertionSurface(
+    const CaseFile& c, const EnvironmentBuildOptions& options) {
+  if (!options.cache_dir.empty() && options.clearance == ClearanceKind::DistanceField) {
+    const EnvironmentCache cache(options.cache_dir, options.cache_max_bytes);
+    std::optional<CachedAnatomy> anatomy = cache.load(anatomyCacheKey(c, options), nullptr);
+    if (anatomy)
+      return std::make_shared<const InsertionSurface>(std::move(anatomy->surface));
+  }
+  return buildEnvironment(c, options).environment.surface;
+}
+
 BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   try {

@@ -101,6 +101,12 @@ struct BuiltEnvironment {
 BuiltEnvironment buildEnvironment(const CaseFile& case_file,
                                   const EnvironmentBuildOptions& options = {});
 
+// The insertion surface alone, exactly as buildEnvironment builds it (U's triangle
+// ids index it): from the environment cache when it holds the case (no distance
+// field, no targets), else from a whole build, which also fills the cache.
+std::shared_ptr<const InsertionSurface> loadInsertionSurface(
+    const CaseFile& case_file, const EnvironmentBuildOptions& options = {});
+
 // Summary of an arbitrary mesh (what SurfaceSummary reports), for tests and exports.
 SurfaceSummary summarizeMesh(const TriangleMesh& mesh);
 

@@ -13,6 +13,7 @@
 
 #include "errors.hpp"
 #include "file_output.hpp"
+#include "ingest/cache_codec.hpp"
 #include "ingest/image_completeness.hpp"
 #include "sha256.hpp"
 #include "version.hpp"
@@ -23,13 +24,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kMagic[16] = {'B', 'U', 'L', 'L', 'S', 'E', 'Y', 'E',
-                             '-', 'A', 'N', 'A', 'T', 'O', 'M', 'Y'};
+// Both kinds of entry share one header: 16 magic bytes naming the kind, the format,
+// a byte-order mark, the key, the payload's size and its CRC-32.
+constexpr std::size_t kMagicLength = 16;
+constexpr const char* kAnatomyMagic = "BULLSEYE-ANATOMY";
+constexpr const char* kViewsMagic = "BULLSEYE-VIEWS--";
 constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kViewsFormatVersion = 1;
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
-constexpr const char* kEntrySuffix = ".bullseye-anatomy";
+constexpr const char* kAnatomySuffix = ".bullseye-anatomy";
+constexpr const char* kViewsSuffix = ".bullseye-views";
 constexpr std::size_t kKeyLength = 64;  // SHA-256, hex
-constexpr std::size_t kHeaderSize = sizeof kMagic + 4 + 4 + kKeyLength + 8 + 4;
+constexpr std::size_t kHeaderSize = kMagicLength + 4 + 4 + kKeyLength + 8 + 4;
 
 // ---- the key -----------------------------------------------------------------
 
@@ -85,141 +91,6 @@ std::string exact(double value) {
   return s.str();
 }
 
-// ---- bytes -------------------------------------------------------------------
-
-class ByteWriter {
- public:
-  template <typename T>
-  void put(const T& value) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const auto* p = reinterpret_cast<const char*>(&value);
-    bytes_.append(p, sizeof(T));
-  }
-  void text(const std::string& s) {
-    put<std::uint64_t>(s.size());
-    bytes_ += s;
-  }
-  template <typename T>
-  void array(const std::vector<T>& values) {
-    put<std::uint64_t>(values.size());
-    bytes_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
-  }
-  void grid(const GridGeometry& g) {
-    for (int a = 0; a < 3; ++a)
-      put<std::int32_t>(g.size[a]);
-    for (int a = 0; a < 3; ++a)
-      put(g.spacing[a]);
-    for (int a = 0; a < 3; ++a)
-      put(g.origin[a]);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c)
-        put(g.direction(r, c));
-  }
-  void vector3(const Eigen::Vector3d& v) {
-    for (int a = 0; a < 3; ++a)
-      put(v[a]);
-  }
-  std::string& bytes() { return bytes_; }
-
- private:
-  std::string bytes_;
-};
-
-// Every read is bounds-checked: a damaged payload throws, it never reads past its end.
-class ByteReader {
- public:
-  ByteReader(const char* data, std::size_t size) : data_(data), size_(size) {}
-  template <typename T>
-  T get() {
-    static_assert(std::is_trivially_copyable_v<T>);
-    need(sizeof(T));
-    T value;
-    std::memcpy(&value, data_ + at_, sizeof(T));
-    at_ += sizeof(T);
-    return value;
-  }
-  std::string text() {
-    const auto n = get<std::uint64_t>();
-    need(n);
-    std::string s(data_ + at_, static_cast<std::size_t>(n));
-    at_ += static_cast<std::size_t>(n);
-    return s;
-  }
-  template <typename T>
-  std::vector<T> array() {
-    const auto n = get<std::uint64_t>();
-    if (n > (size_ - at_) / sizeof(T))
-      throw std::runtime_error("an array runs past the end of the entry");
-    std::vector<T> values(static_cast<std::size_t>(n));
-    std::memcpy(values.data(), data_ + at_, values.size() * sizeof(T));
-    at_ += values.size() * sizeof(T);
-    return values;
-  }
-  GridGeometry grid() {
-    GridGeometry g;
-    for (int a = 0; a < 3; ++a)
-      g.size[a] = get<std::int32_t>();
-    for (int a = 0; a < 3; ++a)
-      g.spacing[a] = get<double>();
-    for (int a = 0; a < 3; ++a)
-      g.origin[a] = get<double>();
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c)
-        g.direction(r, c) = get<double>();
-    g.validate();
-    return g;
-  }
-  Eigen::Vector3d vector3() {
-    Eigen::Vector3d v;
-    for (int a = 0; a < 3; ++a)
-      v[a] = get<double>();
-    return v;
-  }
-  bool atEnd() const { return at_ == size_; }
-
- private:
-  void need(std::uint64_t n) const {
-    if (n > size_ - at_)
-      throw std::runtime_error("the entry ends early");
-  }
-  const char* data_;
-  std::size_t size_;
-  std::size_t at_ = 0;
-};
-
-// A label mask as (value, run) pairs: the lung mask shrinks a thousandfold.
-void putRuns(ByteWriter& w, const std::vector<std::uint8_t>& data) {
-  std::vector<std::uint8_t> values;
-  std::vector<std::uint32_t> runs;
-  for (std::size_t i = 0; i < data.size();) {
-    std::size_t j = i;
-    while (j < data.size() && data[j] == data[i] && j - i < 0xffffffffU)
-      ++j;
-    values.push_back(data[i]);
-    runs.push_back(static_cast<std::uint32_t>(j - i));
-    i = j;
-  }
-  w.array(values);
-  w.array(runs);
-}
-
-std::vector<std::uint8_t> getRuns(ByteReader& r, std::size_t expected) {
-  const auto values = r.array<std::uint8_t>();
-  const auto runs = r.array<std::uint32_t>();
-  if (values.size() != runs.size())
-    throw std::runtime_error("label runs do not pair up");
-  std::vector<std::uint8_t> data;
-  data.reserve(expected);
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    if (data.size() + runs[i] > expected)
-      throw std::runtime_error("label runs overflow their grid");
-    data.insert(data.end(), runs[i], values[i]);
-  }
-  if (data.size() != expected)
-    throw std::runtime_error("label runs do not fill their grid");
-  return data;
-}
-
 std::string payloadOf(const CachedAnatomy& a) {
   ByteWriter w;
   w.grid(a.reference_grid);
@@ -232,16 +103,9 @@ std::string payloadOf(const CachedAnatomy& a) {
     w.put<std::uint8_t>(image.resampled ? 1 : 0);
     w.put(image.read_seconds);
   }
-  w.grid(a.lung.grid);
-  putRuns(w, a.lung.data);
-  w.grid(a.obstacles.grid);
-  putRuns(w, a.obstacles.data);
-  std::vector<double> coordinates;
-  coordinates.reserve(3 * a.surface.vertices.size());
-  for (const Eigen::Vector3d& v : a.surface.vertices)
-    coordinates.insert(coordinates.end(), {v.x(), v.y(), v.z()});
-  w.array(coordinates);
-  w.array(a.surface.triangles);
+  putLabels(w, a.lung);
+  putLabels(w, a.obstacles);
+  putMesh(w, a.surface);
   const SurfaceSummary& s = a.surface_summary;
   w.text(s.source);
   for (std::size_t n :
@@ -276,24 +140,11 @@ CachedAnatomy anatomyFrom(ByteReader& r) {
     image.read_seconds = r.get<double>();
     a.images.push_back(std::move(image));
   }
-  a.lung.grid = r.grid();
-  a.lung.data = getRuns(r, a.lung.grid.voxelCount());
-  a.obstacles.grid = r.grid();
+  a.lung = getLabels(r);
+  a.obstacles = getLabels(r);
   if (!a.obstacles.grid.matches(a.lung.grid, 0.0))
     throw std::runtime_error("the obstacles are not on the lung's grid");
-  a.obstacles.data = getRuns(r, a.obstacles.grid.voxelCount());
-  const auto coordinates = r.array<double>();
-  if (coordinates.size() % 3 != 0)
-    throw std::runtime_error("surface coordinates do not come in threes");
-  for (std::size_t i = 0; i < coordinates.size(); i += 3)
-    a.surface.vertices.emplace_back(coordinates[i], coordinates[i + 1], coordinates[i + 2]);
-  a.surface.triangles = r.array<std::array<int, 3>>();
-  for (const auto& t : a.surface.triangles) {
-    for (int v : t) {
-      if (v < 0 || static_cast<std::size_t>(v) >= a.surface.vertices.size())
-        throw std::runtime_error("a surface triangle names a vertex that is not there");
-    }
-  }
+  a.surface = getMesh(r);
   SurfaceSummary& s = a.surface_summary;
   s.source = r.text();
   for (std::size_t* n :
@@ -326,11 +177,36 @@ std::uint32_t crc32Of(const char* bytes, std::size_t size) {
 }
 
 bool isEntryName(const std::string& name) {
-  const std::size_t suffix = std::strlen(kEntrySuffix);
-  if (name.size() != kKeyLength + suffix || name.compare(kKeyLength, suffix, kEntrySuffix) != 0)
+  const auto hasSuffix = [&](const char* suffix) {
+    const std::size_t n = std::strlen(suffix);
+    return name.size() == kKeyLength + n && name.compare(kKeyLength, n, suffix) == 0;
+  };
+  if (!hasSuffix(kAnatomySuffix) && !hasSuffix(kViewsSuffix))
     return false;
   return std::all_of(name.begin(), name.begin() + kKeyLength,
                      [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
+std::string payloadOf(const CachedViewAnatomy& v) {
+  ByteWriter w;
+  putMesh(w, v.lung_mesh);
+  putMesh(w, v.vessel_mesh);
+  putLabels(w, v.lung);
+  putLabels(w, v.vessels);
+  putLabels(w, v.airways);
+  return std::move(w.bytes());
+}
+
+CachedViewAnatomy viewsFrom(ByteReader& r) {
+  CachedViewAnatomy v;
+  v.lung_mesh = getMesh(r);
+  v.vessel_mesh = getMesh(r);
+  v.lung = getLabels(r);
+  v.vessels = getLabels(r);
+  v.airways = getLabels(r);
+  if (!r.atEnd())
+    throw std::runtime_error("bytes follow the last field");
+  return v;
 }
 
 }  // namespace
@@ -363,6 +239,17 @@ std::string anatomyCacheKey(const CaseFile& c, const EnvironmentBuildOptions& o)
   return h.hexDigest();
 }
 
+std::string viewAnatomyCacheKey(const std::string& anatomy_key, double lung_edge_mm,
+                                double vessel_edge_mm) {
+  std::ostringstream k;
+  k << "bullseye-views/" << kViewsFormatVersion << "\n";
+  k << "anatomy " << anatomy_key << "\n";
+  k << "meshes " << exact(lung_edge_mm) << " " << exact(vessel_edge_mm) << "\n";
+  Sha256 h;
+  h.update(k.str());
+  return h.hexDigest();
+}
+
 fs::path defaultEnvironmentCacheDir() {
   const char* xdg = std::getenv("XDG_CACHE_HOME");
   if (xdg != nullptr && *xdg == '/')
@@ -376,13 +263,24 @@ fs::path defaultEnvironmentCacheDir() {
 EnvironmentCache::EnvironmentCache(fs::path dir, std::uint64_t max_bytes)
     : dir_(std::move(dir)), max_bytes_(max_bytes) {}
 
-fs::path EnvironmentCache::entryPath(const std::string& key) const {
-  return dir_ / (key + kEntrySuffix);
+fs::path EnvironmentCache::pathOf(Kind kind, const std::string& key) const {
+  return dir_ / (key + (kind == Kind::Anatomy ? kAnatomySuffix : kViewsSuffix));
 }
 
-std::optional<CachedAnatomy> EnvironmentCache::load(const std::string& key,
-                                                    std::string* problem) const {
-  const fs::path path = entryPath(key);
+fs::path EnvironmentCache::entryPath(const std::string& key) const {
+  return pathOf(Kind::Anatomy, key);
+}
+
+fs::path EnvironmentCache::viewsEntryPath(const std::string& key) const {
+  return pathOf(Kind::Views, key);
+}
+
+template <typename T, typename Decode>
+std::optional<T> EnvironmentCache::loadEntry(Kind kind, const std::string& key,
+                                             std::string* problem, Decode decode) const {
+  const fs::path path = pathOf(kind, key);
+  const char* magic = kind == Kind::Anatomy ? kAnatomyMagic : kViewsMagic;
+  const std::uint32_t format = kind == Kind::Anatomy ? kFormatVersion : kViewsFormatVersion;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     return std::nullopt;
@@ -397,11 +295,12 @@ std::optional<CachedAnatomy> EnvironmentCache::load(const std::string& key,
     }
   }
   std::string wrong;
-  std::optional<CachedAnatomy> anatomy;
-  if (bytes.size() < kHeaderSize || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
-    wrong = "not a bullseye anatomy entry, or cut short in its header";
+  std::optional<T> value;
+  if (bytes.size() < kHeaderSize || std::memcmp(bytes.data(), magic, kMagicLength) != 0) {
+    wrong = std::string("not a bullseye ") + (kind == Kind::Anatomy ? "anatomy" : "views") +
+            " entry, or cut short in its header";
   } else {
-    ByteReader header(bytes.data() + sizeof kMagic, kHeaderSize - sizeof kMagic);
+    ByteReader header(bytes.data() + kMagicLength, kHeaderSize - kMagicLength);
     const auto version = header.get<std::uint32_t>();
     const auto mark = header.get<std::uint32_t>();
     std::string stored_key(kKeyLength, ' ');
@@ -411,7 +310,7 @@ std::optional<CachedAnatomy> EnvironmentCache::load(const std::string& key,
     const auto crc = header.get<std::uint32_t>();
     const char* payload = bytes.data() + kHeaderSize;
     const std::size_t payload_size = bytes.size() - kHeaderSize;
-    if (version != kFormatVersion || mark != kByteOrderMark) {
+    if (version != format || mark != kByteOrderMark) {
       wrong = "written in format " + std::to_string(version) + " or another byte order";
     } else if (stored_key != key) {
       wrong = "holds another key";
@@ -423,7 +322,7 @@ std::optional<CachedAnatomy> EnvironmentCache::load(const std::string& key,
     } else {
       try {
         ByteReader reader(payload, payload_size);
-        anatomy = anatomyFrom(reader);
+        value = decode(reader);
       } catch (const std::exception& e) {
         wrong = std::string("cannot be decoded: ") + e.what();
       }
@@ -437,27 +336,47 @@ std::optional<CachedAnatomy> EnvironmentCache::load(const std::string& key,
   }
   // Marks the entry as recently used, for the eviction order.
   fs::last_write_time(path, fs::file_time_type::clock::now(), ec);
-  return anatomy;
+  return value;
 }
 
-void EnvironmentCache::store(const std::string& key, const CachedAnatomy& anatomy) const {
+std::optional<CachedAnatomy> EnvironmentCache::load(const std::string& key,
+                                                    std::string* problem) const {
+  return loadEntry<CachedAnatomy>(Kind::Anatomy, key, problem,
+                                  [](ByteReader& r) { return anatomyFrom(r); });
+}
+
+std::optional<CachedViewAnatomy> EnvironmentCache::loadViews(const std::string& key,
+                                                             std::string* problem) const {
+  return loadEntry<CachedViewAnatomy>(Kind::Views, key, problem,
+                                      [](ByteReader& r) { return viewsFrom(r); });
+}
+
+void EnvironmentCache::storeEntry(Kind kind, const std::string& key,
+                                  const std::string& payload) const {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec)
     throw OutputError("cannot create the cache folder " + dir_.string() + ": " + ec.message());
-  const std::string payload = payloadOf(anatomy);
   ByteWriter header;
-  header.bytes().append(kMagic, sizeof kMagic);
-  header.put(kFormatVersion);
+  header.bytes().append(kind == Kind::Anatomy ? kAnatomyMagic : kViewsMagic, kMagicLength);
+  header.put(kind == Kind::Anatomy ? kFormatVersion : kViewsFormatVersion);
   header.put(kByteOrderMark);
   header.bytes() += key;
   header.put<std::uint64_t>(payload.size());
   header.put(crc32Of(payload.data(), payload.size()));
   std::string bytes = std::move(header.bytes());
   bytes += payload;
-  const fs::path path = entryPath(key);
+  const fs::path path = pathOf(kind, key);
   writeFileAtomically(path, bytes);
   evict(path);
+}
+
+void EnvironmentCache::store(const std::string& key, const CachedAnatomy& anatomy) const {
+  storeEntry(Kind::Anatomy, key, payloadOf(anatomy));
+}
+
+void EnvironmentCache::storeViews(const std::string& key, const CachedViewAnatomy& views) const {
+  storeEntry(Kind::Views, key, payloadOf(views));
 }
 
 void EnvironmentCache::evict(const fs::path& keep) const {

@@ -32,19 +32,36 @@ struct CachedAnatomy {
   double obstacle_volume_ml = 0.0;
 };
 
+// What the planning views take from the anatomy besides the insertion surface (which
+// CachedAnatomy holds): the overview's lung and vessel meshes and the slice view's
+// label maps, each on the grid it was read on. `bullseye render` and the render step
+// of `plan` read this instead of reading and meshing the label maps again.
+struct CachedViewAnatomy {
+  TriangleMesh lung_mesh;
+  TriangleMesh vessel_mesh;
+  LabelVolume lung;
+  LabelVolume vessels;
+  LabelVolume airways;
+};
+
 // SHA-256 over every byte of every anatomy input (the CT, every segmentation except
 // the targets', the insertion surface mesh, detached data files, a DICOM folder's
 // files), every case key and build option that shapes the anatomy, and bullseye's
 // version and commit. Throws InputError for an input that cannot be read.
 std::string anatomyCacheKey(const CaseFile& case_file, const EnvironmentBuildOptions& options);
 
+// The key of a case's view anatomy: its anatomy key (every input byte, the version)
+// and the settings of the view meshes.
+std::string viewAnatomyCacheKey(const std::string& anatomy_key, double lung_edge_mm,
+                                double vessel_edge_mm);
+
 // $XDG_CACHE_HOME/bullseye/environments, else $HOME/.cache/bullseye/environments;
 // empty when neither is set.
 std::filesystem::path defaultEnvironmentCacheDir();
 
-// Entries are KEY.bullseye-anatomy files in one folder; nothing else there is ever
-// touched. Safe to share between processes: an entry is written whole beside its
-// place and renamed.
+// Entries are KEY.bullseye-anatomy and KEY.bullseye-views files in one folder;
+// nothing else there is ever touched. Safe to share between processes: an entry is written whole
+// beside its place and renamed.
 class EnvironmentCache {
  public:
   EnvironmentCache(std::filesystem::path dir, std::uint64_t max_bytes);
@@ -59,10 +76,23 @@ class EnvironmentCache {
   // OutputError when it cannot be written.
   void store(const std::string& key, const CachedAnatomy& anatomy) const;
 
+  // The same for the view anatomy (KEY from viewAnatomyCacheKey).
+  std::optional<CachedViewAnatomy> loadViews(const std::string& key, std::string* problem) const;
+  void storeViews(const std::string& key, const CachedViewAnatomy& views) const;
+
   std::filesystem::path entryPath(const std::string& key) const;
+  std::filesystem::path viewsEntryPath(const std::string& key) const;
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
+  enum class Kind { Anatomy, Views };
+  std::filesystem::path pathOf(Kind kind, const std::string& key) const;
+  // The payload of an entry whose header, key, size and CRC-32 all check, decoded
+  // by `decode`; a damaged entry is removed and described in `problem`.
+  template <typename T, typename Decode>
+  std::optional<T> loadEntry(Kind kind, const std::string& key, std::string* problem,
+                             Decode decode) const;
+  void storeEntry(Kind kind, const std::string& key, const std::string& payload) const;
   void evict(const std::filesystem::path& keep) const;
   std::filesystem::path dir_;
   std::uint64_t max_bytes_;

@@ -33,6 +33,7 @@
 #include "errors.hpp"
 #include "ingest/compressed_stream.hpp"
 #include "ingest/image_completeness.hpp"
+#include "large_buffer.hpp"
 
 namespace bullseye::pipeline::itk_bridge {
 
@@ -517,12 +518,12 @@ T storedValue(const unsigned char* bytes, bool swap) {
 
 // The same narrowing and refusal as readLabelsAs, from the stored bytes.
 template <typename T>
-void narrowStoredLabels(const fs::path& file, const std::vector<unsigned char>& stored, bool swap,
-                        std::vector<std::uint8_t>& data) {
-  const std::size_t n = stored.size() / sizeof(T);
-  data.resize(n);
+void narrowStoredLabels(const fs::path& file, const unsigned char* stored, std::size_t bytes,
+                        bool swap, std::vector<std::uint8_t>& data) {
+  const std::size_t n = bytes / sizeof(T);
+  data = largeVector<std::uint8_t>(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const T v = storedValue<T>(stored.data() + i * sizeof(T), swap);
+    const T v = storedValue<T>(stored + i * sizeof(T), swap);
     if (!(v >= T(0) && v <= T(255)) || v != static_cast<T>(static_cast<int>(v))) {
       std::ostringstream s;
       s << "label value " << +v << " is not an integer in 0..255";
@@ -539,8 +540,10 @@ void decodeNiftiLabels(const fs::path& file, const itk::ImageIOBase::Pointer& io
   const ImageDataLayout layout = imageDataLayout(file);
   const std::uint64_t bytes = io->GetImageSizeInBytes();
   const bool swap = niftiHeaderFacts(file)->big_endian;
-  std::vector<unsigned char> stored(static_cast<std::size_t>(bytes));
-  const std::uint64_t decoded = decodeGzipData(file, 0, layout.skip, bytes, stored.data());
+  // The whole stream, header included: decoded in one piece (compressed_stream.hpp).
+  std::vector<unsigned char> stream =
+      largeVector<unsigned char>(static_cast<std::size_t>(layout.skip + bytes));
+  const std::uint64_t decoded = decodeGzipData(file, 0, 0, stream.size(), stream.data());
   if (decoded < layout.skip + bytes) {
     fail(file, "is truncated: its compressed data decode to " + std::to_string(decoded) +
                    " bytes, but its header promises " + std::to_string(layout.skip + bytes));
@@ -552,30 +555,33 @@ void decodeNiftiLabels(const fs::path& file, const itk::ImageIOBase::Pointer& io
     for (unsigned int c = 0; c < kDim; ++c)
       grid.direction_lps[3 * r + c] = io->GetDirection(c)[r];
   }
+  if (io->GetComponentType() == itk::IOComponentEnum::UCHAR) {
+    stream.erase(stream.begin(), stream.begin() + static_cast<std::ptrdiff_t>(layout.skip));
+    data = std::move(stream);
+    return;
+  }
+  const unsigned char* stored = stream.data() + layout.skip;
   switch (io->GetComponentType()) {
-    case itk::IOComponentEnum::UCHAR:
-      data = std::move(stored);
-      return;
     case itk::IOComponentEnum::CHAR:
-      return narrowStoredLabels<signed char>(file, stored, swap, data);
+      return narrowStoredLabels<signed char>(file, stored, bytes, swap, data);
     case itk::IOComponentEnum::SHORT:
-      return narrowStoredLabels<std::int16_t>(file, stored, swap, data);
+      return narrowStoredLabels<std::int16_t>(file, stored, bytes, swap, data);
     case itk::IOComponentEnum::USHORT:
-      return narrowStoredLabels<std::uint16_t>(file, stored, swap, data);
+      return narrowStoredLabels<std::uint16_t>(file, stored, bytes, swap, data);
     case itk::IOComponentEnum::INT:
-      return narrowStoredLabels<std::int32_t>(file, stored, swap, data);
+      return narrowStoredLabels<std::int32_t>(file, stored, bytes, swap, data);
     case itk::IOComponentEnum::UINT:
-      return narrowStoredLabels<std::uint32_t>(file, stored, swap, data);
+      return narrowStoredLabels<std::uint32_t>(file, stored, bytes, swap, data);
     case itk::IOComponentEnum::LONG:
     case itk::IOComponentEnum::LONGLONG:
-      return narrowStoredLabels<std::int64_t>(file, stored, swap, data);
+      return narrowStoredLabels<std::int64_t>(file, stored, bytes, swap, data);
     case itk::IOComponentEnum::ULONG:
     case itk::IOComponentEnum::ULONGLONG:
-      return narrowStoredLabels<std::uint64_t>(file, stored, swap, data);
+      return narrowStoredLabels<std::uint64_t>(file, stored, bytes, swap, data);
     case itk::IOComponentEnum::FLOAT:
-      return narrowStoredLabels<float>(file, stored, swap, data);
+      return narrowStoredLabels<float>(file, stored, bytes, swap, data);
     case itk::IOComponentEnum::DOUBLE:
-      return narrowStoredLabels<double>(file, stored, swap, data);
+      return narrowStoredLabels<double>(file, stored, bytes, swap, data);
     default:
       fail(file, "unsupported voxel type for a label map");
   }

@@ -48,6 +48,7 @@ CaseOutputSummary writeCaseOutputs(const std::filesystem::path& folder, const Ca
     render.height = output_options.image_size;
     render.inputs.case_file = case_file.source;
     render.inputs.surface = environment.environment.surface;
+    render.inputs.environment = output_options.environment;
     try {
       renderResults(summary.results, render, folder / "renders");
       summary.rendered = true;

@@ -17,6 +17,8 @@ struct CaseOutputOptions {
   bool render = true;     // FOLDER/renders/ (PNG views + index.json)
   bool report = true;     // FOLDER/report.html and FOLDER/exports/
   int image_size = 1024;  // width and height of each rendered view, pixels
+  // How the environment was built: the views read their anatomy from its cache.
+  EnvironmentBuildOptions environment;
   // Where the results name a path under `staging_dir`, they name it under
   // `final_dir` instead: the folder is written in a StagedOutput and renamed.
   std::filesystem::path staging_dir;

@@ -4,13 +4,18 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include "errors.hpp"
 #include "formats/plan_json.hpp"
 #include "ingest/airway_surface.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
+#include "ingest/environment_cache.hpp"
 #include "ingest/image_io.hpp"
+#include "parallel_for.hpp"
 
 namespace bullseye::pipeline {
 
@@ -40,6 +45,62 @@ LabelVolume readLabel(const LabelSource& source, const ImageReadOptions& options
 template <typename T>
 std::shared_ptr<const T> share(T value) {
   return std::make_shared<const T>(std::move(value));
+}
+
+// The view anatomy from the case: its lung, vessel and airway maps read (in
+// parallel), and the lung and vessels meshed. `everything` also builds what the
+// options do not ask for (to fill the cache).
+CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputOptions& options,
+                                   bool everything) {
+  ImageReadOptions read;
+  read.max_voxels = case_file.limits.max_voxels;
+  CachedViewAnatomy views;
+  const bool volumes = everything || options.load_volumes;
+  const bool meshes = everything || options.build_meshes;
+  const std::vector<std::pair<const LabelSource*, LabelVolume*>> maps = {
+      {&case_file.lung, &views.lung},
+      {&case_file.vessels, &views.vessels},
+      {&case_file.airways, &views.airways}};
+  // The lung and vessel maps always (the meshes need them), the airways for slices.
+  parallelFor(volumes ? maps.size() : 2, options.environment.threads,
+              [&](std::size_t i) { *maps[i].second = readLabel(*maps[i].first, read); });
+  if (meshes) {
+    LabelSurfaceOptions lung_mesh;
+    lung_mesh.target_edge_mm = options.lung_edge_mm;
+    lung_mesh.max_reduction = 0.97;
+    // A translucent context surface at ~2 mm edges: contour blocks no wider than
+    // that edge (2 x 2 x 2 on Med-RAD, single voxels on the small phantom).
+    lung_mesh.sample_step = std::max(
+        1, static_cast<int>(std::floor(options.lung_edge_mm / views.lung.grid.spacing.maxCoeff())));
+    LabelSurfaceOptions vessel_mesh;
+    vessel_mesh.target_edge_mm = options.vessel_edge_mm;
+    std::vector<TriangleMesh> surfaces = extractLabelSurfaces(
+        {{&views.lung, lung_mesh}, {&views.vessels, vessel_mesh}}, options.environment.threads);
+    views.lung_mesh = std::move(surfaces[0]);
+    views.vessel_mesh = std::move(surfaces[1]);
+  }
+  return views;
+}
+
+// From the environment cache when it holds this case's view anatomy, else built
+// and stored there. A cache that cannot be written only costs the next run.
+CachedViewAnatomy loadViewAnatomy(const CaseFile& case_file, const RenderInputOptions& options) {
+  const EnvironmentBuildOptions& environment = options.environment;
+  if (environment.cache_dir.empty())
+    return buildViewAnatomy(case_file, options, false);
+  const EnvironmentCache cache(environment.cache_dir, environment.cache_max_bytes);
+  const std::string key = viewAnatomyCacheKey(anatomyCacheKey(case_file, environment),
+                                              options.lung_edge_mm, options.vessel_edge_mm);
+  std::optional<CachedViewAnatomy> cached = cache.loadViews(key, nullptr);
+  if (cached)
+    return std::move(*cached);
+  CachedViewAnatomy views = buildViewAnatomy(case_file, options, true);
+  try {
+    cache.storeViews(key, views);
+  } catch (const OutputError&) {
+    // Not stored: the next render reads and meshes again, this one is complete.
+  }
+  return views;
 }
 
 }  // namespace
@@ -122,33 +183,22 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
   // The insertion surface exactly as the planner built it: U's ids index it.
   std::shared_ptr<const InsertionSurface> surface = options.surface;
   if (!surface)
-    surface = buildEnvironment(case_file, options.environment).environment.surface;
+    surface = loadInsertionSurface(case_file, options.environment);
   inputs.anatomy.airway_wall = std::shared_ptr<const TriangleMesh>(surface, &surface->mesh());
 
-  ImageReadOptions read;
-  read.max_voxels = case_file.limits.max_voxels;
   if (options.load_volumes || options.build_meshes) {
-    auto lung = share(readLabel(case_file.lung, read));
-    auto vessels = share(readLabel(case_file.vessels, read));
+    CachedViewAnatomy views = loadViewAnatomy(case_file, options);
     if (options.build_meshes) {
-      LabelSurfaceOptions lung_mesh;
-      lung_mesh.target_edge_mm = options.lung_edge_mm;
-      lung_mesh.max_reduction = 0.97;
-      // A translucent context surface at ~2 mm edges: contour blocks no wider than
-      // that edge (2 x 2 x 2 on Med-RAD, single voxels on the small phantom).
-      lung_mesh.sample_step = std::max(
-          1, static_cast<int>(std::floor(options.lung_edge_mm / lung->grid.spacing.maxCoeff())));
-      inputs.anatomy.lung = share(extractLabelSurface(*lung, lung_mesh));
-      LabelSurfaceOptions vessel_mesh;
-      vessel_mesh.target_edge_mm = options.vessel_edge_mm;
-      inputs.anatomy.vessels = share(extractLabelSurface(*vessels, vessel_mesh));
+      inputs.anatomy.lung = share(std::move(views.lung_mesh));
+      inputs.anatomy.vessels = share(std::move(views.vessel_mesh));
     }
     if (options.load_volumes) {
-      inputs.anatomy.lung_labels = lung;
-      inputs.anatomy.vessel_labels = vessels;
-      inputs.anatomy.airway_labels = share(readLabel(case_file.airways, read));
+      inputs.anatomy.lung_labels = share(std::move(views.lung));
+      inputs.anatomy.vessel_labels = share(std::move(views.vessels));
+      inputs.anatomy.airway_labels = share(std::move(views.airways));
       if (case_file.ct) {
-        ImageReadOptions ct_read = read;
+        ImageReadOptions ct_read;
+        ct_read.max_voxels = case_file.limits.max_voxels;
         ct_read.dicom_series_uid = case_file.ct_series_uid;
         inputs.anatomy.ct = share(readScalarVolume(*case_file.ct, ct_read));
       }

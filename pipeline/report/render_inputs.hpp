@@ -24,7 +24,9 @@ struct RenderInputOptions {
   // it (plan, demo): rebuilding it from the case would cost a whole ingest (about
   // 10 s on Med-RAD). Null: rebuild it from the case.
   std::shared_ptr<const InsertionSurface> surface;
-  // How to rebuild it (the environment cache makes that a read).
+  // How to rebuild it. With a cache folder, the surface, the lung and vessel meshes
+  // and the label maps are read back from the environment cache (KEY.bullseye-views
+  // entries, docs/environment-cache.md) and stored there on a miss.
   EnvironmentBuildOptions environment;
   bool load_volumes = true;     // CT and label maps (the slice view needs them)
   bool build_meshes = true;     // lung and vessel meshes (the overview needs them)

@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include "large_buffer.hpp"
+
 namespace bullseye {
 
 // The sampling grid of a 3D image in RAS millimetres: voxel (i, j, k) has its
@@ -57,7 +59,8 @@ struct Volume {
   std::vector<T> data;
 
   Volume() = default;
-  explicit Volume(const GridGeometry& g, T fill = T{}) : grid(g), data(g.voxelCount(), fill) {}
+  explicit Volume(const GridGeometry& g, T fill = T{})
+      : grid(g), data(largeVector<T>(g.voxelCount(), fill)) {}
 
   T& at(int i, int j, int k) { return data[grid.linearIndex(i, j, k)]; }
   const T& at(int i, int j, int k) const { return data[grid.linearIndex(i, j, k)]; }

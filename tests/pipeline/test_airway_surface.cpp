@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "errors.hpp"
 #include "geometry/mesh_refinement.hpp"
 #include "ingest/surface_tools.hpp"
 #include "robustness/funnel_growth.hpp"
@@ -78,6 +80,42 @@ TEST(LabelSurface, CoarseSamplingDropsWhatIsThinnerThanHalfABlock) {
   EXPECT_EQ(extractLabelSurface(tube, options).triangleCount(), 0U);
   options.sample_step = 0;
   EXPECT_THROW(extractLabelSurface(tube, options), std::invalid_argument);
+}
+
+// Meshing several label maps at once gives each exactly its own extraction, in job
+// order, whatever the thread count.
+TEST(LabelSurface, SurfacesExtractedTogetherAreEachTheSerialOne) {
+  GridGeometry g;
+  g.size = {40, 36, 30};
+  g.spacing = {0.6, 0.6, 0.8};
+  LabelVolume ball(g, 0);
+  LabelVolume slab(g, 0);
+  for (int k = 0; k < g.size.z(); ++k)
+    for (int j = 0; j < g.size.y(); ++j)
+      for (int i = 0; i < g.size.x(); ++i) {
+        const Eigen::Vector3d p = g.rasFromIndex(Eigen::Vector3d(i, j, k));
+        if ((p - Eigen::Vector3d(12.0, 11.0, 12.0)).norm() < 7.0)
+          ball.at(i, j, k) = 1;
+        if (k > 5 && k < 20 && i > 3 && i < 30)
+          slab.at(i, j, k) = 2;
+      }
+  LabelSurfaceOptions coarse;
+  coarse.sample_step = 2;
+  coarse.target_edge_mm = 2.0;
+  const std::vector<LabelSurfaceJob> jobs = {{&ball, {}}, {&slab, coarse}, {&ball, coarse}};
+  for (int threads : {1, 2, 3}) {
+    SCOPED_TRACE(threads);
+    const std::vector<TriangleMesh> meshes = extractLabelSurfaces(jobs, threads);
+    ASSERT_EQ(meshes.size(), jobs.size());
+    for (std::size_t i = 0; i < jobs.size(); ++i) {
+      const TriangleMesh serial = extractLabelSurface(*jobs[i].label, jobs[i].options);
+      EXPECT_GT(serial.triangleCount(), 0U);
+      EXPECT_EQ(meshes[i].vertices, serial.vertices);
+      EXPECT_EQ(meshes[i].triangles, serial.triangles);
+    }
+  }
+  const LabelVolume empty(g, 0);
+  EXPECT_THROW(extractLabelSurfaces({{&ball, {}}, {&empty, {}}}, 2), InputError);
 }
 
 // R must not depend on the tessellation, with bullseye's own mesh too: the wall of a

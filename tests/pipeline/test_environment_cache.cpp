@@ -201,6 +201,60 @@ TEST_F(EnvironmentCacheTest, TruncatedOrDamagedEntriesAreRebuiltNeverTrusted) {
   EXPECT_FALSE(fs::exists(entry)) << "a damaged entry is removed";
 }
 
+// The view anatomy (meshes and label maps for the views) round-trips bit for bit,
+// its key follows the mesh settings, and a damaged entry is refused and removed.
+TEST_F(EnvironmentCacheTest, ViewAnatomyEntriesRoundTripAndDamageIsRefused) {
+  const EnvironmentBuildOptions o = cached("views");
+  const EnvironmentCache cache(o.cache_dir, 1ULL << 40);
+  CachedViewAnatomy views;
+  views.lung_mesh = fresh_->environment.surface->mesh();
+  views.vessel_mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0.5}};
+  views.vessel_mesh.triangles = {{0, 1, 2}};
+  GridGeometry g;
+  g.size = {7, 5, 3};
+  g.spacing = {0.5, 0.75, 1.25};
+  g.origin = {-3.0, 2.0, 10.0};
+  views.lung = LabelVolume(g, 0);
+  for (std::size_t i = 0; i < views.lung.data.size(); ++i)
+    views.lung.data[i] = static_cast<std::uint8_t>((i * 13) % 7 < 3 ? 0 : i % 250);
+  views.vessels = LabelVolume(g, 2);
+  views.airways = LabelVolume(fresh_->reference_grid, 0);
+  const std::string anatomy_key = anatomyCacheKey(*case_, o);
+  const std::string key = viewAnatomyCacheKey(anatomy_key, 2.0, 1.0);
+  EXPECT_NE(key, anatomy_key);
+  EXPECT_NE(key, viewAnatomyCacheKey(anatomy_key, 2.0, 0.5));
+  EXPECT_NE(key, viewAnatomyCacheKey(anatomy_key, 1.5, 1.0));
+  EXPECT_EQ(key, viewAnatomyCacheKey(anatomy_key, 2.0, 1.0));
+  EXPECT_FALSE(cache.loadViews(key, nullptr)) << "nothing stored yet";
+  cache.storeViews(key, views);
+  const fs::path entry = cache.viewsEntryPath(key);
+  ASSERT_TRUE(fs::exists(entry));
+  EXPECT_FALSE(cache.load(key, nullptr)) << "a views entry is not an anatomy entry";
+  std::string problem;
+  const std::optional<CachedViewAnatomy> back = cache.loadViews(key, &problem);
+  ASSERT_TRUE(back) << problem;
+  EXPECT_EQ(back->lung_mesh.vertices, views.lung_mesh.vertices);
+  EXPECT_EQ(back->lung_mesh.triangles, views.lung_mesh.triangles);
+  EXPECT_EQ(back->vessel_mesh.vertices, views.vessel_mesh.vertices);
+  EXPECT_EQ(back->vessel_mesh.triangles, views.vessel_mesh.triangles);
+  for (const auto& [a, b] : {std::pair{&back->lung, &views.lung},
+                             {&back->vessels, &views.vessels},
+                             {&back->airways, &views.airways}}) {
+    EXPECT_TRUE(a->grid.matches(b->grid, 0.0));
+    EXPECT_EQ(a->data, b->data);
+  }
+  const std::string whole = testing::readBytes(entry);
+  std::string flipped = whole;
+  flipped[whole.size() - 7] = static_cast<char>(flipped[whole.size() - 7] ^ 0x01);
+  for (const std::string& damaged : {whole.substr(0, whole.size() - 3), flipped}) {
+    testing::writeFile(entry, damaged);
+    problem.clear();
+    EXPECT_FALSE(cache.loadViews(key, &problem));
+    EXPECT_NE(problem.find(entry.string()), std::string::npos) << problem;
+    EXPECT_FALSE(fs::exists(entry)) << "a damaged entry is removed";
+  }
+}
+
 // Over the limit, the least recently used entries go; nothing but entries is touched.
 TEST_F(EnvironmentCacheTest, EvictionKeepsTheNewestWithinTheLimitAndNothingElse) {
   EnvironmentBuildOptions o = cached("evict");
@@ -210,11 +264,16 @@ TEST_F(EnvironmentCacheTest, EvictionKeepsTheNewestWithinTheLimitAndNothingElse)
   o.cache_max_bytes = 1;  // every older entry must go
   const fs::path first = buildEnvironment(*case_, o).cache.entry;
   EXPECT_TRUE(fs::exists(first)) << "the newest entry stays even above the limit";
+  const EnvironmentCache cache(o.cache_dir, 1ULL << 40);
+  const std::string views_key = viewAnatomyCacheKey(anatomyCacheKey(*case_, o), 2.0, 1.0);
+  cache.storeViews(views_key, CachedViewAnatomy{});
+  ASSERT_TRUE(fs::exists(cache.viewsEntryPath(views_key)));
   o.crop_margin_mm = 6.0;
   const BuiltEnvironment second = buildEnvironment(*case_, o);
   EXPECT_NE(second.cache.entry, first);
   EXPECT_TRUE(fs::exists(second.cache.entry));
   EXPECT_FALSE(fs::exists(first)) << "the older entry is evicted";
+  EXPECT_FALSE(fs::exists(cache.viewsEntryPath(views_key))) << "views entries count too";
   EXPECT_TRUE(fs::exists(o.cache_dir / "notes.txt"));
   EXPECT_TRUE(fs::exists(o.cache_dir / (std::string(64, 'a') + ".txt")));
 }

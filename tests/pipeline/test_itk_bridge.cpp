@@ -198,6 +198,58 @@ TEST(ItkBridge, TruncatedGzipNiftiIsRefusedOnTheDecodeOncePath) {
                             {cut.string(), "truncated"});
 }
 
+// The one-piece decoder (libdeflate) takes a single gzip member; anything else goes
+// to the streaming decoder, which must still read what ITK reads or name the damage:
+// two members, zero padding after the member, and a length trailer that lies.
+TEST(ItkBridge, GzipNiftiBeyondOneMemberIsReadOrRefusedAlike) {
+  TempDir dir("itk-bridge-members");
+  NiftiSpec spec;
+  spec.datatype = 512;
+  spec.bytes_per_voxel = 2;
+  const fs::path whole = writeNifti(dir / "whole.nii.gz", spec, labelValues());
+  const std::string one_member = testing::readBytes(whole);
+  // The same image as two members: the header and the first voxels, then the rest.
+  RawGrid grid;
+  std::vector<std::uint8_t> expected;
+  readLabels(whole, 1000, grid, expected, LabelDecoding::ItkOnly);
+  std::string plain(static_cast<std::size_t>(352 + 2 * 60), '\0');
+  {
+    gzFile gz = gzopen(whole.c_str(), "rb");
+    ASSERT_NE(gz, nullptr);
+    ASSERT_EQ(gzread(gz, plain.data(), static_cast<unsigned>(plain.size())),
+              static_cast<int>(plain.size()));
+    gzclose(gz);
+  }
+  auto gzipOf = [&](const std::string& bytes, const fs::path& file) {
+    gzFile gz = gzopen(file.c_str(), "wb");
+    EXPECT_NE(gz, nullptr);
+    EXPECT_EQ(gzwrite(gz, bytes.data(), static_cast<unsigned>(bytes.size())),
+              static_cast<int>(bytes.size()));
+    gzclose(gz);
+    return testing::readBytes(file);
+  };
+  const std::string first = gzipOf(plain.substr(0, 400), dir / "first.gz");
+  const std::string second = gzipOf(plain.substr(400), dir / "second.gz");
+  const fs::path two = dir / "two-members.nii.gz";
+  testing::writeFile(two, first + second);
+  const fs::path padded = dir / "padded.nii.gz";
+  testing::writeFile(padded, one_member + std::string(8, '\0'));
+  for (const fs::path& file : {two, padded}) {
+    SCOPED_TRACE(file.filename().string());
+    std::vector<std::uint8_t> data;
+    readLabels(file, 1000, grid, data, LabelDecoding::Fastest);
+    EXPECT_EQ(data, expected);
+  }
+  // The length trailer (the last 4 bytes) one larger: its CRC still holds, so only
+  // a length check can catch it (ITK's header read or the decoder, whichever first).
+  std::string lying = one_member;
+  lying[lying.size() - 4] = static_cast<char>(lying[lying.size() - 4] + 1);
+  const fs::path bad = dir / "lying-length.nii.gz";
+  testing::writeFile(bad, lying);
+  std::vector<std::uint8_t> data;
+  testing::expectInputError([&] { readLabels(bad, 1000, grid, data); }, {bad.string(), "corrupt"});
+}
+
 // Real label maps (Med-RAD Patient 1, int16/uint8 NIfTI from another writer): the
 // same voxels and grid either way. Skipped when the data are absent.
 TEST(ItkBridge, MedRadLabelMapsDecodedOnceAreWhatItkReads) {

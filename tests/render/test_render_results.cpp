@@ -5,6 +5,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "errors.hpp"
 #include "formats/file_names.hpp"
@@ -14,6 +17,7 @@
 #include "ingest/phantom.hpp"
 #include "jobs/planning_job.hpp"
 #include "pipeline/pipeline_test_support.hpp"
+#include "report/render_inputs.hpp"
 #include "report/render_results.hpp"
 
 namespace bullseye::pipeline {
@@ -100,6 +104,60 @@ TEST(RenderResults, ThePlannersSurfaceGivesTheSameImagesAsRebuildingIt) {
           << file;
     }
   }
+}
+
+// Through the environment cache, the views get what reading and meshing the case
+// gives, bit for bit: on the miss that fills it, on the hit, and after a damaged
+// views entry was replaced.
+TEST(RenderResults, TheEnvironmentCacheGivesTheViewsTheSameAnatomy) {
+  const RenderInputs direct = loadRenderInputs(plannedResults());
+  const testing::TempDir cache_dir("render-inputs-cache");
+  RenderInputOptions options;
+  options.environment.cache_dir = cache_dir.path();
+  auto expectSame = [&](const RenderInputs& cached) {
+    const render::AnatomyScene& a = direct.anatomy;
+    const render::AnatomyScene& b = cached.anatomy;
+    for (const auto& [x, y] :
+         {std::pair{a.airway_wall, b.airway_wall}, {a.lung, b.lung}, {a.vessels, b.vessels}}) {
+      ASSERT_TRUE(x && y);
+      EXPECT_EQ(x->vertices, y->vertices);
+      EXPECT_EQ(x->triangles, y->triangles);
+    }
+    for (const auto& [x, y] : {std::pair{a.lung_labels, b.lung_labels},
+                               {a.vessel_labels, b.vessel_labels},
+                               {a.airway_labels, b.airway_labels}}) {
+      ASSERT_TRUE(x && y);
+      EXPECT_TRUE(x->grid.matches(y->grid, 0.0));
+      EXPECT_EQ(x->data, y->data);
+    }
+    ASSERT_TRUE(a.ct && b.ct);
+    EXPECT_EQ(a.ct->data, b.ct->data);
+  };
+  auto viewsEntries = [&] {
+    std::vector<fs::path> entries;
+    for (const auto& item : fs::directory_iterator(cache_dir.path())) {
+      if (item.path().extension() == ".bullseye-views")
+        entries.push_back(item.path());
+    }
+    return entries;
+  };
+  {
+    SCOPED_TRACE("miss");
+    expectSame(loadRenderInputs(plannedResults(), options));
+  }
+  const std::vector<fs::path> entries = viewsEntries();
+  ASSERT_EQ(entries.size(), 1U);
+  const std::string whole = testing::readBytes(entries[0]);
+  {
+    SCOPED_TRACE("hit");
+    expectSame(loadRenderInputs(plannedResults(), options));
+  }
+  testing::writeFile(entries[0], whole.substr(0, whole.size() / 2));
+  {
+    SCOPED_TRACE("damaged entry");
+    expectSame(loadRenderInputs(plannedResults(), options));
+  }
+  EXPECT_EQ(testing::readBytes(entries[0]), whole) << "the damaged entry is written anew";
 }
 
 TEST(RenderResults, ATargetWithoutAPlanStillRenders) {
