@@ -184,6 +184,19 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
   std::shared_ptr<const InsertionSurface> surface = options.surface;
   if (!surface)
     surface = loadInsertionSurface(case_file, options.environment);
+  // U's triangle ids only mean something on the surface the planner saw: another
+  // case, or another version's mesh, would colour the wrong wall.
+  const json* environment = results.contains("environment") ? &results["environment"] : nullptr;
+  if (environment != nullptr && environment->contains("surface_triangles")) {
+    const json& recorded = (*environment)["surface_triangles"];
+    if (!recorded.is_number_unsigned() ||
+        recorded.get<std::uint64_t>() != surface->triangleCount()) {
+      throw InputError(source + ": environment.surface_triangles: " + recorded.dump() +
+                       ", but the insertion surface of " + case_path.string() + " has " +
+                       std::to_string(surface->triangleCount()) +
+                       " triangles (another case, or another version of bullseye?)");
+    }
+  }
   inputs.anatomy.airway_wall = std::shared_ptr<const TriangleMesh>(surface, &surface->mesh());
 
   if (options.load_volumes || options.build_meshes) {

@@ -182,6 +182,14 @@ TEST(RenderResults, BadInputsAreClearErrors) {
   nlohmann::json broken = plannedResults();
   broken["targets"][0]["evaluation"]["valid_triangles"] = "many";
   EXPECT_THROW(loadRenderInputs(broken), InputError);
+  // A result rendered against another case's (or version's) airway wall.
+  nlohmann::json elsewhere = plannedResults();
+  const std::uint64_t triangles = elsewhere["environment"]["surface_triangles"];
+  elsewhere["environment"]["surface_triangles"] = triangles + 1;
+  RenderInputOptions reuse;
+  reuse.surface = planned().surface;
+  testing::expectInputError([&] { loadRenderInputs(elsewhere, reuse); },
+                            {"environment.surface_triangles", std::to_string(triangles)});
   EXPECT_EQ(fileStem("left lobe/1"), "left_lobe_1");
 }
 
