@@ -54,6 +54,7 @@ void runEvaluate(const EvaluateOptions& o) {
   std::vector<pipeline::TargetOutcome> none;
   nlohmann::json result = pipeline::resultsJson(case_file, env, options, none);
   result["targets"] = nlohmann::json::array({target});
+  pipeline::summarizeTargets(result);
   const std::filesystem::path out(o.out);
   if (out.has_parent_path())
     std::filesystem::create_directories(out.parent_path());

@@ -312,7 +312,7 @@ class CaseReader {
       fail("", "the case file is empty");
     checkKeys(root, "",
               {"case_id", "ct", "ct_series_uid", "segmentations", "insertion_surface", "resample",
-               "targets", "needle", "planner", "obstacles", "output", "limits"});
+               "targets", "needle", "planner", "obstacles", "output", "limits", "report"});
     if (!root["case_id"])
       fail("case_id", "is required");
     c.case_id = text(root["case_id"], "case_id");
@@ -409,6 +409,14 @@ class CaseReader {
         if (v < 1)
           fail("limits.max_voxels", "must be >= 1");
         c.limits.max_voxels = static_cast<std::size_t>(v);
+      }
+    }
+    if (root["report"]) {
+      const YAML::Node r = root["report"];
+      checkKeys(r, "report", {"placement_tolerance_mm"});
+      if (r["placement_tolerance_mm"]) {
+        c.report.placement_tolerance_mm =
+            positive(r["placement_tolerance_mm"], "report.placement_tolerance_mm");
       }
     }
     return c;

@@ -55,6 +55,13 @@ struct CaseLimits {
   std::size_t max_voxels = 400'000'000;
 };
 
+// What the report judges a plan by (docs/case-format.md).
+struct ReportSettings {
+  // The placement error to expect when the physician hands the needle off: an R
+  // below it protects little in practice (docs/results-format.md cites the figures).
+  double placement_tolerance_mm = 2.7;
+};
+
 struct CaseFile {
   std::filesystem::path source;  // the case file itself ("" when parsed from text)
   std::string case_id;
@@ -74,6 +81,7 @@ struct CaseFile {
   ObstacleOptions obstacles;
   std::filesystem::path output;
   CaseLimits limits;
+  ReportSettings report;
 };
 
 CaseFile loadCaseFile(const std::filesystem::path& file);

@@ -311,8 +311,12 @@ struct VariantStats {
   std::vector<double> start_lumens;
   int successes = 0;
   int total = 0;
+  int reaching_tolerance = 0;  // runs whose best R at the budget reaches the tolerance
 
   double successRate() const { return total > 0 ? static_cast<double>(successes) / total : 0.0; }
+  double toleranceShare() const {
+    return total > 0 ? static_cast<double>(reaching_tolerance) / total : 0.0;
+  }
 };
 
 void addRunStats(VariantStats& stats, const json& record) {
@@ -333,8 +337,8 @@ void addRunStats(VariantStats& stats, const json& record) {
 
 // Reads every record of variant `v` (new and resumed), adding its curves to runs.csv.
 VariantStats summarizeVariant(std::size_t v, std::size_t target_count,
-                              const ExperimentOptions& options, const RunFiles& files,
-                              std::ostream& runs_csv) {
+                              const ExperimentOptions& options, double tolerance_mm,
+                              const RunFiles& files, std::ostream& runs_csv) {
   VariantStats stats;
   for (std::size_t t = 0; t < target_count; ++t) {
     std::vector<double> finals;
@@ -342,6 +346,8 @@ VariantStats summarizeVariant(std::size_t v, std::size_t target_count,
       const json record = readJsonFile(files.of({v, t, r}));
       appendRunCurve(runs_csv, options.variants[v].name, r, record, options);
       finals.push_back(record["best_radius_mm"].get<double>());
+      if (record["plans_found"].get<long>() > 0 && finals.back() >= tolerance_mm)
+        ++stats.reaching_tolerance;
       addRunStats(stats, record);
     }
     stats.per_target_mean.push_back(mean(finals));
@@ -352,7 +358,8 @@ VariantStats summarizeVariant(std::size_t v, std::size_t target_count,
 
 constexpr const char* kSummaryCsvHeader =
     "variant,targets,runs,mean_best_r_mm,sd_best_r_mm,mean_run_sd_mm,success_rate,"
-    "median_first_plan_s,plans_per_second,mean_start_clearance_mm,median_start_lumen_mm\n";
+    "median_first_plan_s,plans_per_second,mean_start_clearance_mm,median_start_lumen_mm,"
+    "share_reaching_tolerance\n";
 
 void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t target_count,
                          int runs, const VariantStats& s) {
@@ -360,15 +367,17 @@ void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t
       << ',' << fixed(sd(s.per_target_mean), 4) << ',' << fixed(mean(s.per_target_sd), 4) << ','
       << fixed(s.successRate(), 3) << ',' << fixed(median(s.first_plans), 4) << ','
       << fixed(mean(s.rates), 2) << ',' << fixed(mean(s.start_clearances), 4) << ','
-      << fixed(median(s.start_lumens), 4) << '\n';
+      << fixed(median(s.start_lumens), 4) << ',' << fixed(s.toleranceShare(), 3) << '\n';
 }
 
-std::string summaryTableHeader(double budget_s) {
+std::string summaryTableHeader(double budget_s, double tolerance_mm) {
   std::ostringstream table;
   table << "| variant | targets x runs | mean best R at " << fixed(budget_s, 0)
         << " s (mm) | sd over targets (mm) | mean sd over runs (mm) | success | median first plan "
-           "(s) | plans/s | clearance at the best start (mm) | airway width there (median, mm) |\n"
-        << "|---|---|---|---|---|---|---|---|---|---|\n";
+           "(s) | plans/s | clearance at the best start (mm) | airway width there (median, mm) | "
+           "R >= "
+        << fixed(tolerance_mm, 1) << " mm |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   return table.str();
 }
 
@@ -378,7 +387,8 @@ void appendSummaryTableRow(std::ostream& table, const std::string& name, std::si
         << fixed(mean(s.per_target_mean)) << " | " << fixed(sd(s.per_target_mean)) << " | "
         << fixed(mean(s.per_target_sd)) << " | " << fixed(100.0 * s.successRate(), 0) << "% | "
         << fixed(median(s.first_plans), 3) << " | " << fixed(mean(s.rates), 1) << " | "
-        << fixed(mean(s.start_clearances)) << " | " << fixed(median(s.start_lumens)) << " |\n";
+        << fixed(mean(s.start_clearances)) << " | " << fixed(median(s.start_lumens)) << " | "
+        << fixed(100.0 * s.toleranceShare(), 0) << "% |\n";
 }
 
 // " rrt 3.20x; aorrt n/a (sampling R = 0);" for the planners run with both evaluators.
@@ -422,17 +432,19 @@ struct ExperimentSummaries {
 };
 
 ExperimentSummaries summarizeRuns(const std::string& case_id, std::size_t target_count,
-                                  const ExperimentOptions& options, const RunFiles& files) {
+                                  const ExperimentOptions& options, double tolerance_mm,
+                                  const RunFiles& files) {
   std::ostringstream runs_csv;
   runs_csv << "variant,target,run,time_s,best_r_mm\n";
   std::ostringstream summary_csv;
   summary_csv << kSummaryCsvHeader;
   std::ostringstream table;
-  table << summaryTableHeader(options.budget_s);
+  table << summaryTableHeader(options.budget_s, tolerance_mm);
   std::map<std::string, double> mean_by_variant;
   for (std::size_t v = 0; v < options.variants.size(); ++v) {
     const std::string& name = options.variants[v].name;
-    const VariantStats stats = summarizeVariant(v, target_count, options, files, runs_csv);
+    const VariantStats stats =
+        summarizeVariant(v, target_count, options, tolerance_mm, files, runs_csv);
     mean_by_variant[name] = mean(stats.per_target_mean);
     appendSummaryCsvRow(summary_csv, name, target_count, options.runs, stats);
     appendSummaryTableRow(table, name, target_count, options.runs, stats);
@@ -461,7 +473,8 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
       pendingJobs(everyJob(options, built.targets.size()), files, options);
   // The planning settings come from the case as given: only its targets are replaced.
   runPendingJobs(pending, built, planJobOptionsFromCase(case_file), options, files, progress);
-  writeSummaries(out, summarizeRuns(c.case_id, built.targets.size(), options, files));
+  writeSummaries(out, summarizeRuns(c.case_id, built.targets.size(), options,
+                                    c.report.placement_tolerance_mm, files));
   return pending.size();
 }
 

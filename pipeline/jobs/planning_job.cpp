@@ -80,31 +80,50 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
   const std::time_t now = std::time(nullptr);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  return {{"format", "bullseye-results/1"},
-          {"coordinate_system", "RAS"},
-          {"units", "mm"},
-          {"research_use_only", true},
-          {"case_id", case_file.case_id},
-          {"case_file", std::filesystem::absolute(case_file.source).string()},
-          {"created_utc", stamp},
-          {"software", softwareJson()},
-          {"options", planOptionsJson(options)},
-          {"needle",
-           {{"r_min_mm", needle.min_radius_mm},
-            {"max_length_mm", needle.max_length_mm},
-            {"diameter_mm", needle.diameter_mm}}},
-          {"safety_margin_mm", built.environment.safety_margin_mm},
-          {"environment",
-           {{"clearance", built.environment.clearance->name()},
-            {"resolution_mm", built.environment.clearance->resolution()},
-            {"surface_triangles", built.surface.triangles},
-            {"surface_area_mm2", built.surface.area_mm2},
-            {"surface_open_edges", built.surface.open_edges},
-            {"obstacle_volume_ml", built.obstacle_volume_ml},
-            {"min_vessel_diameter_mm", case_file.obstacles.min_vessel_diameter_mm},
-            {"ingest_seconds", built.total_seconds},
-            {"cache", toString(built.cache.outcome)}}},
-          {"targets", targets}};
+  json results = {{"format", "bullseye-results/1"},
+                  {"coordinate_system", "RAS"},
+                  {"units", "mm"},
+                  {"research_use_only", true},
+                  {"case_id", case_file.case_id},
+                  {"case_file", std::filesystem::absolute(case_file.source).string()},
+                  {"created_utc", stamp},
+                  {"software", softwareJson()},
+                  {"options", planOptionsJson(options)},
+                  {"needle",
+                   {{"r_min_mm", needle.min_radius_mm},
+                    {"max_length_mm", needle.max_length_mm},
+                    {"diameter_mm", needle.diameter_mm}}},
+                  {"safety_margin_mm", built.environment.safety_margin_mm},
+                  {"environment",
+                   {{"clearance", built.environment.clearance->name()},
+                    {"resolution_mm", built.environment.clearance->resolution()},
+                    {"surface_triangles", built.surface.triangles},
+                    {"surface_area_mm2", built.surface.area_mm2},
+                    {"surface_open_edges", built.surface.open_edges},
+                    {"obstacle_volume_ml", built.obstacle_volume_ml},
+                    {"min_vessel_diameter_mm", case_file.obstacles.min_vessel_diameter_mm},
+                    {"ingest_seconds", built.total_seconds},
+                    {"cache", toString(built.cache.outcome)}}},
+                  {"placement_tolerance_mm", case_file.report.placement_tolerance_mm},
+                  {"targets", targets}};
+  summarizeTargets(results);
+  return results;
+}
+
+void summarizeTargets(json& results) {
+  const double tolerance = results.at("placement_tolerance_mm").get<double>();
+  int planned = 0;
+  int reaching = 0;
+  for (json& t : results.at("targets")) {
+    const bool has_plan = t.contains("plan") && t["plan"].is_object();
+    const bool reaches = has_plan && t.value("best_radius_mm", 0.0) >= tolerance;
+    t["reaches_placement_tolerance"] = reaches;
+    planned += has_plan ? 1 : 0;
+    reaching += reaches ? 1 : 0;
+  }
+  results["summary"] = {{"targets", results["targets"].size()},
+                        {"planned", planned},
+                        {"reaching_placement_tolerance", reaching}};
 }
 
 int writePlanFiles(const std::filesystem::path& folder, const BuiltEnvironment& environment,

@@ -50,4 +50,10 @@ nlohmann::json resultsJson(const CaseFile& case_file, const BuiltEnvironment& en
                            const PlanJobOptions& options,
                            const std::vector<TargetOutcome>& outcomes);
 
+// Marks every target of `results` with whether its R reaches
+// results["placement_tolerance_mm"] (a plan is needed), and counts targets, planned
+// targets and those reaching it in results["summary"]. resultsJson calls it; call
+// it again after changing results["targets"].
+void summarizeTargets(nlohmann::json& results);
+
 }  // namespace bullseye::pipeline

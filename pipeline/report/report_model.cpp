@@ -206,6 +206,11 @@ void addCaseAndSoftware(json& model, const json& results) {
   model["has_libraries"] = !libraries.empty();
 }
 
+// The placement error to expect at hand-off: the case's, else the report's default.
+double placementTolerance(const json& results, const ReportOptions& options) {
+  return number(results, "placement_tolerance_mm", options.placement_tolerance_mm);
+}
+
 // The needle, the planner settings and the thresholds the warnings use.
 void addPlanningSettings(json& model, const json& results, const ReportOptions& options) {
   const json& needle = objectOrEmpty(results, "needle");
@@ -218,7 +223,7 @@ void addPlanningSettings(json& model, const json& results, const ReportOptions& 
   model["planner"] = text(planning, "planner", "n/a");
   model["evaluator"] = text(planning, "evaluator", "n/a");
   model["budget_s"] = fixed(number(planning, "budget_s", NAN), 1);
-  model["thresholds"] = {{"low_radius_mm", fixed(options.low_radius_mm, 2)},
+  model["thresholds"] = {{"placement_tolerance_mm", fixed(placementTolerance(results, options), 2)},
                          {"low_clearance_mm", fixed(options.low_clearance_mm, 2)}};
 }
 
@@ -282,7 +287,7 @@ TargetMeasures measureTarget(const TargetFacts& f) {
 }
 
 json targetWarnings(const TargetFacts& f, const TargetMeasures& m, double needle_radius_mm,
-                    const ReportOptions& options) {
+                    double tolerance_mm, const ReportOptions& options) {
   json warnings = json::array();
   const auto warn = [&warnings](const std::string& message) {
     warnings.push_back({{"text", message}});
@@ -295,10 +300,11 @@ json targetWarnings(const TargetFacts& f, const TargetMeasures& m, double needle
   }
   if (!f.has_evaluation) {
     warn("The plan was not scored: no robustness evaluation.");
-  } else if (f.radius < options.low_radius_mm) {
-    warn("Low robustness: R = " + fixed(f.radius, 2) + " mm is below " +
-         fixed(options.low_radius_mm, 2) +
-         " mm; the needle must enter within R of the planned start point.");
+  } else if (f.radius < tolerance_mm) {
+    warn("Below the placement tolerance: R = " + fixed(f.radius, 2) + " mm is less than the " +
+         fixed(tolerance_mm, 2) +
+         " mm placement error to expect at hand-off; the needle must enter within R of the "
+         "planned start point.");
   }
   if (m.has_clearance && m.clearance_mm < options.low_clearance_mm) {
     warn("Small clearance: the plan passes " + fixed(m.clearance_mm, 2) +
@@ -317,7 +323,7 @@ std::string targetRas(const json& target, int digits) {
 }
 
 json summaryRow(const TargetFacts& f, const TargetMeasures& m, const std::string& anchor,
-                const json& warnings) {
+                const json& warnings, double tolerance_mm) {
   const json& t = *f.target;
   const std::string min_radius_text =
       !f.has_plan ? "—" : (m.any_curved ? fixed(m.smallest_radius_mm, 1) : "straight");
@@ -326,6 +332,8 @@ json summaryRow(const TargetFacts& f, const TargetMeasures& m, const std::string
           {"target_ras", targetRas(t, 1)},
           {"status", statusWords(m.status)},
           {"radius_mm", f.has_evaluation && f.has_plan ? fixed(f.radius, 2) : "—"},
+          {"reaches_tolerance",
+           !(f.has_evaluation && f.has_plan) ? "—" : (f.radius >= tolerance_mm ? "yes" : "no")},
           {"valid_area_mm2", fixedOrDash(*m.evaluation, "valid_area_mm2", 1)},
           {"length_mm", f.has_plan ? fixed(m.length_mm, 1) : "—"},
           {"min_radius_mm", min_radius_text},
@@ -390,17 +398,21 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
 }
 
 void addTargetSections(json& model, const std::vector<TargetFacts>& facts, double needle_radius_mm,
-                       const ReportImages& images, const ReportOptions& options) {
+                       double tolerance_mm, const ReportImages& images,
+                       const ReportOptions& options) {
   json rows = json::array();
   json targets = json::array();
   int with_warnings = 0;
+  int reaching = 0;
   for (const TargetFacts& f : facts) {
     const TargetMeasures m = measureTarget(f);
-    const json warnings = targetWarnings(f, m, needle_radius_mm, options);
+    const json warnings = targetWarnings(f, m, needle_radius_mm, tolerance_mm, options);
     if (!warnings.empty())
       ++with_warnings;
+    if (f.has_plan && f.has_evaluation && f.radius >= tolerance_mm)
+      ++reaching;
     const std::string anchor = "target-" + std::to_string(rows.size() + 1);
-    const json row = summaryRow(f, m, anchor, warnings);
+    const json row = summaryRow(f, m, anchor, warnings, tolerance_mm);
     rows.push_back(row);
     targets.push_back(targetDetail(row, f, m, warnings, images));
   }
@@ -410,6 +422,7 @@ void addTargetSections(json& model, const std::vector<TargetFacts>& facts, doubl
   model["planned_count"] = std::to_string(
       std::count_if(facts.begin(), facts.end(), [](const TargetFacts& f) { return f.has_plan; }));
   model["warning_target_count"] = std::to_string(with_warnings);
+  model["tolerance_target_count"] = std::to_string(reaching);
 }
 
 }  // namespace
@@ -425,7 +438,8 @@ json buildReportModel(const json& results, const ReportImages& images, const Rep
   const std::vector<TargetFacts> facts = targetsMostRobustFirst(results["targets"], source);
   const double needle_radius_mm =
       0.5 * number(objectOrEmpty(results, "needle"), "diameter_mm", 0.0);
-  addTargetSections(model, facts, needle_radius_mm, images, options);
+  addTargetSections(model, facts, needle_radius_mm, placementTolerance(results, options), images,
+                    options);
   return model;
 }
 

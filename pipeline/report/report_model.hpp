@@ -8,7 +8,9 @@ namespace bullseye::pipeline {
 
 // What the report warns about.
 struct ReportOptions {
-  double low_radius_mm = 2.0;     // R below this: "the start point must be hit within R"
+  // R below this warns; results.json's placement_tolerance_mm (the case's
+  // report.placement_tolerance_mm) takes its place when present.
+  double placement_tolerance_mm = 2.7;
   double low_clearance_mm = 1.0;  // plan centreline closer than this to an obstacle
 };
 

@@ -31,6 +31,7 @@ TEST(CaseFile, MinimalCaseGetsThePapersDefaults) {
   EXPECT_EQ(c.resample, ResampleMode::None);
   EXPECT_EQ(c.limits.max_voxels, 400'000'000u);
   EXPECT_EQ(c.output, std::filesystem::path("/data/cases/output/demo"));
+  EXPECT_DOUBLE_EQ(c.report.placement_tolerance_mm, 2.7);
 }
 
 TEST(CaseFile, ReadsEveryKey) {
@@ -51,7 +52,8 @@ TEST(CaseFile, ReadsEveryKey) {
       "obstacles: {fissures_are_obstacles: true, safety_margin_mm: 0.5, "
       "min_vessel_diameter_mm: 2.5}\n"
       "output: out\n"
-      "limits: {max_voxels: 1000}\n";
+      "limits: {max_voxels: 1000}\n"
+      "report: {placement_tolerance_mm: 4.2}\n";
   const CaseFile c = parseCaseFile(text, "/d/c");
   ASSERT_TRUE(c.fissures);
   EXPECT_EQ(c.fissures->segment, "Fissures");
@@ -73,6 +75,7 @@ TEST(CaseFile, ReadsEveryKey) {
   EXPECT_TRUE(c.obstacles.fissures_are_obstacles);
   EXPECT_DOUBLE_EQ(c.obstacles.min_vessel_diameter_mm, 2.5);
   EXPECT_EQ(c.limits.max_voxels, 1000u);
+  EXPECT_DOUBLE_EQ(c.report.placement_tolerance_mm, 4.2);
 }
 
 TEST(CaseFile, UnknownKeySuggestsTheNearestOne) {
@@ -109,6 +112,18 @@ TEST(CaseFile, WrongTypesAndRangesNameTheKey) {
         parseCaseFile(std::string(kMinimal) + "obstacles: {min_vessel_diameter_mm: -2}\n", "/");
       },
       {"obstacles.min_vessel_diameter_mm"});
+  for (const char* bad : {"0", "-1", "wide", ".nan"}) {
+    SCOPED_TRACE(bad);
+    expectInputError(
+        [&] {
+          parseCaseFile(std::string(kMinimal) + "report: {placement_tolerance_mm: " + bad + "}\n",
+                        "/");
+        },
+        {"report.placement_tolerance_mm"});
+  }
+  expectInputError(
+      [&] { parseCaseFile(std::string(kMinimal) + "report: {tolerance_mm: 2}\n", "/"); },
+      {"unknown key 'report.tolerance_mm'"});
   expectInputError([] { parseCaseFile("case_id: x\n", "/"); }, {"segmentations", "required"});
   expectInputError([] { parseCaseFile("case_id: [x\n", "/"); }, {"not valid YAML"});
 }

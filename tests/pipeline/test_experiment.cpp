@@ -10,9 +10,9 @@
 #include <set>
 #include <sstream>
 
+#include "formats/plan_json.hpp"
 #include "ingest/phantom.hpp"
 #include "pipeline_test_support.hpp"
-#include "formats/plan_json.hpp"
 
 namespace bullseye::pipeline {
 namespace {
@@ -95,9 +95,11 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
   for (std::size_t i = 1; i < summary.size(); ++i) {
     double sum = 0.0;
     int n = 0;
+    int reaching = 0;  // the phantom case's placement tolerance: the default 2.7 mm
     for (std::size_t k = 1; k < runs.size(); ++k) {
       if (runs[k][0] == summary[i][0] && (k - 1) % 5 == 4) {
         sum += std::stod(runs[k][4]);
+        reaching += std::stod(runs[k][4]) >= 2.7 ? 1 : 0;
         ++n;
       }
     }
@@ -105,7 +107,9 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     EXPECT_NEAR(std::stod(summary[i][3]), sum / n, 1e-3) << summary[i][0];
     EXPECT_GE(std::stod(summary[i][6]), 0.0);
     EXPECT_LE(std::stod(summary[i][6]), 1.0);
-    ASSERT_EQ(summary[i].size(), 11U);
+    ASSERT_EQ(summary[i].size(), 12U);
+    EXPECT_NEAR(std::stod(summary[i][11]), static_cast<double>(reaching) / n, 1e-3)
+        << "share of runs whose R reaches the placement tolerance";
     EXPECT_GT(std::stod(summary[i][9]), 0.0) << "mean clearance at the best starts";
     EXPECT_GT(std::stod(summary[i][10]), 0.0) << "median airway width at the best starts";
   }

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "formats/plan_json.hpp"
 #include "ingest/case_file.hpp"
@@ -160,6 +162,44 @@ TEST_F(PhantomPlanning, PlanFileRoundTripAndValidation) {
 
 // plan and demo write through one sequence: plans, results.json, report and exports,
 // with the staging folder's paths named as the final folder's.
+// Every target says whether its R reaches the case's placement tolerance; the
+// summary counts them, at the default and at a tolerance between the targets' R.
+TEST_F(PhantomPlanning, ResultsJudgeEveryTargetAgainstThePlacementTolerance) {
+  const PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800);
+  const auto outcomes = planTargets(*env_, o);
+  ASSERT_GE(outcomes.size(), 2U);
+  std::vector<double> radii;
+  for (const TargetOutcome& outcome : outcomes) {
+    ASSERT_TRUE(outcome.search.best_plan) << "the phantom's targets are all reachable";
+    radii.push_back(outcome.search.best_radius_mm);
+  }
+  std::sort(radii.begin(), radii.end());
+  CaseFile tolerant = *case_;
+  for (const double tolerance : {2.7, 0.5 * (radii.front() + radii.back()), radii.front()}) {
+    SCOPED_TRACE(tolerance);
+    tolerant.report.placement_tolerance_mm = tolerance;
+    nlohmann::json results = resultsJson(tolerant, *env_, o, outcomes);
+    EXPECT_EQ(results["placement_tolerance_mm"], tolerance);
+    int reaching = 0;
+    for (const nlohmann::json& t : results["targets"]) {
+      const bool reaches = t["best_radius_mm"].get<double>() >= tolerance;
+      EXPECT_EQ(t["reaches_placement_tolerance"], reaches) << t["name"];
+      reaching += reaches ? 1 : 0;
+    }
+    EXPECT_EQ(results["summary"]["targets"], outcomes.size());
+    EXPECT_EQ(results["summary"]["planned"], outcomes.size());
+    EXPECT_EQ(results["summary"]["reaching_placement_tolerance"], reaching);
+    if (tolerance == radii.front()) {
+      EXPECT_EQ(reaching, static_cast<int>(outcomes.size()));
+    }
+    // A target without a plan never reaches it.
+    results["targets"][0]["plan"] = nullptr;
+    summarizeTargets(results);
+    EXPECT_EQ(results["targets"][0]["reaches_placement_tolerance"], false);
+    EXPECT_EQ(results["summary"]["planned"], outcomes.size() - 1);
+  }
+}
+
 TEST_F(PhantomPlanning, CaseOutputsAreWrittenOnceWithTheFinalFoldersPaths) {
   const auto outcomes = planTargets(*env_, options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800));
   const fs::path folder = dir_->path() / "outputs";

@@ -1,4 +1,5 @@
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -99,14 +100,45 @@ TEST(Report, WarnsInWords) {
     return std::string();
   };
   EXPECT_NE(warnings("unreachable").find("No plan found"), std::string::npos);
-  EXPECT_NE(warnings("low-r").find("Low robustness: R = 1.50 mm is below 2.00 mm"),
+  EXPECT_NE(warnings("low-r").find("Below the placement tolerance: R = 1.50 mm is less than the "
+                                   "2.70 mm placement error"),
             std::string::npos);
   EXPECT_NE(warnings("best").find("Small clearance"), std::string::npos);
   EXPECT_EQ(warnings("middle"), "[]");
   ReportOptions strict;
-  strict.low_radius_mm = 5.0;
+  strict.placement_tolerance_mm = 5.0;
   const json strict_model = buildReportModel(sampleResults(), {}, strict);
-  EXPECT_NE(strict_model["targets"][1]["warnings"].dump().find("below 5.00 mm"), std::string::npos);
+  EXPECT_NE(strict_model["targets"][1]["warnings"].dump().find("less than the 5.00 mm"),
+            std::string::npos);
+}
+
+// The case's tolerance (recorded in results.json) decides, over the report's default:
+// each target says whether R reaches it, and the summary counts those that do.
+TEST(Report, JudgesEveryTargetAgainstTheCasesPlacementTolerance) {
+  json results = sampleResults();
+  auto reaches = [](const json& model) {
+    std::map<std::string, std::string> by_name;
+    for (const json& row : model["summary"])
+      by_name[row["name"]] = row["reaches_tolerance"];
+    return by_name;
+  };
+  const json by_default = buildReportModel(results, {});
+  EXPECT_EQ(by_default["thresholds"]["placement_tolerance_mm"], "2.70");
+  EXPECT_EQ(by_default["tolerance_target_count"], "2");
+  const std::map<std::string, std::string> expected_default = {
+      {"low-r", "no"}, {"best", "yes"}, {"unreachable", "—"}, {"middle", "yes"}};
+  EXPECT_EQ(reaches(by_default), expected_default);
+  results["placement_tolerance_mm"] = 3.5;
+  ReportOptions ignored;
+  ignored.placement_tolerance_mm = 1.0;
+  const json from_case = buildReportModel(results, {}, ignored);
+  EXPECT_EQ(from_case["thresholds"]["placement_tolerance_mm"], "3.50");
+  EXPECT_EQ(from_case["tolerance_target_count"], "1");
+  EXPECT_EQ(reaches(from_case).at("middle"), "no");
+  EXPECT_NE(from_case["targets"].dump().find("R = 3.00 mm is less than the 3.50 mm"),
+            std::string::npos);
+  const std::string html = reportFor(results);
+  EXPECT_NE(html.find("1 of 4 reach the 3.50 mm placement tolerance"), std::string::npos);
 }
 
 TEST(Report, ShowsPlanSectionsAndInsertion) {
