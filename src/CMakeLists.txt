@@ -20,6 +20,7 @@ set(BULLSEYE_CORE_ENV_SOURCES
   env/surface_point_sampler.cpp
   env/volume_ops.cpp
   env/distance_field.cpp
+  env/scope_reach.cpp
   env/morphology.cpp
   env/brute_force_clearance.cpp
   env/insertion_surface.cpp

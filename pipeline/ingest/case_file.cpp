@@ -312,7 +312,8 @@ class CaseReader {
       fail("", "the case file is empty");
     checkKeys(root, "",
               {"case_id", "ct", "ct_series_uid", "segmentations", "insertion_surface", "resample",
-               "targets", "needle", "planner", "obstacles", "output", "limits", "report"});
+               "targets", "needle", "planner", "obstacles", "output", "limits", "report",
+               "bronchoscope"});
     if (!root["case_id"])
       fail("case_id", "is required");
     c.case_id = text(root["case_id"], "case_id");
@@ -409,6 +410,14 @@ class CaseReader {
         if (v < 1)
           fail("limits.max_voxels", "must be >= 1");
         c.limits.max_voxels = static_cast<std::size_t>(v);
+      }
+    }
+    if (root["bronchoscope"]) {
+      const YAML::Node b = root["bronchoscope"];
+      checkKeys(b, "bronchoscope", {"outer_diameter_mm"});
+      if (b["outer_diameter_mm"]) {
+        c.bronchoscope.outer_diameter_mm =
+            positive(b["outer_diameter_mm"], "bronchoscope.outer_diameter_mm");
       }
     }
     if (root["report"]) {

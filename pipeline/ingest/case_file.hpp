@@ -55,6 +55,11 @@ struct CaseLimits {
   std::size_t max_voxels = 400'000'000;
 };
 
+// The bronchoscope that brings the needle to the airway wall (docs/case-format.md).
+struct BronchoscopeSettings {
+  double outer_diameter_mm = 0.0;  // 0: not set, every airway wall is an insertion surface
+};
+
 // What the report judges a plan by (docs/case-format.md).
 struct ReportSettings {
   // The placement error to expect when the physician hands the needle off: an R
@@ -82,6 +87,7 @@ struct CaseFile {
   std::filesystem::path output;
   CaseLimits limits;
   ReportSettings report;
+  BronchoscopeSettings bronchoscope;
 };
 
 CaseFile loadCaseFile(const std::filesystem::path& file);

@@ -17,6 +17,7 @@
 #include "env/kdtree_clearance.hpp"
 #include "geometry/mesh_refinement.hpp"
 #endif
+#include "env/scope_reach.hpp"
 #include "errors.hpp"
 #include "formats/mesh_io.hpp"
 #include "ingest/environment_cache.hpp"
@@ -274,6 +275,26 @@ std::shared_ptr<const ClearanceField> buildClearance(const LabelVolume& obstacle
   return makeDistanceFieldClearance(obstacles, options.threads);
 }
 
+// The wall a bronchoscope of the case's outer diameter brings the needle to
+// (env/scope_reach.hpp); none of it is an input error naming the key.
+TriangleMesh keepWallTheScopeReaches(TriangleMesh wall, const CaseFile& c,
+                                     const EnvironmentBuildOptions& options, const Domain& d) {
+  ScopeReachOptions reach_options;
+  reach_options.outer_diameter_mm = c.bronchoscope.outer_diameter_mm;
+  reach_options.threads = options.threads;
+  const ScopeReach reach = scopeReach(d.airways, wall, reach_options);
+  std::ostringstream diameter;
+  diameter << c.bronchoscope.outer_diameter_mm;
+  const std::string key =
+      c.source.string() + ": bronchoscope.outer_diameter_mm: a " + diameter.str() + " mm scope ";
+  if (reach.seed_voxels == 0)
+    throw InputError(key + "does not fit the airway lumen at its superior end (the trachea)");
+  TriangleMesh kept = keepTriangles(wall, reach.reached);
+  if (kept.triangles.empty())
+    throw InputError(key + "reaches none of the airway wall inside the lung");
+  return kept;
+}
+
 // The airway wall inside the lung (read, or extracted from the airway labels), normals
 // out of the lumen, triangles capped in size; fills out.surface.
 TriangleMesh buildInsertionSurface(const CaseFile& c, const EnvironmentBuildOptions& options,
@@ -310,6 +331,9 @@ TriangleMesh buildInsertionSurface(const CaseFile& c, const EnvironmentBuildOpti
                               ? options.surface_max_edge_mm
                               : 2.0 * d.airways.grid.spacing.minCoeff();
   m = subdivideLongEdges(std::move(m), max_edge);
+  const double area_before_scope = summarizeMesh(m).area_mm2;
+  if (c.bronchoscope.outer_diameter_mm > 0.0)
+    m = keepWallTheScopeReaches(std::move(m), c, options, d);
   const std::size_t raw = out.surface.raw_triangles;
   const std::string source = out.surface.source;
   out.surface = summarizeMesh(m);
@@ -317,6 +341,8 @@ TriangleMesh buildInsertionSurface(const CaseFile& c, const EnvironmentBuildOpti
   out.surface.source = source;
   out.surface.outward_fraction = orientation.outward_fraction;
   out.surface.flipped = orientation.flipped;
+  out.surface.scope_outer_diameter_mm = c.bronchoscope.outer_diameter_mm;
+  out.surface.area_before_scope_mm2 = area_before_scope;
   return m;
 }
 

@@ -81,6 +81,10 @@ struct SurfaceSummary {
   Eigen::Vector3d bounds_min = Eigen::Vector3d::Zero();
   Eigen::Vector3d bounds_max = Eigen::Vector3d::Zero();
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // area-weighted
+  // With a bronchoscope (case key bronchoscope.outer_diameter_mm; 0 without): the
+  // wall area before the walls it cannot reach were dropped.
+  double scope_outer_diameter_mm = 0.0;
+  double area_before_scope_mm2 = 0.0;
 };
 
 struct BuiltEnvironment {

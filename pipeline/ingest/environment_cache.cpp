@@ -29,7 +29,7 @@ namespace {
 constexpr std::size_t kMagicLength = 16;
 constexpr const char* kAnatomyMagic = "BULLSEYE-ANATOMY";
 constexpr const char* kViewsMagic = "BULLSEYE-VIEWS--";
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;  // 2: the bronchoscope's reach
 constexpr std::uint32_t kViewsFormatVersion = 1;
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 constexpr const char* kAnatomySuffix = ".bullseye-anatomy";
@@ -118,6 +118,8 @@ std::string payloadOf(const CachedAnatomy& a) {
   w.vector3(s.bounds_min);
   w.vector3(s.bounds_max);
   w.vector3(s.centroid);
+  w.put(s.scope_outer_diameter_mm);
+  w.put(s.area_before_scope_mm2);
   w.put<std::uint64_t>(a.lung_voxels);
   w.put<std::uint64_t>(a.obstacle_voxels);
   w.put(a.obstacle_volume_ml);
@@ -157,6 +159,8 @@ CachedAnatomy anatomyFrom(ByteReader& r) {
   s.bounds_min = r.vector3();
   s.bounds_max = r.vector3();
   s.centroid = r.vector3();
+  s.scope_outer_diameter_mm = r.get<double>();
+  s.area_before_scope_mm2 = r.get<double>();
   a.lung_voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
   a.obstacle_voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
   a.obstacle_volume_ml = r.get<double>();
@@ -229,6 +233,7 @@ std::string anatomyCacheKey(const CaseFile& c, const EnvironmentBuildOptions& o)
   k << "obstacles " << c.obstacles.fissures_are_obstacles << " "
     << exact(c.obstacles.min_vessel_diameter_mm) << "\n";
   k << "max_voxels " << c.limits.max_voxels << "\n";
+  k << "bronchoscope " << exact(c.bronchoscope.outer_diameter_mm) << "\n";
   k << "build " << exact(o.crop_margin_mm) << " " << exact(o.grid_tolerance_mm) << " "
     << o.surface.smoothing_iterations << " " << exact(o.surface.smoothing_pass_band) << " "
     << exact(o.surface.target_edge_mm) << " " << exact(o.surface.max_reduction) << " "

@@ -81,6 +81,11 @@ nlohmann::json inspectJson(const CaseFile& c, const BuiltEnvironment& env) {
                   {"bounds_min_ras", vec(s.bounds_min)},
                   {"bounds_max_ras", vec(s.bounds_max)},
                   {"centroid_ras", vec(s.centroid)}};
+  if (s.scope_outer_diameter_mm > 0.0) {
+    j["surface"]["bronchoscope"] = {{"outer_diameter_mm", s.scope_outer_diameter_mm},
+                                    {"area_before_mm2", s.area_before_scope_mm2},
+                                    {"reached_fraction", s.area_mm2 / s.area_before_scope_mm2}};
+  }
   const std::vector<double> wall = sortedWallClearances(env);
   j["surface"]["clearance_mm"] = {{"median", quantile(wall, 0.5)},
                                   {"p90", quantile(wall, 0.9)},
@@ -149,6 +154,11 @@ std::string inspectText(const CaseFile& c, const BuiltEnvironment& env) {
     << ", normals out of the lumen " << 100.0 * s.outward_fraction << "%"
     << (s.flipped ? " (winding flipped)" : "") << "\n"
     << "  source: " << s.source << "\n";
+  if (s.scope_outer_diameter_mm > 0.0) {
+    o << "  bronchoscope: a " << s.scope_outer_diameter_mm << " mm scope reaches " << s.area_mm2
+      << " of " << s.area_before_scope_mm2 << " mm^2 of the airway wall ("
+      << 100.0 * s.area_mm2 / s.area_before_scope_mm2 << "%)\n";
+  }
   const std::vector<double> wall = sortedWallClearances(env);
   o << "  clearance at the triangle centroids: median " << quantile(wall, 0.5) << ", 90% "
     << quantile(wall, 0.9) << ", 99% " << quantile(wall, 0.99) << ", max " << quantile(wall, 1.0)

@@ -1,6 +1,8 @@
 #include "ingest/surface_tools.hpp"
 
+#include <array>
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 
 namespace bullseye::pipeline {
@@ -14,10 +16,19 @@ bool insideMask(const LabelVolume& mask, const Eigen::Vector3d& ras) {
 }
 
 TriangleMesh keepTrianglesInside(const TriangleMesh& mesh, const LabelVolume& mask) {
+  std::vector<bool> keep(mesh.triangleCount());
+  for (std::size_t t = 0; t < mesh.triangleCount(); ++t)
+    keep[t] = insideMask(mask, mesh.centroid(t));
+  return keepTriangles(mesh, keep);
+}
+
+TriangleMesh keepTriangles(const TriangleMesh& mesh, const std::vector<bool>& keep) {
+  if (keep.size() != mesh.triangleCount())
+    throw std::invalid_argument("keepTriangles: one flag per triangle expected");
   TriangleMesh out;
   std::vector<int> remap(mesh.vertices.size(), -1);
   for (std::size_t t = 0; t < mesh.triangleCount(); ++t) {
-    if (!insideMask(mask, mesh.centroid(t)))
+    if (!keep[t])
       continue;
     std::array<int, 3> tri{};
     for (int c = 0; c < 3; ++c) {

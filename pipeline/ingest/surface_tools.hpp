@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "env/voxel_grid.hpp"
 #include "geometry/triangle_mesh.hpp"
@@ -13,6 +14,10 @@ bool insideMask(const LabelVolume& mask, const Eigen::Vector3d& ras);
 
 // Keeps the triangles whose centroid lies in `mask` and drops unused vertices.
 TriangleMesh keepTrianglesInside(const TriangleMesh& mesh, const LabelVolume& mask);
+
+// Keeps triangle t where keep[t] (keep has one flag per triangle), in order, and
+// drops unused vertices.
+TriangleMesh keepTriangles(const TriangleMesh& mesh, const std::vector<bool>& keep);
 
 struct OrientationResult {
   double outward_fraction = 0.0;  // after orientation: centroid + probe * normal outside the lumen

@@ -32,6 +32,7 @@ TEST(CaseFile, MinimalCaseGetsThePapersDefaults) {
   EXPECT_EQ(c.limits.max_voxels, 400'000'000u);
   EXPECT_EQ(c.output, std::filesystem::path("/data/cases/output/demo"));
   EXPECT_DOUBLE_EQ(c.report.placement_tolerance_mm, 2.7);
+  EXPECT_DOUBLE_EQ(c.bronchoscope.outer_diameter_mm, 0.0) << "no scope: every wall";
 }
 
 TEST(CaseFile, ReadsEveryKey) {
@@ -53,7 +54,8 @@ TEST(CaseFile, ReadsEveryKey) {
       "min_vessel_diameter_mm: 2.5}\n"
       "output: out\n"
       "limits: {max_voxels: 1000}\n"
-      "report: {placement_tolerance_mm: 4.2}\n";
+      "report: {placement_tolerance_mm: 4.2}\n"
+      "bronchoscope: {outer_diameter_mm: 4.9}\n";
   const CaseFile c = parseCaseFile(text, "/d/c");
   ASSERT_TRUE(c.fissures);
   EXPECT_EQ(c.fissures->segment, "Fissures");
@@ -76,6 +78,7 @@ TEST(CaseFile, ReadsEveryKey) {
   EXPECT_DOUBLE_EQ(c.obstacles.min_vessel_diameter_mm, 2.5);
   EXPECT_EQ(c.limits.max_voxels, 1000u);
   EXPECT_DOUBLE_EQ(c.report.placement_tolerance_mm, 4.2);
+  EXPECT_DOUBLE_EQ(c.bronchoscope.outer_diameter_mm, 4.9);
 }
 
 TEST(CaseFile, UnknownKeySuggestsTheNearestOne) {
@@ -121,6 +124,9 @@ TEST(CaseFile, WrongTypesAndRangesNameTheKey) {
         },
         {"report.placement_tolerance_mm"});
   }
+  expectInputError(
+      [&] { parseCaseFile(std::string(kMinimal) + "bronchoscope: {outer_diameter_mm: 0}\n", "/"); },
+      {"bronchoscope.outer_diameter_mm", "> 0"});
   expectInputError(
       [&] { parseCaseFile(std::string(kMinimal) + "report: {tolerance_mm: 2}\n", "/"); },
       {"unknown key 'report.tolerance_mm'"});

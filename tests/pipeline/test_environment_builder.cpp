@@ -1,6 +1,11 @@
 #include "ingest/environment_builder.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <memory>
+#include <set>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -293,6 +298,70 @@ TEST_F(PhantomCase, InspectReportsTheClearanceAtTheWall) {
     EXPECT_LE(env.environment.clearance->clearance(mesh.centroid(t)), wall["max"].get<double>());
   EXPECT_NE(inspectText(c, env).find("clearance at the triangle centroids: median"),
             std::string::npos);
+}
+
+// A bronchoscope keeps the wall it can reach from the trachea: the wide proximal
+// bronchi (generations 1-2, lumen radius 5.1-6.4 mm) stay, the narrow distal ones
+// (generations 5-6, 2.1-2.6 mm) go for a 7 mm scope; one wider than the trachea
+// (16 mm) is an input error naming the key; inspect reports what remains.
+TEST_F(PhantomCase, ABronchoscopeKeepsOnlyTheWallItReaches) {
+  const BuiltEnvironment all = build(caseText(""));
+  const std::string scope = "bronchoscope: {outer_diameter_mm: 7}\n";
+  const CaseFile scoped_case = parseCaseFile(caseText("", scope), ph(), "case.yaml");
+  const BuiltEnvironment scoped = buildEnvironment(scoped_case);
+  const TriangleMesh& wall = all.environment.surface->mesh();
+  const TriangleMesh& kept = scoped.environment.surface->mesh();
+  ASSERT_GT(kept.triangleCount(), 0U);
+  ASSERT_LT(kept.triangleCount(), wall.triangleCount());
+  EXPECT_DOUBLE_EQ(scoped.surface.area_before_scope_mm2, all.surface.area_mm2);
+  EXPECT_LT(scoped.surface.area_mm2, all.surface.area_mm2);
+  // Each wall triangle belongs to the branch whose wall it lies nearest.
+  const auto generationOf = [&](const Eigen::Vector3d& p) {
+    double best = 1e300;
+    int generation = -1;
+    for (const PhantomBranch& b : phantom_->airway_branches) {
+      const Eigen::Vector3d ab = b.end - b.start;
+      const double t = std::clamp((p - b.start).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      const double off = std::abs((p - (b.start + t * ab)).norm() - b.radius_mm);
+      if (off < best) {
+        best = off;
+        generation = b.generation;
+      }
+    }
+    return generation;
+  };
+  // Whether a triangle of the whole wall is still there: kept vertices are copies.
+  std::set<std::array<double, 3>> kept_centroids;
+  for (std::size_t t = 0; t < kept.triangleCount(); ++t) {
+    const Eigen::Vector3d c = kept.centroid(t);
+    kept_centroids.insert({c.x(), c.y(), c.z()});
+  }
+  int proximal = 0, proximal_kept = 0, distal = 0, distal_kept = 0;
+  for (std::size_t t = 0; t < wall.triangleCount(); ++t) {
+    const Eigen::Vector3d c = wall.centroid(t);
+    const bool is_kept = kept_centroids.count({c.x(), c.y(), c.z()}) != 0;
+    const int generation = generationOf(c);
+    if (generation >= 1 && generation <= 2) {
+      ++proximal;
+      proximal_kept += is_kept ? 1 : 0;
+    } else if (generation >= 5) {
+      ++distal;
+      distal_kept += is_kept ? 1 : 0;
+    }
+  }
+  ASSERT_GT(proximal, 100);
+  ASSERT_GT(distal, 100);
+  EXPECT_GT(proximal_kept, proximal * 9 / 10) << proximal_kept << " of " << proximal;
+  EXPECT_LT(distal_kept, distal / 20) << distal_kept << " of " << distal;
+
+  const nlohmann::json reach = inspectJson(scoped_case, scoped)["surface"]["bronchoscope"];
+  EXPECT_EQ(reach["outer_diameter_mm"], 7.0);
+  EXPECT_NEAR(reach["reached_fraction"].get<double>(),
+              scoped.surface.area_mm2 / all.surface.area_mm2, 1e-12);
+  EXPECT_NE(inspectText(scoped_case, scoped).find("bronchoscope: a 7.00 mm scope reaches"),
+            std::string::npos);
+  expectInputError([&] { build(caseText("", "bronchoscope: {outer_diameter_mm: 16}\n")); },
+                   {"bronchoscope.outer_diameter_mm", "16 mm scope", "trachea"});
 }
 
 }  // namespace

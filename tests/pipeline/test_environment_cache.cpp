@@ -150,6 +150,12 @@ TEST_F(EnvironmentCacheTest, AChangedInputByteOrBuildOptionMisses) {
   CaseFile opened = *case_;
   opened.obstacles.min_vessel_diameter_mm = 1.5;
   EXPECT_NE(anatomyCacheKey(opened, {}), base);
+  CaseFile scoped = *case_;
+  scoped.bronchoscope.outer_diameter_mm = 4.0;
+  EXPECT_NE(anatomyCacheKey(scoped, {}), base);
+  CaseFile tolerant = *case_;
+  tolerant.report.placement_tolerance_mm = 4.0;
+  EXPECT_EQ(anatomyCacheKey(tolerant, {}), base) << "the report's tolerance shapes no anatomy";
   EnvironmentBuildOptions margin;
   margin.crop_margin_mm = 5.5;
   EXPECT_NE(anatomyCacheKey(*case_, margin), base);
