@@ -224,13 +224,6 @@ json bestStartClearanceOrNull(const Environment& env, const TargetSearchResult& 
   return json(env.clearance->clearance(result.best_plan->insertionPose().position));
 }
 
-json bestStartLumenOrNull(const Environment& env, const TargetSearchResult& result) {
-  if (!result.best_plan)
-    return json(nullptr);
-  const double width = env.surface->lumenWidth(result.best_plan->insertionPose().position);
-  return std::isfinite(width) ? json(width) : json(nullptr);
-}
-
 json runRecord(const Job& j, const ExperimentVariant& variant, const Target& target,
                std::uint64_t seed, double budget_s, const TargetSearchResult& result,
                const Environment& env) {
@@ -255,7 +248,7 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
           {"best_start_clearance_mm", bestStartClearanceOrNull(env, result)},
           // On a bronchus the valid surface cannot reach around it farther than its
           // lumen allows, which caps the funnel's R too.
-          {"best_start_lumen_mm", bestStartLumenOrNull(env, result)},
+          {"best_start_lumen_mm", airwayWidthAtStartOrNull(env, result)},
           {"history", history}};
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <mutex>
 #include <stdexcept>
@@ -65,6 +66,14 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
   return outcomes;
 }
 
+json airwayWidthAtStartOrNull(const Environment& environment, const TargetSearchResult& search) {
+  if (!search.best_plan)
+    return json(nullptr);
+  const double width =
+      environment.surface->lumenWidth(search.best_plan->insertionPose().position);
+  return std::isfinite(width) ? json(width) : json(nullptr);
+}
+
 json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
                  const PlanJobOptions& options, const std::vector<TargetOutcome>& outcomes) {
   const NeedleParameters& needle = built.environment.needle;
@@ -75,6 +84,7 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
     t["target_ras"] = toJson(o.target.ras);
     t["target_source"] = o.target.source;
     t["target_clearance_mm"] = o.target.clearance_mm;
+    t["insertion_airway_width_mm"] = airwayWidthAtStartOrNull(built.environment, o.search);
     targets.push_back(std::move(t));
   }
   const std::time_t now = std::time(nullptr);

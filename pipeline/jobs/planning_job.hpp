@@ -45,6 +45,11 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& environment,
 int writePlanFiles(const std::filesystem::path& folder, const BuiltEnvironment& environment,
                    const std::vector<TargetOutcome>& outcomes);
 
+// The airway's width at the best plan's start (InsertionSurface::lumenWidth: across
+// the lumen from p_1); null without a plan or when no wall lies opposite.
+nlohmann::json airwayWidthAtStartOrNull(const Environment& environment,
+                                        const TargetSearchResult& search);
+
 // results.json ("bullseye-results/1", docs/results-format.md).
 nlohmann::json resultsJson(const CaseFile& case_file, const BuiltEnvironment& environment,
                            const PlanJobOptions& options,

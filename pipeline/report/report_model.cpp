@@ -391,6 +391,7 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
   detail["target_source"] = text(t, "target_source", "");
   detail["has_target_source"] = !detail["target_source"].get<std::string>().empty();
   detail["target_clearance_mm"] = fixedOrDash(t, "target_clearance_mm", 2);
+  detail["insertion_airway_width_mm"] = fixedOrDash(t, "insertion_airway_width_mm", 1);
   if (f.has_evaluation)
     detail["insertion"] = insertionFacts(*m.evaluation);
   detail["images"] = imageList(images, f.name);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -181,7 +182,13 @@ TEST_F(PhantomPlanning, ResultsJudgeEveryTargetAgainstThePlacementTolerance) {
     nlohmann::json results = resultsJson(tolerant, *env_, o, outcomes);
     EXPECT_EQ(results["placement_tolerance_mm"], tolerance);
     int reaching = 0;
-    for (const nlohmann::json& t : results["targets"]) {
+    for (std::size_t i = 0; i < outcomes.size(); ++i) {
+      const nlohmann::json& t = results["targets"][i];
+      const double width = env_->environment.surface->lumenWidth(
+          outcomes[i].search.best_plan->insertionPose().position);
+      ASSERT_TRUE(std::isfinite(width));
+      EXPECT_GT(width, 0.0);
+      EXPECT_EQ(t["insertion_airway_width_mm"], width) << "the airway's width at p_1";
       const bool reaches = t["best_radius_mm"].get<double>() >= tolerance;
       EXPECT_EQ(t["reaches_placement_tolerance"], reaches) << t["name"];
       reaching += reaches ? 1 : 0;

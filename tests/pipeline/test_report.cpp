@@ -137,8 +137,10 @@ TEST(Report, JudgesEveryTargetAgainstTheCasesPlacementTolerance) {
   EXPECT_EQ(reaches(from_case).at("middle"), "no");
   EXPECT_NE(from_case["targets"].dump().find("R = 3.00 mm is less than the 3.50 mm"),
             std::string::npos);
+  results["targets"][1]["insertion_airway_width_mm"] = 4.3;
   const std::string html = reportFor(results);
   EXPECT_NE(html.find("1 of 4 reach the 3.50 mm placement tolerance"), std::string::npos);
+  EXPECT_NE(html.find("Airway width at the insertion point</dt><dd>4.3 mm"), std::string::npos);
 }
 
 TEST(Report, ShowsPlanSectionsAndInsertion) {
