@@ -280,45 +280,39 @@ typename ImageT::Pointer makeImage(const RawGrid& g) {
   return image;
 }
 
+// The voxel data in the stored pixel type T (no conversion buffer).
+template <typename T>
+typename itk::Image<T, kDim>::Pointer readImage(const fs::path& file,
+                                                const itk::ImageIOBase::Pointer& io) {
+  using ImageT = itk::Image<T, kDim>;
+  auto reader = itk::ImageFileReader<ImageT>::New();
+  reader->SetImageIO(io);
+  reader->SetFileName(file.string());
+  try {
+    reader->Update();
+  } catch (const itk::ExceptionObject& e) {
+    fail(file,
+         "cannot read the voxel data (corrupt or truncated?): " + oneLine(e.GetDescription()));
+  }
+  return reader->GetOutput();
+}
+
 template <typename T>
 void readAs(const fs::path& file, const itk::ImageIOBase::Pointer& io, RawGrid& grid,
             std::vector<T>& data) {
-  using ImageT = itk::Image<T, kDim>;
-  auto reader = itk::ImageFileReader<ImageT>::New();
-  reader->SetImageIO(io);
-  reader->SetFileName(file.string());
-  try {
-    reader->Update();
-  } catch (const itk::ExceptionObject& e) {
-    fail(file,
-         "cannot read the voxel data (corrupt or truncated?): " + oneLine(e.GetDescription()));
-  }
-  const ImageT* image = reader->GetOutput();
-  grid = gridOf(image);
+  const auto image = readImage<T>(file, io);
+  grid = gridOf(image.GetPointer());
   data.assign(image->GetBufferPointer(), image->GetBufferPointer() + grid.voxelCount());
 }
 
-// Reads in the stored pixel type (no conversion buffer) and narrows to 0..255.
-template <typename T>
-void readLabelsAs(const fs::path& file, const itk::ImageIOBase::Pointer& io, RawGrid& grid,
+// Label values value(0) .. value(n - 1) narrowed to 0..255; anything else (negative,
+// fractional, larger) is refused naming the file. Every label reading path uses it.
+template <typename T, typename Value>
+void narrowLabels(const fs::path& file, std::size_t n, const Value& value,
                   std::vector<std::uint8_t>& data) {
-  using ImageT = itk::Image<T, kDim>;
-  auto reader = itk::ImageFileReader<ImageT>::New();
-  reader->SetImageIO(io);
-  reader->SetFileName(file.string());
-  try {
-    reader->Update();
-  } catch (const itk::ExceptionObject& e) {
-    fail(file,
-         "cannot read the voxel data (corrupt or truncated?): " + oneLine(e.GetDescription()));
-  }
-  const ImageT* image = reader->GetOutput();
-  grid = gridOf(image);
-  const std::size_t n = grid.voxelCount();
-  const T* in = image->GetBufferPointer();
-  data.resize(n);
+  data = largeVector<std::uint8_t>(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const T v = in[i];
+    const T v = value(i);
     if (!(v >= T(0) && v <= T(255)) || v != static_cast<T>(static_cast<int>(v))) {
       std::ostringstream s;
       s << "label value " << +v << " is not an integer in 0..255";
@@ -326,6 +320,17 @@ void readLabelsAs(const fs::path& file, const itk::ImageIOBase::Pointer& io, Raw
     }
     data[i] = static_cast<std::uint8_t>(v);
   }
+}
+
+// Reads in the stored pixel type and narrows to 0..255.
+template <typename T>
+void readLabelsAs(const fs::path& file, const itk::ImageIOBase::Pointer& io, RawGrid& grid,
+                  std::vector<std::uint8_t>& data) {
+  const auto image = readImage<T>(file, io);
+  grid = gridOf(image.GetPointer());
+  const T* in = image->GetBufferPointer();
+  narrowLabels<T>(
+      file, grid.voxelCount(), [in](std::size_t i) { return in[i]; }, data);
 }
 
 // Written beside the destination and renamed, so no reader sees half a file.
@@ -520,17 +525,9 @@ T storedValue(const unsigned char* bytes, bool swap) {
 template <typename T>
 void narrowStoredLabels(const fs::path& file, const unsigned char* stored, std::size_t bytes,
                         bool swap, std::vector<std::uint8_t>& data) {
-  const std::size_t n = bytes / sizeof(T);
-  data = largeVector<std::uint8_t>(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const T v = storedValue<T>(stored + i * sizeof(T), swap);
-    if (!(v >= T(0) && v <= T(255)) || v != static_cast<T>(static_cast<int>(v))) {
-      std::ostringstream s;
-      s << "label value " << +v << " is not an integer in 0..255";
-      fail(file, s.str());
-    }
-    data[i] = static_cast<std::uint8_t>(v);
-  }
+  narrowLabels<T>(
+      file, bytes / sizeof(T),
+      [stored, swap](std::size_t i) { return storedValue<T>(stored + i * sizeof(T), swap); }, data);
 }
 
 // One decode of a gzip NIfTI label map that checks the whole stream (as
