@@ -5,6 +5,8 @@
 #include <sstream>
 #include <vector>
 
+#include "env/wall_potential.hpp"
+
 namespace bullseye::pipeline {
 
 namespace {
@@ -21,6 +23,12 @@ std::vector<double> sortedWallClearances(const BuiltEnvironment& env) {
   std::vector<double> values(mesh.triangleCount());
   for (std::size_t t = 0; t < values.size(); ++t)
     values[t] = env.environment.clearance->clearance(mesh.centroid(t));
+  std::sort(values.begin(), values.end());
+  return values;
+}
+
+std::vector<double> sortedWallPotential(const BuiltEnvironment& env) {
+  std::vector<double> values = wallPotential(env.environment);
   std::sort(values.begin(), values.end());
   return values;
 }
@@ -91,13 +99,21 @@ nlohmann::json inspectJson(const CaseFile& c, const BuiltEnvironment& env) {
                                   {"p90", quantile(wall, 0.9)},
                                   {"p99", quantile(wall, 0.99)},
                                   {"max", quantile(wall, 1.0)}};
+  const std::vector<double> potential = sortedWallPotential(env);
+  j["surface"]["potential_mm"] = {{"median", quantile(potential, 0.5)},
+                                  {"p90", quantile(potential, 0.9)},
+                                  {"p99", quantile(potential, 0.99)},
+                                  {"max", quantile(potential, 1.0)}};
   nlohmann::json targets = nlohmann::json::array();
   for (const auto& t : env.targets) {
+    const TargetCeiling ceiling = targetCeiling(env.environment, t.ras);
     targets.push_back({{"name", t.name},
                        {"ras", vec(t.ras)},
                        {"clearance_mm", t.clearance_mm},
                        {"source", t.source},
-                       {"voxels", t.voxels}});
+                       {"voxels", t.voxels},
+                       {"ceiling_mm", ceiling.triangle >= 0 ? nlohmann::json(ceiling.ceiling_mm)
+                                                            : nlohmann::json(nullptr)}});
   }
   j["targets"] = targets;
   j["needle"] = {{"r_min_mm", c.needle.min_radius_mm},
@@ -163,11 +179,22 @@ std::string inspectText(const CaseFile& c, const BuiltEnvironment& env) {
   o << "  clearance at the triangle centroids: median " << quantile(wall, 0.5) << ", 90% "
     << quantile(wall, 0.9) << ", 99% " << quantile(wall, 0.99) << ", max " << quantile(wall, 1.0)
     << " mm\n";
+  const std::vector<double> potential = sortedWallPotential(env);
+  o << "  potential (R the wall could offer: clearance less needle and margin, at most the "
+       "airway's width): median "
+    << quantile(potential, 0.5) << ", 90% " << quantile(potential, 0.9) << ", 99% "
+    << quantile(potential, 0.99) << ", max " << quantile(potential, 1.0) << " mm\n";
   o << "targets (" << env.targets.size() << "):\n";
   for (const auto& t : env.targets) {
+    const TargetCeiling ceiling = targetCeiling(env.environment, t.ras);
     o << "  " << t.name << " at (" << t.ras.x() << ", " << t.ras.y() << ", " << t.ras.z()
-      << ") RAS, clearance " << t.clearance_mm << " mm  [" << t.source
-      << (t.voxels ? ", " + std::to_string(t.voxels) + " voxels" : "") << "]\n";
+      << ") RAS, clearance " << t.clearance_mm << " mm, ceiling ";
+    if (ceiling.triangle >= 0)
+      o << ceiling.ceiling_mm << " mm";
+    else
+      o << "none (no wall within reach)";
+    o << "  [" << t.source << (t.voxels ? ", " + std::to_string(t.voxels) + " voxels" : "")
+      << "]\n";
   }
   o << "stages:\n";
   for (const auto& st : env.stages) {

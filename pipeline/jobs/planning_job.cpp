@@ -7,6 +7,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "env/wall_potential.hpp"
 #include "errors.hpp"
 #include "formats/file_names.hpp"
 #include "formats/plan_json.hpp"
@@ -69,8 +70,7 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
 json airwayWidthAtStartOrNull(const Environment& environment, const TargetSearchResult& search) {
   if (!search.best_plan)
     return json(nullptr);
-  const double width =
-      environment.surface->lumenWidth(search.best_plan->insertionPose().position);
+  const double width = environment.surface->lumenWidth(search.best_plan->insertionPose().position);
   return std::isfinite(width) ? json(width) : json(nullptr);
 }
 
@@ -85,6 +85,11 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
     t["target_source"] = o.target.source;
     t["target_clearance_mm"] = o.target.clearance_mm;
     t["insertion_airway_width_mm"] = airwayWidthAtStartOrNull(built.environment, o.search);
+    const TargetCeiling ceiling = targetCeiling(built.environment, o.target.ras);
+    t["ceiling_mm"] = ceiling.triangle >= 0 ? json(ceiling.ceiling_mm) : json(nullptr);
+    t["radius_over_ceiling"] = o.search.best_plan && ceiling.ceiling_mm > 0.0
+                                   ? json(o.search.best_radius_mm / ceiling.ceiling_mm)
+                                   : json(nullptr);
     targets.push_back(std::move(t));
   }
   const std::time_t now = std::time(nullptr);

@@ -392,6 +392,10 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
   detail["has_target_source"] = !detail["target_source"].get<std::string>().empty();
   detail["target_clearance_mm"] = fixedOrDash(t, "target_clearance_mm", 2);
   detail["insertion_airway_width_mm"] = fixedOrDash(t, "insertion_airway_width_mm", 1);
+  detail["ceiling_mm"] = fixedOrDash(t, "ceiling_mm", 2);
+  detail["radius_over_ceiling_percent"] =
+      isNumber(t, "radius_over_ceiling") ? fixed(100.0 * t["radius_over_ceiling"].get<double>(), 0)
+                                         : std::string("—");
   if (f.has_evaluation)
     detail["insertion"] = insertionFacts(*m.evaluation);
   detail["images"] = imageList(images, f.name);

@@ -298,6 +298,15 @@ TEST_F(PhantomCase, InspectReportsTheClearanceAtTheWall) {
     EXPECT_LE(env.environment.clearance->clearance(mesh.centroid(t)), wall["max"].get<double>());
   EXPECT_NE(inspectText(c, env).find("clearance at the triangle centroids: median"),
             std::string::npos);
+  // The potential never exceeds the clearance less the needle radius; each target's
+  // ceiling is in both reports.
+  const nlohmann::json report = inspectJson(c, env);
+  EXPECT_LE(report["surface"]["potential_mm"]["max"].get<double>(),
+            wall["max"].get<double>() - 0.5 * c.needle.diameter_mm + 1e-9);
+  for (const nlohmann::json& t : report["targets"])
+    EXPECT_GT(t["ceiling_mm"].get<double>(), 0.0) << t["name"];
+  EXPECT_NE(inspectText(c, env).find("potential (R the wall could offer"), std::string::npos);
+  EXPECT_NE(inspectText(c, env).find(" mm, ceiling "), std::string::npos);
 }
 
 // A bronchoscope keeps the wall it can reach from the trachea: the wide proximal

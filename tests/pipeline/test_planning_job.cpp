@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "env/wall_potential.hpp"
 #include "formats/plan_json.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
@@ -189,6 +190,10 @@ TEST_F(PhantomPlanning, ResultsJudgeEveryTargetAgainstThePlacementTolerance) {
       ASSERT_TRUE(std::isfinite(width));
       EXPECT_GT(width, 0.0);
       EXPECT_EQ(t["insertion_airway_width_mm"], width) << "the airway's width at p_1";
+      const TargetCeiling ceiling = targetCeiling(env_->environment, outcomes[i].target.ras);
+      ASSERT_GE(ceiling.triangle, 0);
+      EXPECT_EQ(t["ceiling_mm"], ceiling.ceiling_mm);
+      EXPECT_EQ(t["radius_over_ceiling"], outcomes[i].search.best_radius_mm / ceiling.ceiling_mm);
       const bool reaches = t["best_radius_mm"].get<double>() >= tolerance;
       EXPECT_EQ(t["reaches_placement_tolerance"], reaches) << t["name"];
       reaching += reaches ? 1 : 0;

@@ -138,9 +138,13 @@ TEST(Report, JudgesEveryTargetAgainstTheCasesPlacementTolerance) {
   EXPECT_NE(from_case["targets"].dump().find("R = 3.00 mm is less than the 3.50 mm"),
             std::string::npos);
   results["targets"][1]["insertion_airway_width_mm"] = 4.3;
+  results["targets"][1]["ceiling_mm"] = 6.0;
+  results["targets"][1]["radius_over_ceiling"] = 0.7;
   const std::string html = reportFor(results);
   EXPECT_NE(html.find("1 of 4 reach the 3.50 mm placement tolerance"), std::string::npos);
   EXPECT_NE(html.find("Airway width at the insertion point</dt><dd>4.3 mm"), std::string::npos);
+  EXPECT_NE(html.find("Ceiling</dt><dd>6.00 mm"), std::string::npos);
+  EXPECT_NE(html.find("R is 70% of it"), std::string::npos);
 }
 
 TEST(Report, ShowsPlanSectionsAndInsertion) {
