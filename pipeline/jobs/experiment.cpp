@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "env/wall_potential.hpp"
 #include "errors.hpp"
 #include "formats/file_names.hpp"
 #include "formats/plan_json.hpp"
@@ -249,6 +250,8 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
           // On a bronchus the valid surface cannot reach around it farther than its
           // lumen allows, which caps the funnel's R too.
           {"best_start_lumen_mm", airwayWidthAtStartOrNull(env, result)},
+          // What the anatomy offers this target at most (env/wall_potential.hpp).
+          {"ceiling_mm", targetCeiling(env, target.ras).ceiling_mm},
           {"history", history}};
 }
 
@@ -304,7 +307,8 @@ struct VariantStats {
   std::vector<double> start_lumens;
   int successes = 0;
   int total = 0;
-  int reaching_tolerance = 0;  // runs whose best R at the budget reaches the tolerance
+  int reaching_tolerance = 0;        // runs whose best R at the budget reaches the tolerance
+  std::vector<double> over_ceiling;  // best R / the target's ceiling, per run with a ceiling
 
   double successRate() const { return total > 0 ? static_cast<double>(successes) / total : 0.0; }
   double toleranceShare() const {
@@ -323,6 +327,9 @@ void addRunStats(VariantStats& stats, const json& record) {
   const json clearance = record.value("best_start_clearance_mm", json(nullptr));
   if (clearance.is_number())
     stats.start_clearances.push_back(clearance.get<double>());
+  const double ceiling = record.value("ceiling_mm", 0.0);
+  if (ceiling > 0.0)
+    stats.over_ceiling.push_back(record["best_radius_mm"].get<double>() / ceiling);
   const json lumen = record.value("best_start_lumen_mm", json(nullptr));
   if (lumen.is_number())
     stats.start_lumens.push_back(lumen.get<double>());
@@ -352,7 +359,7 @@ VariantStats summarizeVariant(std::size_t v, std::size_t target_count,
 constexpr const char* kSummaryCsvHeader =
     "variant,targets,runs,mean_best_r_mm,sd_best_r_mm,mean_run_sd_mm,success_rate,"
     "median_first_plan_s,plans_per_second,mean_start_clearance_mm,median_start_lumen_mm,"
-    "share_reaching_tolerance\n";
+    "share_reaching_tolerance,mean_r_over_ceiling\n";
 
 void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t target_count,
                          int runs, const VariantStats& s) {
@@ -360,7 +367,8 @@ void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t
       << ',' << fixed(sd(s.per_target_mean), 4) << ',' << fixed(mean(s.per_target_sd), 4) << ','
       << fixed(s.successRate(), 3) << ',' << fixed(median(s.first_plans), 4) << ','
       << fixed(mean(s.rates), 2) << ',' << fixed(mean(s.start_clearances), 4) << ','
-      << fixed(median(s.start_lumens), 4) << ',' << fixed(s.toleranceShare(), 3) << '\n';
+      << fixed(median(s.start_lumens), 4) << ',' << fixed(s.toleranceShare(), 3) << ','
+      << fixed(mean(s.over_ceiling), 4) << '\n';
 }
 
 std::string summaryTableHeader(double budget_s, double tolerance_mm) {

@@ -87,6 +87,10 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
     t["insertion_airway_width_mm"] = airwayWidthAtStartOrNull(built.environment, o.search);
     const TargetCeiling ceiling = targetCeiling(built.environment, o.target.ras);
     t["ceiling_mm"] = ceiling.triangle >= 0 ? json(ceiling.ceiling_mm) : json(nullptr);
+    t["insertion_potential_mm"] =
+        o.search.best_plan
+            ? json(pointPotential(built.environment, o.search.best_plan->insertionPose().position))
+            : json(nullptr);
     t["radius_over_ceiling"] = o.search.best_plan && ceiling.ceiling_mm > 0.0
                                    ? json(o.search.best_radius_mm / ceiling.ceiling_mm)
                                    : json(nullptr);

@@ -27,6 +27,10 @@ double trianglePotential(const Environment& environment, int triangle) {
   return potentialAt(environment, c, clearanceCap(environment, c));
 }
 
+double pointPotential(const Environment& environment, const Eigen::Vector3d& wall_point) {
+  return potentialAt(environment, wall_point, clearanceCap(environment, wall_point));
+}
+
 std::vector<double> wallPotential(const Environment& environment) {
   std::vector<double> potential(environment.surface->triangleCount());
   for (std::size_t t = 0; t < potential.size(); ++t)

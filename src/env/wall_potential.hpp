@@ -19,6 +19,9 @@ namespace bullseye {
 // starts). Evaluated at the triangle's centroid; never negative.
 double trianglePotential(const Environment& environment, int triangle);
 
+// The same at any wall point (a plan's insertion point p_1).
+double pointPotential(const Environment& environment, const Eigen::Vector3d& wall_point);
+
 // Every triangle's potential (for inspect's distribution).
 std::vector<double> wallPotential(const Environment& environment);
 

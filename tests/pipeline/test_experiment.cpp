@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "formats/plan_json.hpp"
 #include "ingest/phantom.hpp"
@@ -47,10 +48,16 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
   // One run file per variant x target x run, each a finished search.
   std::size_t files = 0;
   std::map<std::string, double> best_by_variant;
+  std::map<std::string, std::pair<double, int>> over_ceiling;  // variant -> (sum, count)
   for (const auto& entry : fs::directory_iterator(out / "runs")) {
     const nlohmann::json run = readJsonFile(entry.path());
     EXPECT_EQ(run["budget_s"].get<double>(), 1.0);
     const double r = run["best_radius_mm"].get<double>();
+    const double ceiling = run["ceiling_mm"].get<double>();
+    EXPECT_GT(ceiling, 0.0) << "every phantom target has reachable wall";
+    auto& [ratio_sum, ratio_count] = over_ceiling[run["variant"].get<std::string>()];
+    ratio_sum += r / ceiling;
+    ++ratio_count;
     EXPECT_TRUE(std::isfinite(r) && r >= 0.0) << entry.path();
     best_by_variant[run["variant"].get<std::string>()] =
         std::max(best_by_variant[run["variant"].get<std::string>()], r);
@@ -107,7 +114,9 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     EXPECT_NEAR(std::stod(summary[i][3]), sum / n, 1e-3) << summary[i][0];
     EXPECT_GE(std::stod(summary[i][6]), 0.0);
     EXPECT_LE(std::stod(summary[i][6]), 1.0);
-    ASSERT_EQ(summary[i].size(), 12U);
+    ASSERT_EQ(summary[i].size(), 13U);
+    const auto& [ratio_sum, ratio_count] = over_ceiling.at(summary[i][0]);
+    EXPECT_NEAR(std::stod(summary[i][12]), ratio_sum / ratio_count, 1e-3) << "mean R / ceiling";
     EXPECT_NEAR(std::stod(summary[i][11]), static_cast<double>(reaching) / n, 1e-3)
         << "share of runs whose R reaches the placement tolerance";
     EXPECT_GT(std::stod(summary[i][9]), 0.0) << "mean clearance at the best starts";

@@ -193,6 +193,9 @@ TEST_F(PhantomPlanning, ResultsJudgeEveryTargetAgainstThePlacementTolerance) {
       const TargetCeiling ceiling = targetCeiling(env_->environment, outcomes[i].target.ras);
       ASSERT_GE(ceiling.triangle, 0);
       EXPECT_EQ(t["ceiling_mm"], ceiling.ceiling_mm);
+      EXPECT_EQ(t["insertion_potential_mm"],
+                pointPotential(env_->environment,
+                               outcomes[i].search.best_plan->insertionPose().position));
       EXPECT_EQ(t["radius_over_ceiling"], outcomes[i].search.best_radius_mm / ceiling.ceiling_mm);
       const bool reaches = t["best_radius_mm"].get<double>() >= tolerance;
       EXPECT_EQ(t["reaches_placement_tolerance"], reaches) << t["name"];
