@@ -39,8 +39,9 @@ const MedRad& medrad() {
     const std::shared_ptr<const Environment> env(&m.env->environment, [](const Environment*) {});
     PlannerOptions options;
     options.seed = 3;
-    auto planner = makePlanner(PlannerKind::Rrt,
-                               PlanningProblem{env, m.env->targets.front().ras, 90.0, {}}, options);
+    auto planner =
+        makePlanner(PlannerKind::Rrt,
+                    PlanningProblem{env, m.env->targets.front().ras, 90.0, {}, nullptr}, options);
     planner->solve(Termination::iterations(20000), [&](const FoundPlan& p) {
       if (m.plans.size() < 64)
         m.plans.push_back(p.plan);

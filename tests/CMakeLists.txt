@@ -48,6 +48,7 @@ bullseye_add_test(NAME test_env LABELS unit
     env/test_morphology.cpp
     env/test_scope_reach.cpp
     env/test_wall_potential.cpp
+    env/test_surface_point_sampler.cpp
     env/test_kdtree_clearance.cpp
     env/test_insertion_surface.cpp
   LIBS bullseye_core)

@@ -107,6 +107,15 @@ std::vector<PlanOption> declare() {
       "chance that a sample is a point of the airway wall within reach",
       [](PlanJobOptions& o, double v) { o.planner_options.goal_bias = v; },
       [](const PlanJobOptions& o) { return json(o.planner_options.goal_bias); }));
+  all.push_back(choice(
+      "goal_sampling", {"uniform", "potential"},
+      "where goal samples on the airway wall are drawn: uniform (by area, the paper's) or "
+      "potential (by area times the wall's potential, skipping wall that cannot beat the "
+      "best R so far)",
+      [](PlanJobOptions& o, const std::string& c) {
+        o.planner_options.goal_sampling = parseGoalSampling(c);
+      },
+      [](const PlanJobOptions& o) { return json(toString(o.planner_options.goal_sampling)); }));
   all.push_back(numeric(
       Kind::Number, "new_tree_probability", 0.0, 1.0, false,
       "chance per iteration of starting a new tree at the target with a random heading",

@@ -96,7 +96,8 @@ json searchToJson(const TargetSearchResult& r, const NeedleParameters& needle,
                 {"trees", r.statistics.trees},
                 {"connections", r.statistics.plans},
                 {"collision_rejections", r.statistics.collision_rejections},
-                {"pruned", r.statistics.pruned}}}};
+                {"pruned", r.statistics.pruned},
+                {"skipped_plans", r.statistics.skipped_plans}}}};
   out["plan"] = r.best_plan ? planToJson(*r.best_plan, needle, target) : json(nullptr);
   out["evaluation"] = r.best_evaluation ? evaluationToJson(*r.best_evaluation) : json(nullptr);
   return out;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -32,18 +33,30 @@ std::vector<ExperimentVariant> parseExperimentVariants(const std::string& list) 
   std::vector<ExperimentVariant> variants;
   std::stringstream in(list);
   for (std::string name; std::getline(in, name, ',');) {
-    const auto dash = name.find('-');
-    if (dash == std::string::npos) {
-      throw InputError("--variants: '" + name + "' is not <planner>-<evaluator> (e.g. rrt-funnel)");
+    std::vector<std::string> parts;
+    std::stringstream pieces(name);
+    for (std::string part; std::getline(pieces, part, '-');)
+      parts.push_back(part);
+    // "ao-rrt" is the planner's other spelling; its dash is not a separator.
+    if (parts.size() >= 2 && parts[0] == "ao" && parts[1] == "rrt") {
+      parts[1] = "aorrt";
+      parts.erase(parts.begin());
+    }
+    if (parts.size() < 2 || parts.size() > 3) {
+      throw InputError("--variants: '" + name +
+                       "' is not <planner>-<evaluator>[-<goal sampling>] (e.g. rrt-funnel or "
+                       "rrt-funnel-potential)");
     }
     ExperimentVariant v;
     v.name = name;
     try {
-      v.planner = parsePlannerKind(name.substr(0, dash));
+      v.planner = parsePlannerKind(parts[0]);
+      if (parts.size() == 3)
+        v.goal_sampling = parseGoalSampling(parts[2]);
     } catch (const std::invalid_argument& e) {
       throw InputError("--variants: " + std::string(e.what()));
     }
-    v.evaluator = parseEvaluatorKind(name.substr(dash + 1));
+    v.evaluator = parseEvaluatorKind(parts[1]);
     variants.push_back(v);
   }
   if (variants.empty())
@@ -202,19 +215,29 @@ std::uint64_t runSeed(std::uint64_t experiment_seed, const Job& j) {
                         static_cast<std::uint64_t>(j.run));
 }
 
-TargetSearchResult searchOnce(const std::shared_ptr<const Environment>& env, const Target& target,
-                              const ExperimentVariant& variant, const PlanJobOptions& case_options,
-                              std::uint64_t seed, double budget_s) {
-  // The case's planning options (goal bias, step, insertion angle, funnel...), with
-  // the variant's planner and evaluator and the experiment's budget.
+// The case's planning options (goal bias, step, insertion angle, funnel...), with
+// the variant's planner, evaluator and goal sampling.
+PlanJobOptions variantOptions(const PlanJobOptions& case_options,
+                              const ExperimentVariant& variant) {
   PlanJobOptions o = case_options;
   o.planner = variant.planner;
   o.evaluator = variant.evaluator;
+  if (variant.goal_sampling)
+    o.planner_options.goal_sampling = *variant.goal_sampling;
+  return o;
+}
+
+TargetSearchResult searchOnce(const std::shared_ptr<const Environment>& env, const Target& target,
+                              const PlanJobOptions& variant_options,
+                              const std::shared_ptr<const std::vector<double>>& potential,
+                              std::uint64_t seed, double budget_s) {
+  PlanJobOptions o = variant_options;
   o.budget_s = budget_s;
   PlannerOptions planner_options = o.planner_options;
   planner_options.seed = seed;
-  PlanningProblem problem{env, target.ras, o.evaluation.surface.max_insertion_angle_deg, {}};
-  auto planner = makePlanner(variant.planner, problem, planner_options);
+  PlanningProblem problem{
+      env, target.ras, o.evaluation.surface.max_insertion_angle_deg, {}, potential};
+  auto planner = makePlanner(o.planner, problem, planner_options);
   auto evaluator = makeEvaluator(o, env, target.ras, planner_options);
   return runAnytimeSearch(*planner, *evaluator, Termination::after(budget_s));
 }
@@ -226,12 +249,13 @@ json bestStartClearanceOrNull(const Environment& env, const TargetSearchResult& 
 }
 
 json runRecord(const Job& j, const ExperimentVariant& variant, const Target& target,
-               std::uint64_t seed, double budget_s, const TargetSearchResult& result,
-               const Environment& env) {
+               const PlanJobOptions& variant_options, std::uint64_t seed, double budget_s,
+               const TargetSearchResult& result, const Environment& env, double ceiling_mm) {
   json history = json::array();
   for (const HistoryPoint& h : result.history)
     history.push_back({h.seconds, h.best_radius_mm});
   return {{"variant", variant.name},
+          {"goal_sampling", toString(variant_options.planner_options.goal_sampling)},
           {"target", target.name},
           {"target_ras", toJson(target.ras)},
           {"run", j.run},
@@ -239,6 +263,8 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
           {"budget_s", budget_s},
           {"status", toString(result.status)},
           {"plans_found", result.plans_found},
+          {"skipped_plans", result.statistics.skipped_plans},
+          {"iterations", result.statistics.iterations},
           {"first_plan_seconds",
            result.first_plan_seconds < 0.0 ? json(nullptr) : json(result.first_plan_seconds)},
           {"seconds", result.seconds},
@@ -251,7 +277,12 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
           // lumen allows, which caps the funnel's R too.
           {"best_start_lumen_mm", airwayWidthAtStartOrNull(env, result)},
           // What the anatomy offers this target at most (env/wall_potential.hpp).
-          {"ceiling_mm", targetCeiling(env, target.ras).ceiling_mm},
+          {"ceiling_mm", ceiling_mm},
+          // What the potential promised at the best start, to measure how far the
+          // funnel's R may exceed it (BackwardForest::kPotentialOvershoot).
+          {"best_start_potential_mm",
+           result.best_plan ? json(pointPotential(env, result.best_plan->insertionPose().position))
+                            : json(nullptr)},
           {"history", history}};
 }
 
@@ -260,17 +291,34 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
 void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& built,
                     const PlanJobOptions& case_options, const ExperimentOptions& options,
                     const RunFiles& files, const ExperimentProgress& progress) {
+  if (pending.empty())
+    return;
   const std::shared_ptr<const Environment> env(&built.environment, [](const Environment*) {});
+  std::vector<PlanJobOptions> variant_options;
+  bool potential_needed = false;
+  for (const ExperimentVariant& variant : options.variants) {
+    variant_options.push_back(variantOptions(case_options, variant));
+    potential_needed = potential_needed || variant_options.back().planner_options.goal_sampling ==
+                                               GoalSampling::Potential;
+  }
+  // Shared by every run: the wall's potential and each target's ceiling.
+  const std::shared_ptr<const std::vector<double>> potential =
+      potential_needed ? std::make_shared<const std::vector<double>>(wallPotential(*env)) : nullptr;
+  std::vector<double> ceilings(built.targets.size(), 0.0);
+  parallelFor(ceilings.size(), options.threads, [&](std::size_t t) {
+    ceilings[t] = targetCeiling(*env, built.targets[t].ras).ceiling_mm;
+  });
   std::atomic<std::size_t> done{0};
   std::mutex mutex;
   parallelFor(pending.size(), options.threads, [&](std::size_t k) {
     const Job& j = pending[k];
     const ExperimentVariant& variant = options.variants[j.variant];
+    const PlanJobOptions& o = variant_options[j.variant];
     const Target& target = built.targets[j.target];
     const std::uint64_t seed = runSeed(options.seed, j);
-    const TargetSearchResult result =
-        searchOnce(env, target, variant, case_options, seed, options.budget_s);
-    const json record = runRecord(j, variant, target, seed, options.budget_s, result, *env);
+    const TargetSearchResult result = searchOnce(env, target, o, potential, seed, options.budget_s);
+    const json record =
+        runRecord(j, variant, target, o, seed, options.budget_s, result, *env, ceilings[j.target]);
     writeFileAtomically(files.of(j), record.dump() + "\n");
     const std::size_t count = ++done;
     if (progress) {
@@ -377,8 +425,8 @@ std::string summaryTableHeader(double budget_s, double tolerance_mm) {
         << " s (mm) | sd over targets (mm) | mean sd over runs (mm) | success | median first plan "
            "(s) | plans/s | clearance at the best start (mm) | airway width there (median, mm) | "
            "R >= "
-        << fixed(tolerance_mm, 1) << " mm |\n"
-        << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        << fixed(tolerance_mm, 1) << " mm | mean R / ceiling |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   return table.str();
 }
 
@@ -389,7 +437,7 @@ void appendSummaryTableRow(std::ostream& table, const std::string& name, std::si
         << fixed(mean(s.per_target_sd)) << " | " << fixed(100.0 * s.successRate(), 0) << "% | "
         << fixed(median(s.first_plans), 3) << " | " << fixed(mean(s.rates), 1) << " | "
         << fixed(mean(s.start_clearances)) << " | " << fixed(median(s.start_lumens)) << " | "
-        << fixed(100.0 * s.toleranceShare(), 0) << "% |\n";
+        << fixed(100.0 * s.toleranceShare(), 0) << "% | " << fixed(mean(s.over_ceiling)) << " |\n";
 }
 
 // " rrt 3.20x; aorrt n/a (sampling R = 0);" for the planners run with both evaluators.
@@ -408,6 +456,31 @@ std::string funnelSamplingRatios(const std::map<std::string, double>& mean_by_va
   return ratios.str();
 }
 
+// " rrt-funnel 1.12x;" for each variant run with potential goal sampling beside
+// the same variant without (uniform, or the case's default).
+std::string potentialUniformRatios(const std::map<std::string, double>& mean_by_variant) {
+  std::ostringstream ratios;
+  constexpr const char* kSuffix = "-potential";
+  for (const auto& [name, mean_r] : mean_by_variant) {
+    const std::size_t at = name.size() >= std::strlen(kSuffix) ? name.size() - std::strlen(kSuffix)
+                                                               : std::string::npos;
+    if (at == std::string::npos || name.compare(at, std::string::npos, kSuffix) != 0)
+      continue;
+    const std::string base = name.substr(0, at);
+    for (const std::string& other : {base + "-uniform", base}) {
+      const auto found = mean_by_variant.find(other);
+      if (found != mean_by_variant.end()) {
+        ratios << ' ' << base << ' '
+               << (found->second > 0.0 ? fixed(mean_r / found->second) + "x"
+                                       : std::string("n/a (uniform R = 0)"))
+               << ';';
+        break;
+      }
+    }
+  }
+  return ratios.str();
+}
+
 std::string summaryMarkdown(const std::string& case_id, std::size_t target_count,
                             const ExperimentOptions& options, const std::string& table,
                             const std::map<std::string, double>& mean_by_variant) {
@@ -420,6 +493,8 @@ std::string summaryMarkdown(const std::string& case_id, std::size_t target_count
      << options.seed << ".\n\n"
      << table
      << "\nFunnel / sampling ratio of the mean best R:" << funnelSamplingRatios(mean_by_variant)
+     << "\n\nPotential / uniform goal sampling, ratio of the mean best R:"
+     << potentialUniformRatios(mean_by_variant)
      << "\n\nThe paper (Fig. 7, 50 targets, 10 runs of 90 s, 20 threads): rrt-funnel 7.4 mm, "
         "aorrt-funnel 4.6 mm, "
         "rrt-sampling 2.3 mm, aorrt-sampling 0.6 mm.\n";

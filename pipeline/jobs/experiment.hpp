@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,13 +12,16 @@
 
 namespace bullseye::pipeline {
 
-// One planner + evaluator combination of the paper's Fig. 7.
+// One planner + evaluator combination of the paper's Fig. 7, optionally with the
+// goal sampling (issue 15) that overrides the case's planner.goal_sampling.
 struct ExperimentVariant {
-  std::string name;  // "rrt-funnel", "rrt-sampling", "aorrt-funnel", "aorrt-sampling"
+  std::string name;  // "rrt-funnel", "rrt-sampling", "aorrt-funnel", "rrt-funnel-potential"...
   PlannerKind planner = PlannerKind::Rrt;
   EvaluatorKind evaluator = EvaluatorKind::Funnel;
+  std::optional<GoalSampling> goal_sampling;  // unset: the case's
 };
-// "rrt-funnel,aorrt-sampling" -> variants; throws InputError naming a bad one.
+// "rrt-funnel,aorrt-sampling,rrt-funnel-potential" -> variants
+// (<planner>-<evaluator>[-<goal sampling>]); throws InputError naming a bad one.
 std::vector<ExperimentVariant> parseExperimentVariants(const std::string& list);
 
 struct ExperimentOptions {

@@ -38,18 +38,26 @@ std::unique_ptr<RobustnessEvaluator> makeEvaluator(const PlanJobOptions& o,
   return std::make_unique<SamplingEvaluator>(env, target, o.planner, planner, sampling);
 }
 
+std::shared_ptr<const std::vector<double>> wallPotentialFor(const PlannerOptions& options,
+                                                            const Environment& environment) {
+  if (options.goal_sampling != GoalSampling::Potential)
+    return nullptr;
+  return std::make_shared<const std::vector<double>>(wallPotential(environment));
+}
+
 std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const PlanJobOptions& options,
                                        const TargetProgress& progress) {
   // The planners share one immutable environment; it outlives every worker.
   const std::shared_ptr<const Environment> env(&built.environment, [](const Environment*) {});
   std::vector<TargetOutcome> outcomes(built.targets.size());
+  const auto potential = wallPotentialFor(options.planner_options, built.environment);
   std::mutex progress_mutex;
   parallelFor(outcomes.size(), options.threads, [&](std::size_t i) {
     const Target& target = built.targets[i];
     PlannerOptions planner_options = options.planner_options;
     planner_options.seed = Random::derive(options.seed, i);
     PlanningProblem problem{
-        env, target.ras, options.evaluation.surface.max_insertion_angle_deg, {}};
+        env, target.ras, options.evaluation.surface.max_insertion_angle_deg, {}, potential};
     auto planner = makePlanner(options.planner, problem, planner_options);
     auto evaluator = makeEvaluator(options, env, target.ras, planner_options);
     const long iterations =

@@ -24,6 +24,11 @@ std::unique_ptr<RobustnessEvaluator> makeEvaluator(
     const PlanJobOptions& options, const std::shared_ptr<const Environment>& environment,
     const Eigen::Vector3d& target, const PlannerOptions& planner);
 
+// The wall's potential that potential goal sampling needs, computed once for all
+// the searches of an environment; null for uniform sampling.
+std::shared_ptr<const std::vector<double>> wallPotentialFor(const PlannerOptions& options,
+                                                            const Environment& environment);
+
 struct TargetOutcome {
   Target target;
   TargetSearchResult search;

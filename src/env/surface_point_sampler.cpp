@@ -2,15 +2,27 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace bullseye {
 
 SurfacePointSampler::SurfacePointSampler(const TriangleMesh& mesh, std::vector<int> triangles)
+    : SurfacePointSampler(mesh, std::move(triangles), {}) {}
+
+SurfacePointSampler::SurfacePointSampler(const TriangleMesh& mesh, std::vector<int> triangles,
+                                         const std::vector<double>& weights)
     : mesh_(&mesh), triangles_(std::move(triangles)) {
+  if (!weights.empty() && weights.size() != triangles_.size())
+    throw std::invalid_argument("surface sampler: " + std::to_string(weights.size()) +
+                                " weights for " + std::to_string(triangles_.size()) + " triangles");
   cumulative_.reserve(triangles_.size());
   double total = 0.0;
-  for (int t : triangles_) {
-    total += mesh.area(static_cast<std::size_t>(t));
+  for (std::size_t k = 0; k < triangles_.size(); ++k) {
+    const double weight = weights.empty() ? 1.0 : weights[k];
+    if (!(weight >= 0.0) || !std::isfinite(weight))
+      throw std::invalid_argument("surface sampler: weight " + std::to_string(weight) +
+                                  " of triangle " + std::to_string(triangles_[k]));
+    total += weight * mesh.area(static_cast<std::size_t>(triangles_[k]));
     cumulative_.push_back(total);
   }
 }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "env/wall_potential.hpp"
 #include "geometry/angles.hpp"
 #include "geometry/frames.hpp"
 
@@ -97,7 +98,54 @@ BackwardForest::BackwardForest(const PlanningProblem& problem, const PlannerOpti
     goal_centre_ = 0.5 * (glo + ghi);
     goal_radius_ = 0.5 * (ghi - glo).norm();
   }
-  reachable_surface_.emplace(mesh, std::move(reachable));
+  reachable_ = std::move(reachable);
+  if (options_.goal_sampling == GoalSampling::Potential) {
+    potential_ = problem_.wall_potential
+                     ? problem_.wall_potential
+                     : std::make_shared<const std::vector<double>>(wallPotential(env));
+    if (potential_->size() != env.surface->triangleCount())
+      throw std::invalid_argument("planning problem's wall potential has " +
+                                  std::to_string(potential_->size()) + " values for " +
+                                  std::to_string(env.surface->triangleCount()) + " triangles");
+  }
+  aimGoalSamples();
+}
+
+bool BackwardForest::mayBeatFloor(int triangle) const {
+  if (!potential_ || robustness_floor_ <= 0.0)
+    return true;
+  return kPotentialOvershoot * (*potential_)[static_cast<std::size_t>(triangle)] >
+         robustness_floor_;
+}
+
+void BackwardForest::aimGoalSamples() {
+  const TriangleMesh& mesh = environment().surface->mesh();
+  if (!potential_) {
+    reachable_surface_.emplace(mesh, reachable_);
+    return;
+  }
+  std::vector<int> kept;
+  std::vector<double> weights;
+  for (int t : reachable_) {
+    const double potential = (*potential_)[static_cast<std::size_t>(t)];
+    if (kPotentialOvershoot * potential > robustness_floor_) {
+      kept.push_back(t);
+      // By the area of the funnel's disc the wall could hold at the start.
+      weights.push_back(potential * potential);
+    }
+  }
+  if (!kept.empty())
+    reachable_surface_.emplace(mesh, std::move(kept), weights);
+  else if (!reachable_surface_)  // no wall has any potential: the paper's sampling
+    reachable_surface_.emplace(mesh, reachable_);
+  // Otherwise nothing within reach may beat the best R: keep aiming where it was found.
+}
+
+void BackwardForest::raiseRobustnessFloor(double radius_mm) {
+  if (!potential_ || !(radius_mm > robustness_floor_))
+    return;
+  robustness_floor_ = radius_mm;
+  aimGoalSamples();
 }
 
 void BackwardForest::addNode(const Node& node) {
@@ -234,7 +282,13 @@ PlannerStatus BackwardForest::grow(const Termination& termination,
     // A surface sample is connected in one go: the arc ends on the wall.
     const double length = sample.on_surface ? candidate->arc.length + 0.5 : options_.max_step_mm;
     auto found = extend(*candidate, length);
-    if (!found || !accept(*found))
+    if (!found)
+      continue;
+    if (!mayBeatFloor(found->surface_triangle)) {
+      ++statistics_.skipped_plans;
+      continue;
+    }
+    if (!accept(*found))
       continue;
     found->iteration = iteration;
     found->seconds = termination.elapsedSeconds();

@@ -77,9 +77,21 @@ class BackwardForest {
                      const Acceptance& accept, const NeedlePlanner::PlanCallback& on_plan,
                      PlannerStatistics& statistics);
 
+  // Potential goal sampling: the best R so far. Goal samples are then drawn only from
+  // wall that may beat it, and plans from other wall are not reported. The potential
+  // is an estimate, not a bound (env/wall_potential.hpp): wall counts as able to beat
+  // R when kPotentialOvershoot times its potential does.
+  void raiseRobustnessFloor(double radius_mm);
+  static constexpr double kPotentialOvershoot = 1.5;
+  // Whether a plan starting on `triangle` may beat the floor (always, before any R).
+  bool mayBeatFloor(int triangle) const;
+  // The triangles goal samples are drawn from now.
+  const std::vector<int>& goalTriangles() const { return reachable_surface_->triangles(); }
+
  private:
   Plan planTo(int node, const SteeringArc& arc, double length) const;
   void addNode(const Node& node);
+  void aimGoalSamples();
 
   PlanningProblem problem_;
   PlannerOptions options_;
@@ -89,7 +101,10 @@ class BackwardForest {
   NodeIndex index_;
   long trees_ = 0;
   PlannerStatistics statistics_;
-  std::optional<SurfacePointSampler> reachable_surface_;
+  std::optional<SurfacePointSampler> reachable_surface_;  // where goal samples come from
+  std::vector<int> reachable_;                            // every goal triangle within reach
+  std::shared_ptr<const std::vector<double>> potential_;  // per surface triangle; guided only
+  double robustness_floor_ = 0.0;
   // A ball around the goal triangles: what pruning measures the remaining reach to.
   Eigen::Vector3d goal_centre_ = Eigen::Vector3d::Zero();
   double goal_radius_ = 0.0;

@@ -17,6 +17,7 @@ class NeedleRrt : public NeedlePlanner {
   PlannerStatus solve(const Termination& termination, const PlanCallback& on_plan) override;
   const PlannerStatistics& statistics() const override { return statistics_; }
   std::string name() const override { return "rrt"; }
+  void raiseRobustnessFloor(double radius_mm) override { forest_.raiseRobustnessFloor(radius_mm); }
 
  private:
   BackwardForest forest_;
@@ -40,6 +41,7 @@ class NeedleAoRrt : public NeedlePlanner {
   PlannerStatus solve(const Termination& termination, const PlanCallback& on_plan) override;
   const PlannerStatistics& statistics() const override { return statistics_; }
   std::string name() const override { return "aorrt"; }
+  void raiseRobustnessFloor(double radius_mm) override { forest_.raiseRobustnessFloor(radius_mm); }
 
  private:
   BackwardForest forest_;

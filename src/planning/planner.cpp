@@ -59,6 +59,19 @@ PlannerKind parsePlannerKind(const std::string& name) {
   throw std::invalid_argument("unknown planner '" + name + "' (expected rrt or aorrt)");
 }
 
+GoalSampling parseGoalSampling(const std::string& name) {
+  if (name == "uniform")
+    return GoalSampling::Uniform;
+  if (name == "potential")
+    return GoalSampling::Potential;
+  throw std::invalid_argument("unknown goal sampling '" + name +
+                              "' (expected uniform or potential)");
+}
+
+std::string toString(GoalSampling sampling) {
+  return sampling == GoalSampling::Uniform ? "uniform" : "potential";
+}
+
 std::string toString(PlannerKind kind) {
   return kind == PlannerKind::Rrt ? "rrt" : "aorrt";
 }

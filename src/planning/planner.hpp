@@ -24,6 +24,10 @@ struct PlanningProblem {
   // from them and nodes that cannot reach them are pruned (the sampling evaluation).
   // Empty: every triangle within the needle's reach.
   std::vector<int> goal_triangles;
+  // Every surface triangle's potential (env/wall_potential.hpp), for potential goal
+  // sampling; shared by the searches of one environment. Computed by the planner
+  // when it needs it and this is null.
+  std::shared_ptr<const std::vector<double>> wall_potential;
 };
 
 enum class PlannerStatus {
@@ -70,7 +74,17 @@ struct PlannerStatistics {
   long plans = 0;
   long collision_rejections = 0;
   long pruned = 0;
+  // Plans not scored because the wall they start on cannot beat the best R
+  // (potential goal sampling only).
+  long skipped_plans = 0;
 };
+
+// Where goal samples on the airway wall are drawn. Uniform: by area, as in the
+// paper. Potential: by area times the wall's potential, and wall whose potential
+// cannot beat the best R found so far is no longer aimed at (issue 15).
+enum class GoalSampling { Uniform, Potential };
+GoalSampling parseGoalSampling(const std::string& name);  // "uniform" or "potential"
+std::string toString(GoalSampling sampling);
 
 struct PlannerOptions {
   std::uint64_t seed = 1;
@@ -78,6 +92,7 @@ struct PlannerOptions {
   double new_tree_probability = 0.05;  // p of IV-D: start a new tree at the target
   double max_step_mm = 10.0;           // longest extension toward an ordinary sample
   double cost_weight = 1.0;            // AO-RRT: weight of the cost term in its metric
+  GoalSampling goal_sampling = GoalSampling::Uniform;
 };
 
 // How a plan is solved: one interface, the steerable-needle RRT and AO-RRT behind it.
@@ -92,6 +107,9 @@ class NeedlePlanner {
   virtual PlannerStatus solve(const Termination& termination, const PlanCallback& on_plan) = 0;
   virtual const PlannerStatistics& statistics() const = 0;
   virtual std::string name() const = 0;
+  // The best R scored so far (mm). A planner with potential goal sampling stops
+  // aiming at, and reporting plans from, wall that cannot beat it; others ignore it.
+  virtual void raiseRobustnessFloor(double radius_mm) = 0;
 };
 
 enum class PlannerKind { Rrt, AoRrt };

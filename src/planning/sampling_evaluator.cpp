@@ -54,7 +54,8 @@ RobustnessEvaluator::Score SamplingEvaluator::score(const Plan& plan, double ela
   if (eligible.empty())
     return score;
 
-  PlanningProblem problem{environment_, target_, options_.max_insertion_angle_deg, eligible};
+  PlanningProblem problem{environment_, target_, options_.max_insertion_angle_deg, eligible,
+                          nullptr};
   PlannerOptions options = planner_options_;
   options.goal_bias = options_.goal_bias;
   options.seed = Random::derive(planner_options_.seed, ++evaluations_);

@@ -42,8 +42,10 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
   options.runs = 2;
   options.budget_s = 1.0;
   options.time_points = 5;
+  options.variants = parseExperimentVariants(
+      "rrt-funnel,rrt-sampling,aorrt-funnel,aorrt-sampling,rrt-funnel-potential");
   const fs::path out = dir / "experiment";
-  EXPECT_EQ(runExperiment(c, options, out), 4U * 3U * 2U);
+  EXPECT_EQ(runExperiment(c, options, out), 5U * 3U * 2U);
 
   // One run file per variant x target x run, each a finished search.
   std::size_t files = 0;
@@ -61,7 +63,10 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     EXPECT_TRUE(std::isfinite(r) && r >= 0.0) << entry.path();
     best_by_variant[run["variant"].get<std::string>()] =
         std::max(best_by_variant[run["variant"].get<std::string>()], r);
+    const bool guided = run["variant"].get<std::string>() == "rrt-funnel-potential";
+    EXPECT_EQ(run["goal_sampling"], guided ? "potential" : "uniform") << entry.path();
     if (run["plans_found"].get<long>() > 0) {
+      ASSERT_TRUE(run["best_start_potential_mm"].is_number()) << entry.path();
       ASSERT_TRUE(run["best_start_clearance_mm"].is_number()) << entry.path();
       ASSERT_TRUE(run["best_start_lumen_mm"].is_number()) << entry.path();
       // The sampling evaluation only looks at triangles within p_1's clearance.
@@ -75,15 +80,15 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     }
     ++files;
   }
-  EXPECT_EQ(files, 24U);
+  EXPECT_EQ(files, 30U);
   // Every variant finds a start with a positive R on the phantom somewhere.
-  ASSERT_EQ(best_by_variant.size(), 4U);
+  ASSERT_EQ(best_by_variant.size(), 5U);
   for (const auto& [variant, r] : best_by_variant)
     EXPECT_GT(r, 0.0) << variant;
 
   // runs.csv: every run on the common time grid, best R never decreasing in time.
   const auto runs = readCsv(out / "runs.csv");
-  ASSERT_EQ(runs.size(), 1U + 24U * 5U);
+  ASSERT_EQ(runs.size(), 1U + 30U * 5U);
   EXPECT_EQ(runs[0], (std::vector<std::string>{"variant", "target", "run", "time_s", "best_r_mm"}));
   std::set<std::string> variants;
   for (std::size_t i = 1; i < runs.size(); ++i) {
@@ -94,11 +99,11 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     }
   }
   EXPECT_EQ(variants, (std::set<std::string>{"rrt-funnel", "rrt-sampling", "aorrt-funnel",
-                                             "aorrt-sampling"}));
+                                             "aorrt-sampling", "rrt-funnel-potential"}));
 
   // summary.csv: one row per variant; its mean is the mean of the runs' final R.
   const auto summary = readCsv(out / "summary.csv");
-  ASSERT_EQ(summary.size(), 5U);
+  ASSERT_EQ(summary.size(), 6U);
   for (std::size_t i = 1; i < summary.size(); ++i) {
     double sum = 0.0;
     int n = 0;
@@ -125,6 +130,16 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
   std::ifstream md(out / "summary.md");
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("Funnel / sampling ratio"), std::string::npos);
+  {
+    std::map<std::string, double> mean_r;
+    for (std::size_t i = 1; i < summary.size(); ++i)
+      mean_r[summary[i][0]] = std::stod(summary[i][3]);
+    const std::string label = "goal sampling, ratio of the mean best R: rrt-funnel ";
+    const std::size_t at = text.find(label);
+    ASSERT_NE(at, std::string::npos) << text;
+    EXPECT_NEAR(std::stod(text.substr(at + label.size())),
+                mean_r.at("rrt-funnel-potential") / mean_r.at("rrt-funnel"), 0.011);
+  }
   // summary.md shows what summary.csv holds: each variant's row, its mean R to 2 decimals.
   for (std::size_t i = 1; i < summary.size(); ++i) {
     char row[96];
@@ -142,6 +157,23 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
 TEST(Experiment, BadVariantIsAnInputError) {
   testing::expectInputError([] { parseExperimentVariants("rrt-funnel,rrt-magic"); }, {"magic"});
   testing::expectInputError([] { parseExperimentVariants("bogus"); }, {"--variants", "bogus"});
+  testing::expectInputError([] { parseExperimentVariants("rrt-funnel-best"); },
+                            {"--variants", "best", "uniform or potential"});
+  testing::expectInputError([] { parseExperimentVariants("rrt-funnel-potential-x"); },
+                            {"--variants", "rrt-funnel-potential-x"});
+}
+
+TEST(Experiment, AVariantMayNameItsGoalSampling) {
+  const auto variants =
+      parseExperimentVariants("rrt-funnel,ao-rrt-funnel-potential,aorrt-sampling-uniform");
+  ASSERT_EQ(variants.size(), 3U);
+  EXPECT_FALSE(variants[0].goal_sampling.has_value()) << "unset: the case's";
+  EXPECT_EQ(variants[1].planner, PlannerKind::AoRrt);
+  EXPECT_EQ(variants[1].evaluator, EvaluatorKind::Funnel);
+  EXPECT_EQ(variants[1].goal_sampling, GoalSampling::Potential);
+  EXPECT_EQ(variants[1].name, "ao-rrt-funnel-potential");
+  EXPECT_EQ(variants[2].evaluator, EvaluatorKind::Sampling);
+  EXPECT_EQ(variants[2].goal_sampling, GoalSampling::Uniform);
 }
 
 }  // namespace

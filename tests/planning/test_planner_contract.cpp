@@ -1,10 +1,15 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <memory>
+#include <set>
+#include <stdexcept>
 #include <vector>
 
+#include "env/wall_potential.hpp"
 #include "planning/anytime_search.hpp"
+#include "planning/backward_forest.hpp"
 #include "planning/planner.hpp"
 #include "support/analytic_clearance.hpp"
 #include "support/test_meshes.hpp"
@@ -38,7 +43,7 @@ class PlannerContract : public ::testing::TestWithParam<PlannerKind> {};
 
 TEST_P(PlannerContract, EveryPlanIsValid) {
   const auto env = wallWithVessels();
-  PlanningProblem problem{env, kTarget, 90.0, {}};
+  PlanningProblem problem{env, kTarget, 90.0, {}, nullptr};
   PlannerOptions options;
   options.seed = 7;
   auto planner = makePlanner(GetParam(), problem, options);
@@ -65,7 +70,7 @@ TEST_P(PlannerContract, EveryPlanIsValid) {
 
 TEST_P(PlannerContract, SameSeedSamePlans) {
   const auto env = wallWithVessels();
-  PlanningProblem problem{env, kTarget, 90.0, {}};
+  PlanningProblem problem{env, kTarget, 90.0, {}, nullptr};
   PlannerOptions options;
   options.seed = 11;
   auto run = [&] {
@@ -104,7 +109,8 @@ TEST_P(PlannerContract, EnclosedTargetTimesOutCleanly) {
   auto env = std::make_shared<Environment>();
   env->clearance = std::make_shared<Shell>();
   env->surface = std::make_shared<InsertionSurface>(testing::flatWall(60.0, 1.0));
-  auto planner = makePlanner(GetParam(), PlanningProblem{env, kTarget, 90.0, {}}, PlannerOptions{});
+  auto planner =
+      makePlanner(GetParam(), PlanningProblem{env, kTarget, 90.0, {}, nullptr}, PlannerOptions{});
   int plans = 0;
   EXPECT_EQ(planner->solve(Termination::iterations(1500), [&](const FoundPlan&) { ++plans; }),
             PlannerStatus::Timeout);
@@ -113,16 +119,18 @@ TEST_P(PlannerContract, EnclosedTargetTimesOutCleanly) {
 
 TEST_P(PlannerContract, TargetInsideAnObstacleIsInvalid) {
   const auto env = wallWithVessels();
-  auto planner = makePlanner(GetParam(), PlanningProblem{env, Eigen::Vector3d(0, 0, 25), 90.0, {}},
-                             PlannerOptions{});
+  auto planner =
+      makePlanner(GetParam(), PlanningProblem{env, Eigen::Vector3d(0, 0, 25), 90.0, {}, nullptr},
+                  PlannerOptions{});
   EXPECT_EQ(planner->solve(Termination::iterations(10), [](const FoundPlan&) {}),
             PlannerStatus::InvalidTarget);
 }
 
 TEST_P(PlannerContract, TargetOutOfReachIsUnreachable) {
   const auto env = wallWithVessels();
-  auto planner = makePlanner(GetParam(), PlanningProblem{env, Eigen::Vector3d(0, 0, 200), 90.0, {}},
-                             PlannerOptions{});
+  auto planner =
+      makePlanner(GetParam(), PlanningProblem{env, Eigen::Vector3d(0, 0, 200), 90.0, {}, nullptr},
+                  PlannerOptions{});
   EXPECT_EQ(planner->solve(Termination::iterations(10), [](const FoundPlan&) {}),
             PlannerStatus::Unreachable);
 }
@@ -131,7 +139,7 @@ TEST_P(PlannerContract, AnytimeSearchKeepsTheMostRobustPlan) {
   const auto env = wallWithVessels();
   PlannerOptions options;
   options.seed = 5;
-  auto planner = makePlanner(GetParam(), PlanningProblem{env, kTarget, 90.0, {}}, options);
+  auto planner = makePlanner(GetParam(), PlanningProblem{env, kTarget, 90.0, {}, nullptr}, options);
   FunnelEvaluator evaluator(env, EvaluationOptions{});
   const TargetSearchResult result =
       runAnytimeSearch(*planner, evaluator, Termination::iterations(3000));
@@ -158,8 +166,8 @@ INSTANTIATE_TEST_SUITE_P(BothPlanners, PlannerContract,
 // new trees still report their first connection.
 TEST(AoRrt, PlansGetShorterWithinEachTree) {
   const auto env = wallWithVessels();
-  auto planner =
-      makePlanner(PlannerKind::AoRrt, PlanningProblem{env, kTarget, 90.0, {}}, PlannerOptions{});
+  auto planner = makePlanner(PlannerKind::AoRrt, PlanningProblem{env, kTarget, 90.0, {}, nullptr},
+                             PlannerOptions{});
   std::map<int, std::vector<double>> lengths;
   planner->solve(Termination::iterations(5000), [&](const FoundPlan& p) {
     ASSERT_GE(p.tree, 0);
@@ -174,6 +182,132 @@ TEST(AoRrt, PlansGetShorterWithinEachTree) {
     improved += in_tree.size() - 1;
   }
   EXPECT_GE(improved, 1U) << "no tree ever found a shorter plan";
+}
+
+// Potential goal sampling (issue 15): goal samples only from wall whose potential,
+// times the stated overshoot, beats the best R so far; plans from other wall are
+// not reported.
+PlannerOptions potentialSampling(std::uint64_t seed) {
+  PlannerOptions options;
+  options.seed = seed;
+  options.goal_sampling = GoalSampling::Potential;
+  return options;
+}
+
+double medianOf(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+TEST(PotentialGoalSampling, AimsOnlyAtWallThatMayBeatTheBestR) {
+  const auto env = wallWithVessels();
+  BackwardForest forest(PlanningProblem{env, kTarget, 90.0, {}, nullptr}, potentialSampling(3));
+  const std::vector<double> potential = wallPotential(*env);
+  const std::vector<int> reachable = env->surface->trianglesWithin(kTarget, 150.0);
+  std::vector<double> reachable_potential;
+  for (int t : reachable)
+    reachable_potential.push_back(potential[static_cast<std::size_t>(t)]);
+  const auto aimedAt = [&] {
+    const auto& goals = forest.goalTriangles();
+    return std::set<int>(goals.begin(), goals.end());
+  };
+  std::set<int> positive;
+  for (int t : reachable)
+    if (potential[static_cast<std::size_t>(t)] > 0.0)
+      positive.insert(t);
+  ASSERT_GT(positive.size(), 1000U);
+  EXPECT_EQ(aimedAt(), positive) << "before any R: all wall within reach that has potential";
+
+  const double floor = BackwardForest::kPotentialOvershoot * medianOf(reachable_potential);
+  forest.raiseRobustnessFloor(floor);
+  const std::set<int> kept = aimedAt();
+  EXPECT_LT(kept.size(), positive.size());
+  EXPECT_GT(kept.size(), positive.size() / 4);
+  for (int t : reachable) {
+    const bool may_beat =
+        BackwardForest::kPotentialOvershoot * potential[static_cast<std::size_t>(t)] > floor;
+    EXPECT_EQ(kept.count(t) == 1, may_beat) << "triangle " << t;
+    EXPECT_EQ(forest.mayBeatFloor(t), may_beat) << "triangle " << t;
+  }
+  forest.raiseRobustnessFloor(0.5 * floor);
+  EXPECT_EQ(aimedAt(), kept) << "the floor never goes down";
+  forest.raiseRobustnessFloor(1e6);
+  EXPECT_EQ(aimedAt(), kept) << "when no wall may beat R, it keeps aiming where it did";
+}
+
+TEST(PotentialGoalSampling, PlansFromWallThatCannotBeatTheFloorAreNotReported) {
+  const auto env = wallWithVessels();
+  // A checkerboard of potentials, 4 mm and 1 mm: once R reaches 3 mm only the 4 mm
+  // triangles may beat it (1.5 x 1 < 3 < 1.5 x 4).
+  std::vector<double> checkerboard(env->surface->triangleCount());
+  for (std::size_t t = 0; t < checkerboard.size(); ++t)
+    checkerboard[t] = (t / 2) % 2 == 0 ? 4.0 : 1.0;
+  const auto potential = std::make_shared<const std::vector<double>>(checkerboard);
+  // Goal samples aim only at the 4 mm squares and hit what they aim at; plans from the
+  // rest come from workspace samples whose extension crosses the wall, the only kind here.
+  PlannerOptions options = potentialSampling(9);
+  options.goal_bias = 0.0;
+  auto planner =
+      makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, 90.0, {}, potential}, options);
+  planner->raiseRobustnessFloor(3.0);
+  int plans = 0;
+  planner->solve(Termination::iterations(20000), [&](const FoundPlan& found) {
+    ++plans;
+    EXPECT_EQ(checkerboard[static_cast<std::size_t>(found.surface_triangle)], 4.0);
+  });
+  EXPECT_GT(plans, 0);
+  EXPECT_GT(planner->statistics().skipped_plans, 0);
+}
+
+TEST(PotentialGoalSampling, UniformSamplingIgnoresTheFloor) {
+  const auto env = wallWithVessels();
+  PlannerOptions options;
+  options.seed = 4;
+  const auto run = [&](double floor) {
+    auto planner =
+        makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, 90.0, {}, nullptr}, options);
+    planner->raiseRobustnessFloor(floor);
+    std::vector<int> triangles;
+    planner->solve(Termination::iterations(2000),
+                   [&](const FoundPlan& found) { triangles.push_back(found.surface_triangle); });
+    EXPECT_EQ(planner->statistics().skipped_plans, 0);
+    return triangles;
+  };
+  const auto unfloored = run(0.0);
+  EXPECT_FALSE(unfloored.empty());
+  EXPECT_EQ(run(30.0), unfloored);
+}
+
+TEST(PotentialGoalSampling, TheSearchIsDeterministicAndTheSharedPotentialChangesNothing) {
+  const auto env = wallWithVessels();
+  const auto shared = std::make_shared<const std::vector<double>>(wallPotential(*env));
+  const auto search = [&](std::shared_ptr<const std::vector<double>> potential) {
+    auto planner =
+        makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, 90.0, {}, std::move(potential)},
+                    potentialSampling(21));
+    FunnelEvaluator evaluator(env, EvaluationOptions{});
+    return runAnytimeSearch(*planner, evaluator, Termination::iterations(3000));
+  };
+  const TargetSearchResult a = search(nullptr);
+  const TargetSearchResult b = search(shared);
+  ASSERT_EQ(a.status, PlannerStatus::Found);
+  EXPECT_GT(a.best_radius_mm, 0.0);
+  EXPECT_EQ(a.best_radius_mm, b.best_radius_mm);
+  EXPECT_EQ(a.plans_found, b.plans_found);
+  EXPECT_EQ(a.statistics.skipped_plans, b.statistics.skipped_plans);
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (std::size_t i = 0; i < a.history.size(); ++i)
+    EXPECT_EQ(a.history[i].iteration, b.history[i].iteration);
+  EXPECT_EQ(a.best_plan->insertionPose().position, b.best_plan->insertionPose().position);
+}
+
+TEST(PotentialGoalSampling, AWallPotentialOfTheWrongSizeIsRefused) {
+  const auto env = wallWithVessels();
+  const auto short_potential = std::make_shared<const std::vector<double>>(10, 1.0);
+  EXPECT_THROW(
+      makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, 90.0, {}, short_potential},
+                  potentialSampling(1)),
+      std::invalid_argument);
 }
 
 }  // namespace
