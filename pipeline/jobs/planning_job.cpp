@@ -39,10 +39,11 @@ std::unique_ptr<RobustnessEvaluator> makeEvaluator(const PlanJobOptions& o,
 }
 
 std::shared_ptr<const std::vector<double>> wallPotentialFor(const PlannerOptions& options,
-                                                            const Environment& environment) {
+                                                            const Environment& environment,
+                                                            int threads) {
   if (options.goal_sampling != GoalSampling::Potential)
     return nullptr;
-  return std::make_shared<const std::vector<double>>(wallPotential(environment));
+  return std::make_shared<const std::vector<double>>(wallPotential(environment, threads));
 }
 
 std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const PlanJobOptions& options,
@@ -50,7 +51,8 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
   // The planners share one immutable environment; it outlives every worker.
   const std::shared_ptr<const Environment> env(&built.environment, [](const Environment*) {});
   std::vector<TargetOutcome> outcomes(built.targets.size());
-  const auto potential = wallPotentialFor(options.planner_options, built.environment);
+  const auto potential =
+      wallPotentialFor(options.planner_options, built.environment, options.threads);
   std::mutex progress_mutex;
   parallelFor(outcomes.size(), options.threads, [&](std::size_t i) {
     const Target& target = built.targets[i];

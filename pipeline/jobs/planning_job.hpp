@@ -27,7 +27,8 @@ std::unique_ptr<RobustnessEvaluator> makeEvaluator(
 // The wall's potential that potential goal sampling needs, computed once for all
 // the searches of an environment; null for uniform sampling.
 std::shared_ptr<const std::vector<double>> wallPotentialFor(const PlannerOptions& options,
-                                                            const Environment& environment);
+                                                            const Environment& environment,
+                                                            int threads);
 
 struct TargetOutcome {
   Target target;

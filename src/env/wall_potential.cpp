@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "parallel_for.hpp"
+
 namespace bullseye {
 
 namespace {
@@ -31,10 +33,12 @@ double pointPotential(const Environment& environment, const Eigen::Vector3d& wal
   return potentialAt(environment, wall_point, clearanceCap(environment, wall_point));
 }
 
-std::vector<double> wallPotential(const Environment& environment) {
+std::vector<double> wallPotential(const Environment& environment, int threads) {
   std::vector<double> potential(environment.surface->triangleCount());
-  for (std::size_t t = 0; t < potential.size(); ++t)
-    potential[t] = trianglePotential(environment, static_cast<int>(t));
+  parallelForBlocks(potential.size(), threads, [&](std::size_t begin, std::size_t end, int) {
+    for (std::size_t t = begin; t < end; ++t)
+      potential[t] = trianglePotential(environment, static_cast<int>(t));
+  });
   return potential;
 }
 

@@ -22,8 +22,9 @@ double trianglePotential(const Environment& environment, int triangle);
 // The same at any wall point (a plan's insertion point p_1).
 double pointPotential(const Environment& environment, const Eigen::Vector3d& wall_point);
 
-// Every triangle's potential (for inspect's distribution).
-std::vector<double> wallPotential(const Environment& environment);
+// Every triangle's potential (inspect's distribution, potential goal sampling), on
+// `threads` threads (0 = all cores); the same for any thread count.
+std::vector<double> wallPotential(const Environment& environment, int threads = 0);
 
 // A target's ceiling: the best potential over the wall it can reach, where a
 // triangle is reachable when its centroid lies within the needle's length of the

@@ -102,7 +102,7 @@ BackwardForest::BackwardForest(const PlanningProblem& problem, const PlannerOpti
   if (options_.goal_sampling == GoalSampling::Potential) {
     potential_ = problem_.wall_potential
                      ? problem_.wall_potential
-                     : std::make_shared<const std::vector<double>>(wallPotential(env));
+                     : std::make_shared<const std::vector<double>>(wallPotential(env, 1));
     if (potential_->size() != env.surface->triangleCount())
       throw std::invalid_argument("planning problem's wall potential has " +
                                   std::to_string(potential_->size()) + " values for " +

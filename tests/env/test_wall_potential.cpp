@@ -59,6 +59,8 @@ TEST(WallPotential, TheCeilingIsTheBestReachablePotentialAsBruteForceFindsIt) {
       {{2.0, -1.0, 4.0}, 1.5}, {{-6.0, 5.0, 3.0}, 2.0}, {{7.0, 7.0, 2.0}, 1.0}};
   const Environment env = environmentOf(testing::flatWall(10.0, 0.5), spheres);
   const std::vector<double> potential = wallPotential(env);
+  EXPECT_EQ(wallPotential(env, 1), potential) << "the same on one thread as on all";
+  EXPECT_EQ(wallPotential(env, 3), potential);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> coordinate(-25.0, 25.0);
   int reachable = 0;
