@@ -54,6 +54,8 @@ void runRender(const RenderCommandOptions& o) {
   options.force = o.force;
   options.inputs.environment = o.cache.options();
   const nlohmann::json index = pipeline::renderResults(results, options, o.out);
+  for (const auto& problem : index["cache_problems"])
+    std::cerr << "bullseye: warning: environment cache: " << problem.get<std::string>() << '\n';
   std::size_t files = 0;
   for (const auto& target : index["targets"])
     files += target["views"].size();

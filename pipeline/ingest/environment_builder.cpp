@@ -483,11 +483,12 @@ std::string toString(EnvironmentCacheUse::Outcome outcome) {
   return "off";
 }
 
-std::shared_ptr<const InsertionSurface> loadInsertionSurface(
-    const CaseFile& c, const EnvironmentBuildOptions& options) {
+std::shared_ptr<const InsertionSurface> loadInsertionSurface(const CaseFile& c,
+                                                             const EnvironmentBuildOptions& options,
+                                                             std::string* cache_problem) {
   if (!options.cache_dir.empty() && options.clearance == ClearanceKind::DistanceField) {
     const EnvironmentCache cache(options.cache_dir, options.cache_max_bytes);
-    std::optional<CachedAnatomy> anatomy = cache.load(anatomyCacheKey(c, options), nullptr);
+    std::optional<CachedAnatomy> anatomy = cache.load(anatomyCacheKey(c, options), cache_problem);
     if (anatomy)
       return std::make_shared<const InsertionSurface>(std::move(anatomy->surface));
   }

@@ -107,9 +107,11 @@ BuiltEnvironment buildEnvironment(const CaseFile& case_file,
 
 // The insertion surface alone, exactly as buildEnvironment builds it (U's triangle
 // ids index it): from the environment cache when it holds the case (no distance
-// field, no targets), else from a whole build, which also fills the cache.
+// field, no targets), else from a whole build, which also fills the cache. A damaged
+// entry is rebuilt; `cache_problem`, when given, then says what was wrong.
 std::shared_ptr<const InsertionSurface> loadInsertionSurface(
-    const CaseFile& case_file, const EnvironmentBuildOptions& options = {});
+    const CaseFile& case_file, const EnvironmentBuildOptions& options = {},
+    std::string* cache_problem = nullptr);
 
 // Summary of an arbitrary mesh (what SurfaceSummary reports), for tests and exports.
 SurfaceSummary summarizeMesh(const TriangleMesh& mesh);

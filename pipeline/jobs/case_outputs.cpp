@@ -50,8 +50,11 @@ CaseOutputSummary writeCaseOutputs(const std::filesystem::path& folder, const Ca
     render.inputs.surface = environment.environment.surface;
     render.inputs.environment = output_options.environment;
     try {
-      renderResults(summary.results, render, folder / "renders");
+      const nlohmann::json index = renderResults(summary.results, render, folder / "renders");
       summary.rendered = true;
+      for (const auto& problem : index["cache_problems"])
+        if (output_options.on_warning)
+          output_options.on_warning("environment cache: " + problem.get<std::string>());
     } catch (const render::RenderError& e) {
       // The plans stand without pictures: the report says "image not rendered".
       if (output_options.on_warning)

@@ -84,14 +84,18 @@ CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputO
 
 // From the environment cache when it holds this case's view anatomy, else built
 // and stored there. A cache that cannot be written only costs the next run.
-CachedViewAnatomy loadViewAnatomy(const CaseFile& case_file, const RenderInputOptions& options) {
+CachedViewAnatomy loadViewAnatomy(const CaseFile& case_file, const RenderInputOptions& options,
+                                  std::vector<std::string>& cache_problems) {
   const EnvironmentBuildOptions& environment = options.environment;
   if (environment.cache_dir.empty())
     return buildViewAnatomy(case_file, options, false);
   const EnvironmentCache cache(environment.cache_dir, environment.cache_max_bytes);
   const std::string key = viewAnatomyCacheKey(anatomyCacheKey(case_file, environment),
                                               options.lung_edge_mm, options.vessel_edge_mm);
-  std::optional<CachedViewAnatomy> cached = cache.loadViews(key, nullptr);
+  std::string problem;
+  std::optional<CachedViewAnatomy> cached = cache.loadViews(key, &problem);
+  if (!problem.empty())
+    cache_problems.push_back(problem);
   if (cached)
     return std::move(*cached);
   CachedViewAnatomy views = buildViewAnatomy(case_file, options, true);
@@ -182,8 +186,12 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
   const CaseFile case_file = loadCaseFile(case_path);
   // The insertion surface exactly as the planner built it: U's ids index it.
   std::shared_ptr<const InsertionSurface> surface = options.surface;
-  if (!surface)
-    surface = loadInsertionSurface(case_file, options.environment);
+  if (!surface) {
+    std::string problem;
+    surface = loadInsertionSurface(case_file, options.environment, &problem);
+    if (!problem.empty())
+      inputs.cache_problems.push_back(problem);
+  }
   // U's triangle ids only mean something on the surface the planner saw: another
   // case, or another version's mesh, would colour the wrong wall.
   const json* environment = results.contains("environment") ? &results["environment"] : nullptr;
@@ -200,7 +208,7 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
   inputs.anatomy.airway_wall = std::shared_ptr<const TriangleMesh>(surface, &surface->mesh());
 
   if (options.load_volumes || options.build_meshes) {
-    CachedViewAnatomy views = loadViewAnatomy(case_file, options);
+    CachedViewAnatomy views = loadViewAnatomy(case_file, options, inputs.cache_problems);
     if (options.build_meshes) {
       inputs.anatomy.lung = share(std::move(views.lung_mesh));
       inputs.anatomy.vessels = share(std::move(views.vessel_mesh));

@@ -38,6 +38,8 @@ struct RenderInputs {
   render::AnatomyScene anatomy;
   std::vector<render::TargetScene> targets;
   double load_seconds = 0.0;
+  // Damaged environment cache entries met on the way (each rebuilt), for a warning.
+  std::vector<std::string> cache_problems;
 };
 
 // Throws bullseye::InputError naming `source` and the field for a malformed result,

@@ -93,11 +93,10 @@ json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
     targets.push_back({{"name", target.name}, {"views", views}});
   }
   ms["total"] = millisecondsSince(start) + ms["load"];
-  json index = {{"format", "bullseye-renders/1"},
-                {"size", {options.width, options.height}},
-                {"gl_renderer", context->info().renderer},
-                {"targets", targets},
-                {"milliseconds", ms}};
+  json index = {
+      {"format", "bullseye-renders/1"},          {"size", {options.width, options.height}},
+      {"gl_renderer", context->info().renderer}, {"targets", targets},
+      {"cache_problems", inputs.cache_problems}, {"milliseconds", ms}};
   writeFileAtomically(staged.dir() / "index.json", index.dump(2) + "\n");
   staged.commit();
   return index;

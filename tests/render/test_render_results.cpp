@@ -143,19 +143,28 @@ TEST(RenderResults, TheEnvironmentCacheGivesTheViewsTheSameAnatomy) {
   };
   {
     SCOPED_TRACE("miss");
-    expectSame(loadRenderInputs(plannedResults(), options));
+    const RenderInputs miss = loadRenderInputs(plannedResults(), options);
+    expectSame(miss);
+    EXPECT_TRUE(miss.cache_problems.empty());
   }
   const std::vector<fs::path> entries = viewsEntries();
   ASSERT_EQ(entries.size(), 1U);
   const std::string whole = testing::readBytes(entries[0]);
   {
     SCOPED_TRACE("hit");
-    expectSame(loadRenderInputs(plannedResults(), options));
+    const RenderInputs hit = loadRenderInputs(plannedResults(), options);
+    expectSame(hit);
+    EXPECT_TRUE(hit.cache_problems.empty());
   }
   testing::writeFile(entries[0], whole.substr(0, whole.size() / 2));
   {
     SCOPED_TRACE("damaged entry");
-    expectSame(loadRenderInputs(plannedResults(), options));
+    const RenderInputs rebuilt = loadRenderInputs(plannedResults(), options);
+    expectSame(rebuilt);
+    ASSERT_EQ(rebuilt.cache_problems.size(), 1U) << "a damaged entry is said, not hidden";
+    EXPECT_NE(rebuilt.cache_problems[0].find(entries[0].filename().string()), std::string::npos)
+        << rebuilt.cache_problems[0];
+    EXPECT_NE(rebuilt.cache_problems[0].find("rebuilt"), std::string::npos);
   }
   EXPECT_EQ(testing::readBytes(entries[0]), whole) << "the damaged entry is written anew";
 }
