@@ -104,7 +104,7 @@ RgbImage renderConvergence(const OffscreenContext& context, const TargetScene& t
 
   vtkAxis* x = chart->GetAxis(vtkAxis::BOTTOM);
   vtkAxis* y = chart->GetAxis(vtkAxis::LEFT);
-  x->SetTitle("time (s)");
+  x->SetTitle(options.x_title);
   y->SetTitle("best R (mm)");
   for (vtkAxis* axis : {x, y}) {
     styleText(axis->GetTitleProperties(), fontPx(height, 0.024), true);

@@ -70,6 +70,7 @@ RgbImage renderSlices(const OffscreenContext& context, const AnatomyScene& anato
 struct ChartViewOptions {
   std::string title = "Convergence: best robustness radius R";
   bool show_result = true;  // append the target's final R (or "no plan found") to the title
+  std::string x_title = "time (s)";
 };
 RgbImage renderConvergence(const OffscreenContext& context, const TargetScene& target,
                            const ChartViewOptions& options = {});

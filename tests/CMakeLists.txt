@@ -190,6 +190,18 @@ if(NOT BULLSEYE_CORE_ONLY)
             $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-environment-cache")
   set_tests_properties(cli_environment_cache PROPERTIES LABELS integration)
 
+  add_test(NAME cli_experiment_shards
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_experiment_shards.sh"
+            $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-experiment-shards")
+  set_tests_properties(cli_experiment_shards PROPERTIES LABELS integration)
+
+  # The cohort workflow needs snakemake (scripts/install-deps installs it); without it
+  # the test is registered and fails, so a missing tool is never a silent pass.
+  add_test(NAME workflow_cohort
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/workflow/cohort_workflow.sh"
+            $<TARGET_FILE:bullseye> "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}/test-output/workflow-cohort")
+  set_tests_properties(workflow_cohort PROPERTIES LABELS integration)
+
   # --- install tree: find_package(bullseye) from an outside project, the command from
   # any folder (tests/install/). Not under the sanitizers: the outside project is not.
   if(NOT BULLSEYE_SANITIZE)

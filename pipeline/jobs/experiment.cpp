@@ -64,6 +64,24 @@ std::vector<ExperimentVariant> parseExperimentVariants(const std::string& list) 
   return variants;
 }
 
+ExperimentShard parseExperimentShard(const std::string& text) {
+  const auto bad = [&]() -> ExperimentShard {
+    throw InputError("--shard: '" + text + "' is not K/N with 1 <= K <= N <= 10000 (e.g. 2/4)");
+  };
+  const auto slash = text.find('/');
+  const std::string k = text.substr(0, slash);
+  const std::string n = slash == std::string::npos ? "" : text.substr(slash + 1);
+  const auto digits = [](const std::string& d) {
+    return !d.empty() && d.size() <= 5 && d.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!digits(k) || !digits(n))
+    return bad();
+  ExperimentShard shard{std::stoi(k), std::stoi(n)};
+  if (shard.index < 1 || shard.index > shard.count || shard.count > 10000)
+    return bad();
+  return shard;
+}
+
 namespace {
 
 struct Job {
@@ -72,10 +90,13 @@ struct Job {
   int run = 0;
 };
 
-double bestAt(const json& history, double t) {
+// History points are [seconds, best R, iteration]; the best R at time `t`, or at
+// iteration `t` when `by_iteration`.
+double bestAt(const json& history, double t, bool by_iteration) {
   double best = 0.0;
   for (const auto& point : history) {
-    if (point[0].get<double>() <= t + 1e-12)
+    const double at = by_iteration ? point[2].get<double>() : point[0].get<double>();
+    if (at <= t + 1e-12)
       best = point[1].get<double>();
   }
   return best;
@@ -119,6 +140,21 @@ void requireRunnableOptions(const ExperimentOptions& options) {
     throw InputError("--runs must be at least 1");
   if (!(options.budget_s > 0.0))
     throw InputError("--budget must be positive");
+  if (options.max_iterations < 0)
+    throw InputError("--iterations must be at least 1");
+  if (options.shard.index < 1 || options.shard.index > options.shard.count)
+    throw InputError("--shard: " + std::to_string(options.shard.index) + "/" +
+                     std::to_string(options.shard.count) + " is not K/N with 1 <= K <= N");
+}
+
+bool byIteration(const ExperimentOptions& options) {
+  return options.max_iterations > 0;
+}
+
+// "10 s" or "5000 iterations": what each run was given.
+std::string runBudget(const ExperimentOptions& options, int digits) {
+  return byIteration(options) ? std::to_string(options.max_iterations) + " iterations"
+                              : fixed(options.budget_s, digits) + " s";
 }
 
 // The case's own targets, or random ones as in the paper.
@@ -148,6 +184,19 @@ std::vector<Job> everyJob(const ExperimentOptions& options, std::size_t target_c
   return jobs;
 }
 
+// Interleaved, so every shard gets a like share of each variant's (slow or fast) runs.
+int shardOf(std::size_t job, int shard_count) {
+  return static_cast<int>(job % static_cast<std::size_t>(shard_count)) + 1;
+}
+
+std::vector<Job> shardJobs(const std::vector<Job>& jobs, const ExperimentShard& shard) {
+  std::vector<Job> mine;
+  for (std::size_t j = 0; j < jobs.size(); ++j)
+    if (shardOf(j, shard.count) == shard.index)
+      mine.push_back(jobs[j]);
+  return mine;
+}
+
 // Where each run keeps its record: runs/<variant>__<target>__<run>.json, with the
 // target names made unique, safe file stems.
 struct RunFiles {
@@ -161,17 +210,20 @@ struct RunFiles {
   }
 };
 
+RunFiles runFiles(const fs::path& out, std::vector<std::string> variant_names,
+                  const std::vector<std::string>& target_names) {
+  return {out / "runs", std::move(variant_names), uniqueFileStems(target_names)};
+}
+
 RunFiles runFilesIn(const fs::path& out, const ExperimentOptions& options,
                     const std::vector<Target>& targets) {
-  RunFiles files;
-  files.dir = out / "runs";
+  std::vector<std::string> variant_names;
   for (const ExperimentVariant& variant : options.variants)
-    files.variant_names.push_back(variant.name);
+    variant_names.push_back(variant.name);
   std::vector<std::string> target_names;
   for (const Target& target : targets)
     target_names.push_back(target.name);
-  files.target_stems = uniqueFileStems(target_names);
-  return files;
+  return runFiles(out, std::move(variant_names), target_names);
 }
 
 // A run interrupted while its record was written leaves bullseye's own hidden
@@ -193,7 +245,9 @@ bool finishedEarlier(const fs::path& record_file, const ExperimentOptions& optio
     return false;
   try {
     const json r = readJsonFile(record_file);
-    return r.value("budget_s", -1.0) == options.budget_s && r.value("variant", "") == variant;
+    return r.value("budget_s", -1.0) == options.budget_s &&
+           r.value("max_iterations", 0L) == options.max_iterations &&
+           r.value("variant", "") == variant;
   } catch (const InputError&) {
     return false;  // a damaged file is redone
   }
@@ -230,16 +284,18 @@ PlanJobOptions variantOptions(const PlanJobOptions& case_options,
 TargetSearchResult searchOnce(const std::shared_ptr<const Environment>& env, const Target& target,
                               const PlanJobOptions& variant_options,
                               const std::shared_ptr<const std::vector<double>>& potential,
-                              std::uint64_t seed, double budget_s) {
+                              std::uint64_t seed, const ExperimentOptions& options) {
   PlanJobOptions o = variant_options;
-  o.budget_s = budget_s;
+  o.budget_s = options.budget_s;
   PlannerOptions planner_options = o.planner_options;
   planner_options.seed = seed;
   PlanningProblem problem{
       env, target.ras, o.evaluation.surface.max_insertion_angle_deg, {}, potential};
   auto planner = makePlanner(o.planner, problem, planner_options);
   auto evaluator = makeEvaluator(o, env, target.ras, planner_options);
-  return runAnytimeSearch(*planner, *evaluator, Termination::after(budget_s));
+  return runAnytimeSearch(*planner, *evaluator,
+                          byIteration(options) ? Termination::iterations(options.max_iterations)
+                                               : Termination::after(options.budget_s));
 }
 
 json bestStartClearanceOrNull(const Environment& env, const TargetSearchResult& result) {
@@ -249,18 +305,20 @@ json bestStartClearanceOrNull(const Environment& env, const TargetSearchResult& 
 }
 
 json runRecord(const Job& j, const ExperimentVariant& variant, const Target& target,
-               const PlanJobOptions& variant_options, std::uint64_t seed, double budget_s,
-               const TargetSearchResult& result, const Environment& env, double ceiling_mm) {
+               const PlanJobOptions& variant_options, std::uint64_t seed,
+               const ExperimentOptions& options, const TargetSearchResult& result,
+               const Environment& env, double ceiling_mm) {
   json history = json::array();
   for (const HistoryPoint& h : result.history)
-    history.push_back({h.seconds, h.best_radius_mm});
+    history.push_back({h.seconds, h.best_radius_mm, h.iteration});
   return {{"variant", variant.name},
           {"goal_sampling", toString(variant_options.planner_options.goal_sampling)},
           {"target", target.name},
           {"target_ras", toJson(target.ras)},
           {"run", j.run},
           {"seed", seed},
-          {"budget_s", budget_s},
+          {"budget_s", options.budget_s},
+          {"max_iterations", options.max_iterations},
           {"status", toString(result.status)},
           {"plans_found", result.plans_found},
           {"skipped_plans", result.statistics.skipped_plans},
@@ -303,7 +361,9 @@ void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& bui
   }
   // Shared by every run: the wall's potential and each target's ceiling.
   const std::shared_ptr<const std::vector<double>> potential =
-      potential_needed ? std::make_shared<const std::vector<double>>(wallPotential(*env)) : nullptr;
+      potential_needed
+          ? std::make_shared<const std::vector<double>>(wallPotential(*env, options.threads))
+          : nullptr;
   std::vector<double> ceilings(built.targets.size(), 0.0);
   parallelFor(ceilings.size(), options.threads, [&](std::size_t t) {
     ceilings[t] = targetCeiling(*env, built.targets[t].ras).ceiling_mm;
@@ -316,9 +376,9 @@ void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& bui
     const PlanJobOptions& o = variant_options[j.variant];
     const Target& target = built.targets[j.target];
     const std::uint64_t seed = runSeed(options.seed, j);
-    const TargetSearchResult result = searchOnce(env, target, o, potential, seed, options.budget_s);
+    const TargetSearchResult result = searchOnce(env, target, o, potential, seed, options);
     const json record =
-        runRecord(j, variant, target, o, seed, options.budget_s, result, *env, ceilings[j.target]);
+        runRecord(j, variant, target, o, seed, options, result, *env, ceilings[j.target]);
     writeFileAtomically(files.of(j), record.dump() + "\n");
     const std::size_t count = ++done;
     if (progress) {
@@ -334,14 +394,21 @@ void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& bui
 // One run's best R on the common time grid, as runs.csv rows.
 void appendRunCurve(std::ostream& runs_csv, const std::string& variant, int run, const json& record,
                     const ExperimentOptions& options) {
+  const bool by_iteration = byIteration(options);
   for (int k = 0; k < options.time_points; ++k) {
-    const double time = options.budget_s * k / std::max(1, options.time_points - 1);
+    const int last = std::max(1, options.time_points - 1);
+    const double time = options.budget_s * k / last;
+    const long iteration = options.max_iterations * k / last;
     // The last point is the run's result: a score may land just after the
     // budget (an evaluation finishing), and it still belongs to the run.
-    const double best = k + 1 == options.time_points ? record["best_radius_mm"].get<double>()
-                                                     : bestAt(record["history"], time);
+    const double best =
+        k + 1 == options.time_points
+            ? record["best_radius_mm"].get<double>()
+            : bestAt(record["history"], by_iteration ? static_cast<double>(iteration) : time,
+                     by_iteration);
     runs_csv << variant << ',' << record["target"].get<std::string>() << ',' << run << ','
-             << fixed(time, 3) << ',' << fixed(best, 4) << '\n';
+             << (by_iteration ? std::to_string(iteration) : fixed(time, 3)) << ',' << fixed(best, 4)
+             << '\n';
   }
 }
 
@@ -419,10 +486,10 @@ void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t
       << fixed(mean(s.over_ceiling), 4) << '\n';
 }
 
-std::string summaryTableHeader(double budget_s, double tolerance_mm) {
+std::string summaryTableHeader(const ExperimentOptions& options, double tolerance_mm) {
   std::ostringstream table;
-  table << "| variant | targets x runs | mean best R at " << fixed(budget_s, 0)
-        << " s (mm) | sd over targets (mm) | mean sd over runs (mm) | success | median first plan "
+  table << "| variant | targets x runs | mean best R at " << runBudget(options, 0)
+        << " (mm) | sd over targets (mm) | mean sd over runs (mm) | success | median first plan "
            "(s) | plans/s | clearance at the best start (mm) | airway width there (median, mm) | "
            "R >= "
         << fixed(tolerance_mm, 1) << " mm | mean R / ceiling |\n"
@@ -489,13 +556,15 @@ std::string summaryMarkdown(const std::string& case_id, std::size_t target_count
      << (options.random_targets > 0
              ? " (random, >= 1 mm from obstacles, seed " + std::to_string(options.target_seed) + ")"
              : " (the case's)")
-     << ", " << options.runs << " runs of " << fixed(options.budget_s, 1) << " s per variant, seed "
+     << ", " << options.runs << " runs of " << runBudget(options, 1) << " per variant, seed "
      << options.seed << ".\n\n"
-     << table
-     << "\nFunnel / sampling ratio of the mean best R:" << funnelSamplingRatios(mean_by_variant)
-     << "\n\nPotential / uniform goal sampling, ratio of the mean best R:"
-     << potentialUniformRatios(mean_by_variant)
-     << "\n\nThe paper (Fig. 7, 50 targets, 10 runs of 90 s, 20 threads): rrt-funnel 7.4 mm, "
+     << table;
+  // Each ratio where both of its variants ran.
+  if (const std::string ratios = funnelSamplingRatios(mean_by_variant); !ratios.empty())
+    md << "\nFunnel / sampling ratio of the mean best R:" << ratios << '\n';
+  if (const std::string ratios = potentialUniformRatios(mean_by_variant); !ratios.empty())
+    md << "\nPotential / uniform goal sampling, ratio of the mean best R:" << ratios << '\n';
+  md << "\nThe paper (Fig. 7, 50 targets, 10 runs of 90 s, 20 threads): rrt-funnel 7.4 mm, "
         "aorrt-funnel 4.6 mm, "
         "rrt-sampling 2.3 mm, aorrt-sampling 0.6 mm.\n";
   return md.str();
@@ -511,11 +580,12 @@ ExperimentSummaries summarizeRuns(const std::string& case_id, std::size_t target
                                   const ExperimentOptions& options, double tolerance_mm,
                                   const RunFiles& files) {
   std::ostringstream runs_csv;
-  runs_csv << "variant,target,run,time_s,best_r_mm\n";
+  runs_csv << "variant,target,run," << (byIteration(options) ? "iteration" : "time_s")
+           << ",best_r_mm\n";
   std::ostringstream summary_csv;
   summary_csv << kSummaryCsvHeader;
   std::ostringstream table;
-  table << summaryTableHeader(options.budget_s, tolerance_mm);
+  table << summaryTableHeader(options, tolerance_mm);
   std::map<std::string, double> mean_by_variant;
   for (std::size_t v = 0; v < options.variants.size(); ++v) {
     const std::string& name = options.variants[v].name;
@@ -535,7 +605,204 @@ void writeSummaries(const fs::path& out, const ExperimentSummaries& summaries) {
   writeFileAtomically(out / "summary.md", summaries.summary_md);
 }
 
+// What an experiment folder holds runs of: enough to summarise them without the
+// case (merge), and to tell whether two shards belong to one experiment.
+json experimentManifest(const std::string& case_id, const std::vector<Target>& targets,
+                        double tolerance_mm, const ExperimentOptions& options) {
+  json target_list = json::array();
+  for (const Target& target : targets)
+    target_list.push_back({{"name", target.name}, {"ras", toJson(target.ras)}});
+  json variants = json::array();
+  for (const ExperimentVariant& variant : options.variants)
+    variants.push_back(variant.name);
+  return {{"format", "bullseye-experiment"},
+          {"version", 1},
+          {"case_id", case_id},
+          {"targets", target_list},
+          {"placement_tolerance_mm", tolerance_mm},
+          {"random_targets", options.random_targets},
+          {"target_seed", options.target_seed},
+          {"runs", options.runs},
+          {"budget_s", options.budget_s},
+          {"max_iterations", options.max_iterations},
+          {"variants", variants},
+          {"seed", options.seed},
+          {"time_points", options.time_points},
+          {"shard", {{"index", options.shard.index}, {"count", options.shard.count}}}};
+}
+
+constexpr const char* kManifestName = "experiment.json";
+
+void writeExperimentManifest(const fs::path& out, const json& manifest) {
+  writeFileAtomically(out / kManifestName, manifest.dump(2) + "\n");
+}
+
+// A shard's experiment.json, checked for every key merge reads.
+json readShardManifest(const fs::path& dir) {
+  const fs::path file = dir / kManifestName;
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    throw InputError(file.string() + ": missing (not the folder of a bullseye experiment)");
+  json manifest = readJsonFile(file);
+  const auto has = [&](const char* key, json::value_t type) {
+    const auto it = manifest.find(key);
+    return it != manifest.end() && (it->type() == type ||
+                                    (type == json::value_t::number_integer &&
+                                     it->type() == json::value_t::number_unsigned) ||
+                                    (type == json::value_t::number_float && it->is_number()));
+  };
+  if (!manifest.is_object() || !has("format", json::value_t::string) ||
+      manifest["format"] != "bullseye-experiment" ||
+      !has("version", json::value_t::number_integer) || manifest["version"] != 1)
+    throw InputError(file.string() + ": format: not a version 1 bullseye experiment manifest");
+  const auto require = [&](const char* key, bool ok) {
+    if (!ok)
+      throw InputError(file.string() + ": " + key + ": missing, of the wrong type or out of range");
+  };
+  const auto integerIn = [&](const char* key, long long lo, long long hi) {
+    bool ok = false;
+    if (const auto it = manifest.find(key); it != manifest.end()) {
+      if (it->is_number_unsigned()) {
+        const std::uint64_t v = it->get<std::uint64_t>();
+        ok =
+            v <= static_cast<std::uint64_t>(hi) && (lo <= 0 || v >= static_cast<std::uint64_t>(lo));
+      } else if (it->is_number_integer()) {
+        const long long v = it->get<long long>();
+        ok = v >= lo && v <= hi;
+      }
+    }
+    require(key, ok);
+  };
+  require("case_id", has("case_id", json::value_t::string));
+  require("targets", has("targets", json::value_t::array));
+  for (const json& target : manifest["targets"])
+    require("targets", target.is_object() && target.contains("name") && target["name"].is_string());
+  for (const char* key : {"placement_tolerance_mm", "budget_s"})
+    require(key, has(key, json::value_t::number_float));
+  integerIn("random_targets", 0, 10000);
+  integerIn("runs", 1, 1000);
+  integerIn("max_iterations", 0, 1000000000000LL);
+  integerIn("time_points", 1, 100000);
+  for (const char* key : {"target_seed", "seed"})  // 64-bit seeds: any unsigned integer
+    require(key, manifest.contains(key) && manifest[key].is_number_unsigned());
+  require("variants", has("variants", json::value_t::array) && !manifest["variants"].empty());
+  for (const json& variant : manifest["variants"])
+    require("variants", variant.is_string());
+  const json* shard = has("shard", json::value_t::object) ? &manifest["shard"] : nullptr;
+  const auto shardField = [&](const char* key) {
+    return shard != nullptr && shard->contains(key) && (*shard)[key].is_number_integer()
+               ? (*shard)[key].get<long long>()
+               : 0LL;
+  };
+  require("shard", shardField("index") >= 1 && shardField("index") <= shardField("count") &&
+                       shardField("count") <= 10000);
+  return manifest;
+}
+
+ExperimentOptions optionsFromManifest(const json& manifest) {
+  ExperimentOptions options;
+  options.random_targets = manifest["random_targets"].get<int>();
+  options.target_seed = manifest["target_seed"].get<std::uint64_t>();
+  options.runs = manifest["runs"].get<int>();
+  options.budget_s = manifest["budget_s"].get<double>();
+  options.max_iterations = manifest["max_iterations"].get<long>();
+  std::string variants;
+  for (const json& name : manifest["variants"])
+    variants += (variants.empty() ? "" : ",") + name.get<std::string>();
+  options.variants = parseExperimentVariants(variants);
+  options.seed = manifest["seed"].get<std::uint64_t>();
+  options.time_points = manifest["time_points"].get<int>();
+  return options;
+}
+
+RunFiles runFilesFromManifest(const fs::path& dir, const json& manifest) {
+  std::vector<std::string> variant_names;
+  for (const json& name : manifest["variants"])
+    variant_names.push_back(name.get<std::string>());
+  std::vector<std::string> target_names;
+  for (const json& target : manifest["targets"])
+    target_names.push_back(target["name"].get<std::string>());
+  return runFiles(dir, std::move(variant_names), target_names);
+}
+
+// The first key in which `other` differs from `first`, shard index aside; "" when none.
+std::string firstDifference(const json& first, const json& other) {
+  for (const auto& [key, value] : first.items()) {
+    if (key == "shard") {
+      if (!other.contains(key) || other[key].value("count", 0) != value.value("count", 0))
+        return "shard count";
+    } else if (!other.contains(key) || other[key] != value) {
+      return key;
+    }
+  }
+  for (const auto& [key, value] : other.items())
+    if (!first.contains(key))
+      return key;
+  return "";
+}
+
 }  // namespace
+
+std::size_t mergeExperiments(const std::vector<fs::path>& shards, const fs::path& out) {
+  if (shards.empty())
+    throw InputError("experiment merge: no shard folder given");
+  std::vector<json> manifests;
+  for (const fs::path& dir : shards)
+    manifests.push_back(readShardManifest(dir));
+  const json& first = manifests.front();
+  const int count = first["shard"]["count"].get<int>();
+  std::vector<int> owner(static_cast<std::size_t>(count) + 1, -1);
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    const fs::path file = shards[i] / kManifestName;
+    const std::string differs = firstDifference(first, manifests[i]);
+    if (!differs.empty()) {
+      throw InputError(file.string() + ": " + differs + " differs from " +
+                       (shards.front() / kManifestName).string() +
+                       " (shards of one experiment only)");
+    }
+    const int index = manifests[i]["shard"]["index"].get<int>();
+    int& slot = owner[static_cast<std::size_t>(index)];
+    if (slot >= 0) {
+      throw InputError(file.string() + ": shard " + std::to_string(index) + "/" +
+                       std::to_string(count) + " is given twice (also " +
+                       shards[static_cast<std::size_t>(slot)].string() + ")");
+    }
+    slot = static_cast<int>(i);
+  }
+  for (int k = 1; k <= count; ++k) {
+    if (owner[static_cast<std::size_t>(k)] < 0)
+      throw InputError("experiment merge: shard " + std::to_string(k) + "/" +
+                       std::to_string(count) + " is missing");
+  }
+  ExperimentOptions options = optionsFromManifest(first);
+  const std::size_t target_count = first["targets"].size();
+  const RunFiles merged = runFilesFromManifest(out, first);
+  std::vector<RunFiles> sources;
+  for (std::size_t i = 0; i < shards.size(); ++i)
+    sources.push_back(runFilesFromManifest(shards[i], manifests[i]));
+  const std::vector<Job> jobs = everyJob(options, target_count);
+  std::vector<fs::path> records;  // every one checked before anything is written
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    const int shard = shardOf(j, count);
+    const RunFiles& from =
+        sources[static_cast<std::size_t>(owner[static_cast<std::size_t>(shard)])];
+    records.push_back(from.of(jobs[j]));
+    if (!finishedEarlier(records.back(), options, options.variants[jobs[j].variant].name)) {
+      throw InputError(records.back().string() + ": missing or not a finished run of shard " +
+                       std::to_string(shard) + "/" + std::to_string(count) +
+                       " (run that shard again: it resumes)");
+    }
+  }
+  fs::create_directories(merged.dir);
+  for (std::size_t j = 0; j < jobs.size(); ++j)
+    writeFileAtomically(merged.of(jobs[j]), readJsonFile(records[j]).dump() + "\n");
+  json manifest = first;
+  manifest["shard"] = {{"index", 1}, {"count", 1}};
+  writeExperimentManifest(out, manifest);
+  writeSummaries(out, summarizeRuns(first["case_id"].get<std::string>(), target_count, options,
+                                    first["placement_tolerance_mm"].get<double>(), merged));
+  return jobs.size();
+}
 
 std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& options,
                           const fs::path& out, const ExperimentProgress& progress) {
@@ -545,13 +812,25 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
   fs::create_directories(out / "runs");
   const RunFiles files = runFilesIn(out, options, built.targets);
   removePartialRecords(files.dir);
-  const std::vector<Job> pending =
-      pendingJobs(everyJob(options, built.targets.size()), files, options);
+  writeExperimentManifest(
+      out, experimentManifest(c.case_id, built.targets, c.report.placement_tolerance_mm, options));
+  const std::vector<Job> pending = pendingJobs(
+      shardJobs(everyJob(options, built.targets.size()), options.shard), files, options);
   // The planning settings come from the case as given: only its targets are replaced.
   runPendingJobs(pending, built, planJobOptionsFromCase(case_file), options, files, progress);
-  writeSummaries(out, summarizeRuns(c.case_id, built.targets.size(), options,
-                                    c.report.placement_tolerance_mm, files));
+  if (options.shard.count == 1) {
+    writeSummaries(out, summarizeRuns(c.case_id, built.targets.size(), options,
+                                      c.report.placement_tolerance_mm, files));
+  }
   return pending.size();
+}
+
+bool experimentGridIsIterations(const fs::path& out) {
+  std::ifstream in(out / "runs.csv");
+  std::string header;
+  if (!in || !std::getline(in, header))
+    throw InputError((out / "runs.csv").string() + ": cannot open");
+  return header == "variant,target,run,iteration,best_r_mm";
 }
 
 std::vector<VariantCurve> readExperimentCurves(const fs::path& out) {
@@ -563,7 +842,7 @@ std::vector<VariantCurve> readExperimentCurves(const fs::path& out) {
   // variant -> time -> values
   std::map<std::string, std::map<double, std::vector<double>>> data;
   std::vector<std::string> order;
-  while (std::getline(in, line)) {
+  for (long number = 2; std::getline(in, line); ++number) {
     std::stringstream row(line);
     std::string variant, target, run, time, r;
     std::getline(row, variant, ',');
@@ -571,9 +850,18 @@ std::vector<VariantCurve> readExperimentCurves(const fs::path& out) {
     std::getline(row, run, ',');
     std::getline(row, time, ',');
     std::getline(row, r, ',');
+    double at = 0.0;
+    double value = 0.0;
+    try {
+      at = std::stod(time);
+      value = std::stod(r);
+    } catch (const std::exception&) {
+      throw InputError((out / "runs.csv").string() + ": line " + std::to_string(number) +
+                       ": expected variant,target,run,time,R with numbers");
+    }
     if (data.count(variant) == 0)
       order.push_back(variant);
-    data[variant][std::stod(time)].push_back(std::stod(r));
+    data[variant][at].push_back(value);
   }
   std::vector<VariantCurve> curves;
   for (const std::string& variant : order) {

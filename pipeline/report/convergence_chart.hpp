@@ -17,6 +17,6 @@ struct ConvergenceSeries {
 // Throws render::RenderError when no OpenGL context can be made, OutputError when
 // the file cannot be written.
 void writeConvergenceChart(const std::vector<ConvergenceSeries>& series, const std::string& title,
-                           const std::filesystem::path& png);
+                           const std::string& x_title, const std::filesystem::path& png);
 
 }  // namespace bullseye::pipeline

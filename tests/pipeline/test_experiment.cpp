@@ -33,10 +33,15 @@ std::vector<std::vector<std::string>> readCsv(const fs::path& file) {
   return rows;
 }
 
+// The default phantom, written into `dir`, as a case.
+CaseFile phantomCaseIn(const testing::TempDir& dir) {
+  writePhantom(generatePhantom({}), dir / "phantom", PhantomOptions{});
+  return loadCaseFile(dir.path() / "phantom" / "case.yaml");
+}
+
 TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
   testing::TempDir dir("experiment");
-  writePhantom(generatePhantom({}), dir / "phantom", PhantomOptions{});
-  const CaseFile c = loadCaseFile(dir.path() / "phantom" / "case.yaml");
+  const CaseFile c = phantomCaseIn(dir);
   ExperimentOptions options;
   options.random_targets = 3;
   options.runs = 2;
@@ -174,6 +179,83 @@ TEST(Experiment, AVariantMayNameItsGoalSampling) {
   EXPECT_EQ(variants[1].name, "ao-rrt-funnel-potential");
   EXPECT_EQ(variants[2].evaluator, EvaluatorKind::Sampling);
   EXPECT_EQ(variants[2].goal_sampling, GoalSampling::Uniform);
+}
+
+// Issue 17: the K-th of N parts of the grid, each in its own folder, merged, are the
+// unsharded experiment; with an iteration limit runs.csv is the same byte for byte.
+TEST(Experiment, ShardsMergedAreTheUnshardedExperimentByteForByte) {
+  testing::TempDir dir("experiment-shards");
+  const CaseFile c = phantomCaseIn(dir);
+  ExperimentOptions options;
+  options.random_targets = 2;
+  options.runs = 2;
+  options.max_iterations = 1500;
+  options.time_points = 4;
+  options.variants = parseExperimentVariants("rrt-funnel,aorrt-funnel-potential");
+  const fs::path whole = dir / "whole";
+  EXPECT_EQ(runExperiment(c, options, whole), 8U);
+
+  std::vector<fs::path> shards;
+  std::size_t ran = 0;
+  for (int k = 1; k <= 3; ++k) {
+    ExperimentOptions part = options;
+    part.shard = {k, 3};
+    shards.push_back(dir / ("shard-" + std::to_string(k)));
+    ran += runExperiment(c, part, shards.back());
+    EXPECT_TRUE(fs::exists(shards.back() / "experiment.json"));
+    EXPECT_FALSE(fs::exists(shards.back() / "runs.csv")) << "a shard summarises nothing";
+  }
+  EXPECT_EQ(ran, 8U) << "the shards are disjoint and cover the grid";
+
+  const fs::path merged = dir / "merged";
+  EXPECT_EQ(mergeExperiments({shards[2], shards[0], shards[1]}, merged), 8U);
+  const std::string runs_csv = testing::readBytes(whole / "runs.csv");
+  EXPECT_EQ(runs_csv.substr(0, runs_csv.find('\n')), "variant,target,run,iteration,best_r_mm");
+  EXPECT_NE(runs_csv.find(",1500,"), std::string::npos) << "the grid ends at the limit";
+  EXPECT_EQ(testing::readBytes(merged / "runs.csv"), runs_csv);
+  EXPECT_EQ(testing::readBytes(merged / "experiment.json"), testing::readBytes(whole / "experiment.json"));
+  // summary.csv differs only where time is measured (first plan, plans per second).
+  const auto a = readCsv(whole / "summary.csv");
+  const auto b = readCsv(merged / "summary.csv");
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t col : {0U, 1U, 2U, 3U, 4U, 5U, 6U, 9U, 10U, 11U, 12U})
+      EXPECT_EQ(a[i][col], b[i][col]) << "row " << i << " column " << col;
+  EXPECT_NE(testing::readBytes(merged / "summary.md").find("runs of 1500 iterations"), std::string::npos);
+  // The merged folder is an ordinary experiment: running it again has nothing to do.
+  EXPECT_EQ(runExperiment(c, options, merged), 0U);
+
+  testing::expectInputError(
+      [&] {
+        mergeExperiments({shards[0], shards[1]}, dir / "m1");
+      },
+      {"shard 3/3 is missing"});
+  testing::expectInputError(
+      [&] {
+        mergeExperiments({shards[0], shards[1], shards[2], shards[1]}, dir / "m2");
+      },
+      {"shard-2", "shard 2/3 is given twice"});
+  ExperimentOptions other = options;
+  other.runs = 1;
+  other.shard = {3, 3};
+  runExperiment(c, other, dir / "other");
+  testing::expectInputError(
+      [&] {
+        mergeExperiments({shards[0], shards[1], dir / "other"}, dir / "m3");
+      },
+      {"other", "experiment.json: runs differs from", "shards of one experiment only"});
+  testing::expectInputError([&] { mergeExperiments({dir / "phantom"}, dir / "m4"); },
+                            {"phantom", "experiment.json: missing"});
+  fs::remove(fs::directory_iterator(shards[1] / "runs")->path());
+  testing::expectInputError([&] { mergeExperiments(shards, dir / "m5"); },
+                            {"shard-2", "not a finished run of shard 2/3", "resumes"});
+}
+
+TEST(Experiment, ABadShardIsAnInputError) {
+  EXPECT_EQ(parseExperimentShard("2/4").index, 2);
+  EXPECT_EQ(parseExperimentShard("2/4").count, 4);
+  for (const char* bad : {"0/2", "3/2", "2", "a/b", "1/0", "1/20000", "-1/2", "1/2/3"})
+    testing::expectInputError([&] { parseExperimentShard(bad); }, {"--shard", bad});
 }
 
 }  // namespace

@@ -1,0 +1,83 @@
+#!/bin/sh
+# The cohort workflow (workflow/Snakefile, issue 17) on a two-case phantom cohort:
+# snakemake --cores 2 makes every output, the cohort summary agrees with the
+# per-case summaries, the index links each report, a lost shard is redone alone,
+# and a dry run with the Slurm profile lists the expected jobs.
+# Usage: cohort_workflow.sh BULLSEYE SOURCE_DIR WORK
+set -u
+bullseye="$1"
+source_dir="$2"
+work="$3"
+fail() { echo "cohort_workflow: $*" >&2; exit 1; }
+command -v snakemake > /dev/null || fail "snakemake is not installed (scripts/install-deps)"
+rm -rf "$work"
+mkdir -p "$work"
+cd "$work" || exit 1
+for n in 1 2; do
+  "$bullseye" phantom --out "phantom-$n" --seed "$((n + 3))" --no-dicom > /dev/null || fail "phantom $n"
+  sed -i "s/^case_id: .*/case_id: phantom-$n/" "phantom-$n/case.yaml"
+done
+cat > config.yaml <<CONFIG
+bullseye: $bullseye
+out: cohort-out
+cases: [$work/phantom-1/case.yaml, $work/phantom-2/case.yaml]
+plan: {budget_s: 1, threads: 1}
+experiment: {targets: 2, runs: 2, budget_s: 1, iterations: 400, variants: "rrt-funnel,rrt-funnel-potential", shards: 2, threads: 1}
+CONFIG
+flow() { snakemake -s "$source_dir/workflow/Snakefile" --configfile config.yaml --directory "$work" "$@"; }
+flow --cores 2 > run.log 2>&1 || fail "snakemake: $(tail -20 run.log)"
+
+out=cohort-out
+for case in phantom-1 phantom-2; do
+  for f in plan/report.html plan/results.json experiment/shard-1/experiment.json \
+    experiment/shard-2/experiment.json experiment/merged/runs.csv experiment/merged/summary.csv; do
+    [ -s "$out/cases/$case/$f" ] || fail "$out/cases/$case/$f missing"
+  done
+done
+for f in summary.csv summary.md index.html runs.csv convergence.png; do
+  [ -s "$out/cohort/$f" ] || fail "$out/cohort/$f missing"
+done
+grep -q "Research use only" "$out/cohort/index.html" || fail "index.html lacks 'Research use only'"
+for case in phantom-1 phantom-2; do
+  grep -q "href=\"../cases/$case/plan/report.html\"" "$out/cohort/index.html" ||
+    fail "index.html does not link $case's report"
+done
+# The cohort's mean R is the target-weighted mean of the cases' (4 targets of 2 cases).
+python3 - "$out/cohort/summary.csv" <<'CHECK' || fail "cohort summary disagrees with the cases'"
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+header = rows[0]
+mean, targets = header.index("mean_best_r_mm"), header.index("targets")
+for variant in {r[1] for r in rows[1:]}:
+    cases = [r for r in rows[1:] if r[1] == variant and r[0] != "cohort"]
+    cohort = [r for r in rows[1:] if r[1] == variant and r[0] == "cohort"]
+    assert len(cases) == 2 and len(cohort) == 1, (variant, rows)
+    weighted = sum(float(r[mean]) * int(r[targets]) for r in cases) / sum(int(r[targets]) for r in cases)
+    assert abs(weighted - float(cohort[0][mean])) < 1e-3, (variant, weighted, cohort)
+    assert int(cohort[0][targets]) == 4, cohort
+CHECK
+lines=$(($(wc -l < "$out/cohort/runs.csv") - 1))
+[ "$lines" -eq $((2 * 2 * 2 * 2 * 21)) ] || fail "cohort runs.csv has $lines rows"
+
+# Resumable: with everything done nothing runs. A run stopped before one shard (and
+# what needs it) had finished does that shard, its merge and the cohort, nothing else.
+flow --cores 2 -n > dry.log 2>&1 || fail "dry run: $(tail -5 dry.log)"
+grep -q "Nothing to be done" dry.log || fail "a finished cohort has work left: $(tail -5 dry.log)"
+rm -rf "$out/cases/phantom-2/experiment/shard-1" "$out/cases/phantom-2/experiment/merged" \
+  "$out/cohort"
+flow --cores 2 -n > dry.log 2>&1 || fail "dry run: $(tail -5 dry.log)"
+for rule in experiment_shard merge cohort; do
+  grep -Eq "^$rule +1 " dry.log || fail "after a stop, $rule is not run once: $(cat dry.log)"
+done
+grep -Eq "^plan " dry.log && fail "a stop before the last shard reruns the plans"
+grep -Eq "^total +4 " dry.log || fail "after a stop: $(cat dry.log)"
+flow --cores 2 > run.log 2>&1 || fail "resume: $(tail -20 run.log)"
+[ -s "$out/cohort/index.html" ] || fail "the resumed run made no index.html"
+
+# The Slurm profile: a dry run from scratch lists every job with its resources.
+flow -n --profile "$source_dir/workflow/profiles/slurm" --forceall > slurm.log 2>&1 ||
+  fail "slurm dry run: $(tail -10 slurm.log)"
+for expect in "plan +2 " "experiment_shard +4 " "merge +2 " "cohort +1 " "total +10 "; do
+  grep -Eq "^$expect" slurm.log || fail "slurm dry run lacks '$expect': $(cat slurm.log)"
+done
+exit 0
