@@ -177,7 +177,6 @@ std::optional<BackwardForest::Candidate> BackwardForest::nearest(const Eigen::Ve
                                                                  const Metric& metric) const {
   const double min_radius = environment().needle.min_radius_mm;
   const double max_length = maxLength();
-  SteeringArc best_arc;
   const NodeIndex::Nearest found = index_.nearest(
       point,
       [&](int id) {
