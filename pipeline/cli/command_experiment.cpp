@@ -192,9 +192,12 @@ void addExperimentCommand(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingDirectory);
   chart->callback([chart_dir] {
-    writeConvergencePlot(*chart_dir);
-    std::cout << "Wrote " << (std::filesystem::path(*chart_dir) / "convergence.png").string()
-              << '\n';
+    // Like experiment and merge: no OpenGL is a warning, the numbers stand without it.
+    writeConvergencePlotOrWarn(*chart_dir);
+    const std::filesystem::path png = std::filesystem::path(*chart_dir) / "convergence.png";
+    std::error_code ec;
+    if (std::filesystem::exists(png, ec))
+      std::cout << "Wrote " << png.string() << '\n';
   });
   cmd->callback([o, merge, chart] {
     if (merge->parsed() || chart->parsed())

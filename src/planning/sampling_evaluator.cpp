@@ -58,6 +58,9 @@ RobustnessEvaluator::Score SamplingEvaluator::score(const Plan& plan, double ela
                           nullptr};
   PlannerOptions options = planner_options_;
   options.goal_bias = options_.goal_bias;
+  // The baseline re-plans to every eligible triangle alike, as the paper's does;
+  // potential sampling would skip low wall and recompute the whole wall per plan.
+  options.goal_sampling = GoalSampling::Uniform;
   options.seed = Random::derive(planner_options_.seed, ++evaluations_);
   const auto planner = makePlanner(kind_, problem, options);
 
