@@ -104,6 +104,27 @@ fs::path takeLock(const fs::path& destination) {
   throw std::runtime_error("cannot take the lock beside " + destination.string());
 }
 
+// A run killed outright (SIGKILL, power loss) leaves its staging folder
+// .NAME.partial-PID behind. Whoever holds the lock is the only one staging NAME, so
+// every other folder of that exact pattern is a dead run's and is removed.
+void removeDeadStagings(const fs::path& destination, const fs::path& own_staging) {
+  const fs::path parent = destination.has_parent_path() ? destination.parent_path() : fs::path(".");
+  const std::string prefix = "." + destination.filename().string() + ".partial-";
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(parent, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        entry.path() == own_staging)
+      continue;
+    const std::string pid = name.substr(prefix.size());
+    if (!std::all_of(pid.begin(), pid.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      continue;
+    std::error_code ignore;
+    if (entry.is_directory(ignore) && !entry.is_symlink(ignore))
+      fs::remove_all(entry.path(), ignore);
+  }
+}
+
 }  // namespace
 
 namespace {
@@ -269,6 +290,7 @@ StagedOutput::StagedOutput(fs::path destination, std::string command, bool force
   registerForCleanup(lock_);
   staging_ = hiddenSibling(destination_, "partial");
   fs::remove_all(staging_, ec);
+  removeDeadStagings(destination_, staging_);
   registerForCleanup(staging_);
   fs::create_directories(staging_, ec);
   if (ec) {

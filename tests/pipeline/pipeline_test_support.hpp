@@ -64,18 +64,21 @@ inline std::filesystem::path medradCase(int patient) {
          ("medrad-patient" + std::to_string(patient) + ".yaml");
 }
 
-// Runs `f`, expects an InputError whose message contains every `parts`.
+// Runs `f`, expects an InputError whose message contains every `parts`. A failure
+// is reported at the caller's line (GCC and Clang builtins).
 template <typename F>
-void expectInputError(F&& f, std::initializer_list<std::string> parts) {
+void expectInputError(F&& f, std::initializer_list<std::string> parts,
+                      const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
   try {
     f();
-    ADD_FAILURE() << "no InputError thrown";
+    ADD_FAILURE_AT(file, line) << "no InputError thrown";
   } catch (const InputError& e) {
     const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "message is not one line: " << message;
+    if (message.find('\n') != std::string::npos)
+      ADD_FAILURE_AT(file, line) << "message is not one line: " << message;
     for (const auto& part : parts) {
-      EXPECT_NE(message.find(part), std::string::npos)
-          << "'" << part << "' missing from: " << message;
+      if (message.find(part) == std::string::npos)
+        ADD_FAILURE_AT(file, line) << "'" << part << "' missing from: " << message;
     }
   }
 }

@@ -100,5 +100,26 @@ TEST(StagedOutput, ASecondWriterIsRefusedWhileTheFirstHoldsTheLock) {
                    {out.string(), "another bullseye run (pid"});
 }
 
+TEST(StagedOutput, AKilledRunsLockAndStagingAreClearedByTheNextRun) {
+  TempDir dir("staged-killed");
+  const fs::path out = dir / "out";
+  // What a SIGKILLed run leaves: its lock and its half-written staging folder,
+  // under a pid that no longer runs (beyond pid_max).
+  const std::string dead_pid = "4194305";
+  writeFile(dir / ".out.lock", dead_pid + "\n");
+  fs::create_directories(dir / (".out.partial-" + dead_pid) / "renders");
+  writeFile(dir / (".out.partial-" + dead_pid) / "results.json", "{\"format\": \"bullseye-r");
+  // Not bullseye's staging pattern: kept.
+  fs::create_directories(dir / ".out.partial-notes");
+  writeFile(dir / "out.partial-1", "mine");
+  {
+    StagedOutput staged(out, "test");
+    writeFileAtomically(staged.dir() / "a.txt", "one");
+    staged.commit();
+  }
+  EXPECT_EQ(listing(dir.path()),
+            (std::vector<std::string>{".out.partial-notes", "out", "out.partial-1"}));
+}
+
 }  // namespace
 }  // namespace bullseye::pipeline
