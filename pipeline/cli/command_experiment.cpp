@@ -114,9 +114,11 @@ void runExperimentCommand(const ExperimentCommandOptions& o) {
             << (options.shard.count > 1 ? " (shard " + o.shard + ")" : std::string())
             << " (finished runs found there are kept) ...\n";
   const std::size_t ran = pipeline::runExperiment(
-      case_file, options, out, [](std::size_t done, std::size_t total, const std::string& label) {
+      case_file, options, out,
+      [](std::size_t done, std::size_t total, const std::string& label) {
         std::cerr << "  [" << done << "/" << total << "] " << label << '\n';
-      });
+      },
+      [](const std::string& message) { std::cerr << "note: " << message << '\n'; });
   finishExperimentFolder(out, std::move(written));
   if (options.shard.count > 1) {
     std::cout << "Ran " << ran << " runs of shard " << o.shard
@@ -167,8 +169,9 @@ void addExperimentCommand(CLI::App& app) {
                   "rrt-funnel-potential")
       ->capture_default_str();
   cmd->add_option("--iterations", o->iterations,
-                  "Iterations per run instead of --budget: every run, and runs.csv, is then the "
-                  "same on every machine")
+                  "Iterations per run instead of --budget: every funnel run, and runs.csv, is "
+                  "then the same on every machine (the sampling evaluation keeps its wall-clock "
+                  "patience)")
       ->check(CLI::Range(1LL, 1000000000000LL));
   cmd->add_option("--shard", o->shard,
                   "Run only the K-th of N disjoint parts of the (variant, target, run) grid, K/N")

@@ -517,6 +517,7 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
   if (!options.cache_dir.empty() && options.clearance == ClearanceKind::DistanceField) {
     cache.emplace(options.cache_dir, options.cache_max_bytes);
     key = timeStage(stages, "cache key", [&] { return anatomyCacheKey(c, options); });
+    out.anatomy_key = key;
     out.cache.entry = cache->entryPath(key);
     std::optional<CachedAnatomy> anatomy =
         timeStage(stages, "cache read", [&] { return cache->load(key, &out.cache.note); });

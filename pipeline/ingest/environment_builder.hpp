@@ -100,6 +100,7 @@ struct BuiltEnvironment {
   std::vector<StageRecord> stages;
   double total_seconds = 0.0;
   EnvironmentCacheUse cache;
+  std::string anatomy_key;  // anatomyCacheKey, when the cache was used ("" otherwise)
 };
 
 BuiltEnvironment buildEnvironment(const CaseFile& case_file,

@@ -21,8 +21,10 @@
 #include "formats/plan_json.hpp"
 #include "formats/staged_output.hpp"
 #include "geometry/random.hpp"
+#include "ingest/environment_cache.hpp"
 #include "parallel_for.hpp"
 #include "report/render_results.hpp"
+#include "sha256.hpp"
 
 namespace bullseye::pipeline {
 
@@ -237,36 +239,132 @@ void removePartialRecords(const fs::path& runs_dir) {
   }
 }
 
-// A kept record must come from the same budget and variant, or resuming would mix
-// runs that are not comparable.
-bool finishedEarlier(const fs::path& record_file, const ExperimentOptions& options,
-                     const std::string& variant) {
-  if (!fs::exists(record_file))
-    return false;
-  try {
-    const json r = readJsonFile(record_file);
-    return r.value("budget_s", -1.0) == options.budget_s &&
-           r.value("max_iterations", 0L) == options.max_iterations &&
-           r.value("variant", "") == variant;
-  } catch (const InputError&) {
-    return false;  // a damaged file is redone
-  }
-}
+// What one run's record must be to stand for job j of this experiment.
+struct ExpectedRecord {
+  std::string variant;
+  std::string target;
+  json target_ras;
+  std::uint64_t seed = 0;
+  std::string setup_key;
+};
 
-std::vector<Job> pendingJobs(const std::vector<Job>& jobs, const RunFiles& files,
-                             const ExperimentOptions& options) {
-  std::vector<Job> pending;
-  for (const Job& j : jobs) {
-    if (!finishedEarlier(files.of(j), options, options.variants[j.variant].name))
-      pending.push_back(j);
+// Why the record in `file` cannot stand for its run, "" when it can: missing,
+// damaged (every field the summaries read is checked, so a bad record is named
+// here and never fails later), or made by another setup, seed or target.
+std::string recordProblem(const fs::path& file, const ExpectedRecord& expected) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    return "missing";
+  json r;
+  try {
+    r = readJsonFile(file);
+  } catch (const InputError& e) {
+    return std::string("damaged (") + e.what() + ")";
   }
-  return pending;
+  if (!r.is_object())
+    return "damaged (not a JSON object)";
+  const auto damaged = [](const std::string& key, const char* what) {
+    return "damaged (" + key + ": " + what + ")";
+  };
+  for (const char* key : {"variant", "target", "setup_key"})
+    if (!r.contains(key) || !r[key].is_string())
+      return damaged(key, "missing or not a string");
+  for (const char* key : {"best_radius_mm", "seconds", "budget_s"})
+    if (!r.contains(key) || !r[key].is_number())
+      return damaged(key, "missing or not a number");
+  for (const char* key : {"plans_found", "max_iterations"})
+    if (!r.contains(key) || !r[key].is_number_integer())
+      return damaged(key, "missing or not an integer");
+  if (!r.contains("seed") || !r["seed"].is_number_unsigned())
+    return damaged("seed", "missing or not an unsigned integer");
+  if (!r.contains("first_plan_seconds") ||
+      !(r["first_plan_seconds"].is_number() || r["first_plan_seconds"].is_null()))
+    return damaged("first_plan_seconds", "missing or neither a number nor null");
+  if (r.contains("ceiling_mm") && !r["ceiling_mm"].is_number())
+    return damaged("ceiling_mm", "not a number");
+  if (!r.contains("history") || !r["history"].is_array())
+    return damaged("history", "missing or not an array");
+  for (const json& point : r["history"]) {
+    if (!point.is_array() || point.size() != 3 ||
+        !std::all_of(point.begin(), point.end(), [](const json& x) { return x.is_number(); }))
+      return damaged("history", "a point is not [seconds, R, iteration]");
+  }
+  if (r["setup_key"] != expected.setup_key)
+    return "made with another setup (anatomy, bullseye build, needle, margin, planning "
+           "options, budget or iterations)";
+  if (r["variant"] != expected.variant || r["target"] != expected.target ||
+      r.value("target_ras", json(nullptr)) != expected.target_ras ||
+      r["seed"].get<std::uint64_t>() != expected.seed)
+    return "of another variant, target, target position or seed";
+  return "";
 }
 
 // The same stream for every variant of a target and run: common random numbers.
 std::uint64_t runSeed(std::uint64_t experiment_seed, const Job& j) {
   return Random::derive(Random::derive(experiment_seed, j.target),
                         static_cast<std::uint64_t>(j.run));
+}
+
+// Job j's expected record, from the names and positions of the experiment's targets.
+ExpectedRecord expectedRecord(const Job& j, const ExperimentOptions& options,
+                              const std::vector<std::string>& target_names,
+                              const std::vector<json>& target_ras, const std::string& setup_key) {
+  return {options.variants[j.variant].name, target_names[j.target], target_ras[j.target],
+          runSeed(options.seed, j), setup_key};
+}
+
+struct PendingJobs {
+  std::vector<Job> jobs;
+  std::size_t of_another_setup = 0;  // records there that were made otherwise
+};
+
+PendingJobs pendingJobs(const std::vector<Job>& jobs, const RunFiles& files,
+                        const ExperimentOptions& options, const std::vector<Target>& targets,
+                        const std::string& setup_key) {
+  std::vector<std::string> names;
+  std::vector<json> positions;
+  for (const Target& target : targets) {
+    names.push_back(target.name);
+    positions.push_back(toJson(target.ras));
+  }
+  PendingJobs pending;
+  for (const Job& j : jobs) {
+    const std::string problem =
+        recordProblem(files.of(j), expectedRecord(j, options, names, positions, setup_key));
+    if (problem.empty())
+      continue;
+    pending.jobs.push_back(j);
+    if (problem.rfind("made with", 0) == 0 || problem.rfind("of another", 0) == 0)
+      ++pending.of_another_setup;
+  }
+  return pending;
+}
+
+// What a run's result depends on besides its variant, target and seed: the anatomy
+// (every input byte and bullseye's build, as the environment cache keys it), the
+// needle, the safety margin, the case's planning options and the run's budget.
+// Records and manifests carry its digest, so that a resume or a merge never mixes
+// runs that are not comparable.
+json experimentSetup(const CaseFile& case_file, const std::string& anatomy_key,
+                     const ExperimentOptions& options) {
+  json planning = planOptionsJson(planJobOptionsFromCase(case_file));
+  for (const char* per_run : {"budget_s", "iterations", "seed", "threads"})
+    planning.erase(per_run);  // the experiment's own, or irrelevant to the result
+  return {{"anatomy_key", anatomy_key},
+          {"needle",
+           {{"r_min_mm", case_file.needle.min_radius_mm},
+            {"max_length_mm", case_file.needle.max_length_mm},
+            {"diameter_mm", case_file.needle.diameter_mm}}},
+          {"safety_margin_mm", case_file.obstacles.safety_margin_mm},
+          {"planning", planning},
+          {"budget_s", options.budget_s},
+          {"max_iterations", options.max_iterations}};
+}
+
+std::string setupKey(const json& setup) {
+  Sha256 hash;
+  hash.update(setup.dump());
+  return hash.hexDigest();
 }
 
 // The case's planning options (goal bias, step, insertion angle, funnel...), with
@@ -306,8 +404,8 @@ json bestStartClearanceOrNull(const Environment& env, const TargetSearchResult& 
 
 json runRecord(const Job& j, const ExperimentVariant& variant, const Target& target,
                const PlanJobOptions& variant_options, std::uint64_t seed,
-               const ExperimentOptions& options, const TargetSearchResult& result,
-               const Environment& env, double ceiling_mm) {
+               const ExperimentOptions& options, const std::string& setup_key,
+               const TargetSearchResult& result, const Environment& env, double ceiling_mm) {
   json history = json::array();
   for (const HistoryPoint& h : result.history)
     history.push_back({h.seconds, h.best_radius_mm, h.iteration});
@@ -317,6 +415,7 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
           {"target_ras", toJson(target.ras)},
           {"run", j.run},
           {"seed", seed},
+          {"setup_key", setup_key},
           {"budget_s", options.budget_s},
           {"max_iterations", options.max_iterations},
           {"status", toString(result.status)},
@@ -348,7 +447,8 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
 // keeps every run it finished.
 void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& built,
                     const PlanJobOptions& case_options, const ExperimentOptions& options,
-                    const RunFiles& files, const ExperimentProgress& progress) {
+                    const std::string& setup_key, const RunFiles& files,
+                    const ExperimentProgress& progress) {
   if (pending.empty())
     return;
   const std::shared_ptr<const Environment> env(&built.environment, [](const Environment*) {});
@@ -377,8 +477,8 @@ void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& bui
     const Target& target = built.targets[j.target];
     const std::uint64_t seed = runSeed(options.seed, j);
     const TargetSearchResult result = searchOnce(env, target, o, potential, seed, options);
-    const json record =
-        runRecord(j, variant, target, o, seed, options, result, *env, ceilings[j.target]);
+    const json record = runRecord(j, variant, target, o, seed, options, setup_key, result, *env,
+                                  ceilings[j.target]);
     writeFileAtomically(files.of(j), record.dump() + "\n");
     const std::size_t count = ++done;
     if (progress) {
@@ -605,10 +705,13 @@ void writeSummaries(const fs::path& out, const ExperimentSummaries& summaries) {
   writeFileAtomically(out / "summary.md", summaries.summary_md);
 }
 
+// 2: the setup and its key (records of version 1 carry no setup key).
+constexpr int kManifestVersion = 2;
+
 // What an experiment folder holds runs of: enough to summarise them without the
 // case (merge), and to tell whether two shards belong to one experiment.
 json experimentManifest(const std::string& case_id, const std::vector<Target>& targets,
-                        double tolerance_mm, const ExperimentOptions& options) {
+                        double tolerance_mm, const ExperimentOptions& options, const json& setup) {
   json target_list = json::array();
   for (const Target& target : targets)
     target_list.push_back({{"name", target.name}, {"ras", toJson(target.ras)}});
@@ -616,8 +719,10 @@ json experimentManifest(const std::string& case_id, const std::vector<Target>& t
   for (const ExperimentVariant& variant : options.variants)
     variants.push_back(variant.name);
   return {{"format", "bullseye-experiment"},
-          {"version", 1},
+          {"version", kManifestVersion},
           {"case_id", case_id},
+          {"setup", setup},
+          {"setup_key", setupKey(setup)},
           {"targets", target_list},
           {"placement_tolerance_mm", tolerance_mm},
           {"random_targets", options.random_targets},
@@ -652,9 +757,13 @@ json readShardManifest(const fs::path& dir) {
                                     (type == json::value_t::number_float && it->is_number()));
   };
   if (!manifest.is_object() || !has("format", json::value_t::string) ||
-      manifest["format"] != "bullseye-experiment" ||
-      !has("version", json::value_t::number_integer) || manifest["version"] != 1)
-    throw InputError(file.string() + ": format: not a version 1 bullseye experiment manifest");
+      manifest["format"] != "bullseye-experiment" || !has("version", json::value_t::number_integer))
+    throw InputError(file.string() + ": format: not a bullseye experiment manifest");
+  if (manifest["version"] != kManifestVersion) {
+    throw InputError(file.string() + ": version: " + manifest["version"].dump() +
+                     ", this bullseye merges version " + std::to_string(kManifestVersion) +
+                     " (run the shard again with this bullseye)");
+  }
   const auto require = [&](const char* key, bool ok) {
     if (!ok)
       throw InputError(file.string() + ": " + key + ": missing, of the wrong type or out of range");
@@ -674,9 +783,14 @@ json readShardManifest(const fs::path& dir) {
     require(key, ok);
   };
   require("case_id", has("case_id", json::value_t::string));
+  require("setup", has("setup", json::value_t::object));
+  require("setup_key", has("setup_key", json::value_t::string) &&
+                           manifest["setup_key"] == setupKey(manifest["setup"]));
   require("targets", has("targets", json::value_t::array));
   for (const json& target : manifest["targets"])
-    require("targets", target.is_object() && target.contains("name") && target["name"].is_string());
+    require("targets", target.is_object() && target.contains("name") &&
+                           target["name"].is_string() && target.contains("ras") &&
+                           target["ras"].is_array());
   for (const char* key : {"placement_tolerance_mm", "budget_s"})
     require(key, has(key, json::value_t::number_float));
   integerIn("random_targets", 0, 10000);
@@ -699,7 +813,7 @@ json readShardManifest(const fs::path& dir) {
   return manifest;
 }
 
-ExperimentOptions optionsFromManifest(const json& manifest) {
+ExperimentOptions optionsFromManifest(const json& manifest, const fs::path& file) {
   ExperimentOptions options;
   options.random_targets = manifest["random_targets"].get<int>();
   options.target_seed = manifest["target_seed"].get<std::uint64_t>();
@@ -709,7 +823,15 @@ ExperimentOptions optionsFromManifest(const json& manifest) {
   std::string variants;
   for (const json& name : manifest["variants"])
     variants += (variants.empty() ? "" : ",") + name.get<std::string>();
-  options.variants = parseExperimentVariants(variants);
+  try {
+    options.variants = parseExperimentVariants(variants);
+  } catch (const InputError& e) {
+    // "--variants: PROBLEM" names the flag; here the variants come from the file.
+    const std::string what = e.what();
+    const std::string flag = "--variants: ";
+    throw InputError(file.string() +
+                     ": variants: " + (what.rfind(flag, 0) == 0 ? what.substr(flag.size()) : what));
+  }
   options.seed = manifest["seed"].get<std::uint64_t>();
   options.time_points = manifest["time_points"].get<int>();
   return options;
@@ -774,7 +896,14 @@ std::size_t mergeExperiments(const std::vector<fs::path>& shards, const fs::path
       throw InputError("experiment merge: shard " + std::to_string(k) + "/" +
                        std::to_string(count) + " is missing");
   }
-  ExperimentOptions options = optionsFromManifest(first);
+  ExperimentOptions options = optionsFromManifest(first, shards.front() / kManifestName);
+  std::vector<std::string> target_names;
+  std::vector<json> target_ras;
+  for (const json& target : first["targets"]) {
+    target_names.push_back(target["name"].get<std::string>());
+    target_ras.push_back(target["ras"]);
+  }
+  const std::string setup_key = first["setup_key"].get<std::string>();
   const std::size_t target_count = first["targets"].size();
   const RunFiles merged = runFilesFromManifest(out, first);
   std::vector<RunFiles> sources;
@@ -787,8 +916,10 @@ std::size_t mergeExperiments(const std::vector<fs::path>& shards, const fs::path
     const RunFiles& from =
         sources[static_cast<std::size_t>(owner[static_cast<std::size_t>(shard)])];
     records.push_back(from.of(jobs[j]));
-    if (!finishedEarlier(records.back(), options, options.variants[jobs[j].variant].name)) {
-      throw InputError(records.back().string() + ": missing or not a finished run of shard " +
+    const std::string problem = recordProblem(
+        records.back(), expectedRecord(jobs[j], options, target_names, target_ras, setup_key));
+    if (!problem.empty()) {
+      throw InputError(records.back().string() + ": " + problem + ", not a finished run of shard " +
                        std::to_string(shard) + "/" + std::to_string(count) +
                        " (run that shard again: it resumes)");
     }
@@ -805,24 +936,36 @@ std::size_t mergeExperiments(const std::vector<fs::path>& shards, const fs::path
 }
 
 std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& options,
-                          const fs::path& out, const ExperimentProgress& progress) {
+                          const fs::path& out, const ExperimentProgress& progress,
+                          const ExperimentNote& note) {
   requireRunnableOptions(options);
   const CaseFile c = experimentCase(case_file, options);
   const BuiltEnvironment built = buildEnvironment(c, options.environment);
+  const json setup = experimentSetup(
+      case_file,
+      built.anatomy_key.empty() ? anatomyCacheKey(c, options.environment) : built.anatomy_key,
+      options);
+  const std::string setup_key = setupKey(setup);
   fs::create_directories(out / "runs");
   const RunFiles files = runFilesIn(out, options, built.targets);
   removePartialRecords(files.dir);
-  writeExperimentManifest(
-      out, experimentManifest(c.case_id, built.targets, c.report.placement_tolerance_mm, options));
-  const std::vector<Job> pending = pendingJobs(
-      shardJobs(everyJob(options, built.targets.size()), options.shard), files, options);
+  writeExperimentManifest(out, experimentManifest(c.case_id, built.targets,
+                                                  c.report.placement_tolerance_mm, options, setup));
+  const PendingJobs pending =
+      pendingJobs(shardJobs(everyJob(options, built.targets.size()), options.shard), files, options,
+                  built.targets, setup_key);
+  if (pending.of_another_setup > 0 && note) {
+    note(std::to_string(pending.of_another_setup) + " runs in " + files.dir.string() +
+         " were made with another setup, seed or target and are run again");
+  }
   // The planning settings come from the case as given: only its targets are replaced.
-  runPendingJobs(pending, built, planJobOptionsFromCase(case_file), options, files, progress);
+  runPendingJobs(pending.jobs, built, planJobOptionsFromCase(case_file), options, setup_key, files,
+                 progress);
   if (options.shard.count == 1) {
     writeSummaries(out, summarizeRuns(c.case_id, built.targets.size(), options,
                                       c.report.placement_tolerance_mm, files));
   }
-  return pending.size();
+  return pending.jobs.size();
 }
 
 bool experimentGridIsIterations(const fs::path& out) {

@@ -53,7 +53,8 @@ struct ExperimentOptions {
 // Reproduces the paper's section V experiment on a case: every variant on every
 // target for every run, with independent seeds (the same for all variants of a
 // target and run), parallel over runs. Writes into `out`:
-//   experiment.json what was run: case, targets, options and the shard (for merge)
+//   experiment.json what was run: case, targets, setup and its key, options and the
+//                   shard (for merge)
 //   runs/<variant>__<target>__<run>.json   one finished run each (resume: kept runs are not redone)
 //   runs.csv      variant,target,run,time_s,best_r_mm on the common time grid
 //                 (variant,target,run,iteration,best_r_mm with max_iterations)
@@ -64,11 +65,16 @@ struct ExperimentOptions {
 // A shard (count > 1) writes experiment.json and its own runs only; mergeExperiments
 // makes the rest. Returns the number of runs it had to do (0 when everything was
 // there already).
+// A run's record is kept only when it is whole and was made by the same setup
+// (every anatomy input byte and bullseye's build, the needle, the margin, the case's
+// planning options, the budget), variant, target position and seed; any other is run
+// again, and `note` says how many were.
 using ExperimentProgress =
     std::function<void(std::size_t done, std::size_t total, const std::string& label)>;
+using ExperimentNote = std::function<void(const std::string& message)>;
 std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& options,
-                          const std::filesystem::path& out,
-                          const ExperimentProgress& progress = {});
+                          const std::filesystem::path& out, const ExperimentProgress& progress = {},
+                          const ExperimentNote& note = {});
 
 // Combines the shards of one experiment (every part of the same grid, each once,
 // each finished) into `out` as an unsharded experiment writes it: experiment.json,

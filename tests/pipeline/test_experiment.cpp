@@ -213,7 +213,8 @@ TEST(Experiment, ShardsMergedAreTheUnshardedExperimentByteForByte) {
   EXPECT_EQ(runs_csv.substr(0, runs_csv.find('\n')), "variant,target,run,iteration,best_r_mm");
   EXPECT_NE(runs_csv.find(",1500,"), std::string::npos) << "the grid ends at the limit";
   EXPECT_EQ(testing::readBytes(merged / "runs.csv"), runs_csv);
-  EXPECT_EQ(testing::readBytes(merged / "experiment.json"), testing::readBytes(whole / "experiment.json"));
+  EXPECT_EQ(testing::readBytes(merged / "experiment.json"),
+            testing::readBytes(whole / "experiment.json"));
   // summary.csv differs only where time is measured (first plan, plans per second).
   const auto a = readCsv(whole / "summary.csv");
   const auto b = readCsv(merged / "summary.csv");
@@ -221,7 +222,8 @@ TEST(Experiment, ShardsMergedAreTheUnshardedExperimentByteForByte) {
   for (std::size_t i = 0; i < a.size(); ++i)
     for (std::size_t col : {0U, 1U, 2U, 3U, 4U, 5U, 6U, 9U, 10U, 11U, 12U})
       EXPECT_EQ(a[i][col], b[i][col]) << "row " << i << " column " << col;
-  EXPECT_NE(testing::readBytes(merged / "summary.md").find("runs of 1500 iterations"), std::string::npos);
+  EXPECT_NE(testing::readBytes(merged / "summary.md").find("runs of 1500 iterations"),
+            std::string::npos);
   // The merged folder is an ordinary experiment: running it again has nothing to do.
   EXPECT_EQ(runExperiment(c, options, merged), 0U);
 
@@ -249,6 +251,80 @@ TEST(Experiment, ShardsMergedAreTheUnshardedExperimentByteForByte) {
   fs::remove(fs::directory_iterator(shards[1] / "runs")->path());
   testing::expectInputError([&] { mergeExperiments(shards, dir / "m5"); },
                             {"shard-2", "not a finished run of shard 2/3", "resumes"});
+}
+
+TEST(Experiment, ResumeAndMergeKeepOnlyRecordsOfTheSameSetup) {
+  testing::TempDir dir("experiment-setup");
+  const CaseFile c = phantomCaseIn(dir);
+  ExperimentOptions options;
+  options.random_targets = 1;
+  options.runs = 2;
+  options.max_iterations = 300;
+  options.time_points = 3;
+  options.variants = parseExperimentVariants("rrt-funnel");
+  const fs::path out = dir / "experiment";
+  ASSERT_EQ(runExperiment(c, options, out), 2U);
+  const nlohmann::json manifest = readJsonFile(out / "experiment.json");
+  ASSERT_TRUE(manifest.contains("setup_key"));
+  EXPECT_TRUE(manifest["setup"]["planning"].contains("goal_bias")) << manifest["setup"].dump();
+  EXPECT_FALSE(manifest["setup"]["planning"].contains("budget_s")) << "the experiment's own";
+  EXPECT_EQ(manifest["setup"]["anatomy_key"].get<std::string>().size(), 64U);
+  for (const auto& entry : fs::directory_iterator(out / "runs"))
+    EXPECT_EQ(readJsonFile(entry.path())["setup_key"], manifest["setup_key"]);
+
+  // Another planning option, seed or needle: every run is another experiment's, redone.
+  std::vector<std::string> notes;
+  const ExperimentNote note = [&](const std::string& m) { notes.push_back(m); };
+  CaseFile other_planning = c;
+  other_planning.planner["goal_bias"] = "0.35";
+  EXPECT_EQ(runExperiment(other_planning, options, out, {}, note), 2U);
+  ASSERT_EQ(notes.size(), 1U);
+  EXPECT_NE(notes[0].find("2 runs in"), std::string::npos) << notes[0];
+  EXPECT_NE(readJsonFile(out / "experiment.json")["setup_key"], manifest["setup_key"]);
+  ExperimentOptions other_seed = options;
+  other_seed.seed = 2;
+  EXPECT_EQ(runExperiment(other_planning, other_seed, out), 2U);
+  CaseFile other_needle = other_planning;
+  other_needle.needle.min_radius_mm += 10.0;
+  EXPECT_EQ(runExperiment(other_needle, other_seed, out), 2U);
+  EXPECT_EQ(runExperiment(other_needle, other_seed, out), 0U) << "now the same setup";
+
+  // A damaged record is redone by a run and named by merge, never a JSON exception.
+  const fs::path record =
+      *std::find_if(fs::directory_iterator(out / "runs"), fs::directory_iterator{},
+                    [](const fs::directory_entry& e) { return e.path().extension() == ".json"; });
+  nlohmann::json damaged = readJsonFile(record);
+  damaged["history"] = {{0.1, "wide"}};
+  testing::writeFile(record, damaged.dump());
+  testing::expectInputError([&] { mergeExperiments({out}, dir / "merged"); },
+                            {record.string(), "damaged (history: a point is not", "resumes"});
+  EXPECT_FALSE(fs::exists(dir / "merged"));
+  EXPECT_EQ(runExperiment(other_needle, other_seed, out), 1U);
+  for (const char* bad : {"{\"best_radius_mm\": \"big\"}", "[1, 2]", "{\"format\": "}) {
+    testing::writeFile(record, bad);
+    testing::expectInputError([&] { mergeExperiments({out}, dir / "merged"); },
+                              {record.string(), "damaged"});
+  }
+  EXPECT_EQ(runExperiment(other_needle, other_seed, out), 1U);
+  EXPECT_EQ(mergeExperiments({out}, dir / "merged"), 2U);
+
+  // A manifest's variants are named as the file's, not as the flag's.
+  nlohmann::json bad_manifest = readJsonFile(out / "experiment.json");
+  bad_manifest["variants"] = {"rrt-magic"};
+  testing::writeFile(out / "experiment.json", bad_manifest.dump());
+  testing::expectInputError([&] { mergeExperiments({out}, dir / "merged-2"); },
+                            {"experiment.json: variants:", "magic"});
+  // An edited setup no longer matches its key.
+  bad_manifest = readJsonFile(dir / "merged" / "experiment.json");
+  bad_manifest["setup"]["safety_margin_mm"] =
+      bad_manifest["setup"]["safety_margin_mm"].get<double>() + 0.5;
+  testing::writeFile(out / "experiment.json", bad_manifest.dump());
+  testing::expectInputError([&] { mergeExperiments({out}, dir / "merged-2"); },
+                            {"experiment.json: setup_key:"});
+  bad_manifest["version"] = 1;
+  testing::writeFile(out / "experiment.json", bad_manifest.dump());
+  testing::expectInputError([&] { mergeExperiments({out}, dir / "merged-2"); },
+                            {"experiment.json: version: 1", "run the shard again"});
 }
 
 TEST(Experiment, ABadShardIsAnInputError) {
