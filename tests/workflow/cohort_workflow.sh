@@ -74,6 +74,63 @@ grep -Eq "^total +4 " dry.log || fail "after a stop: $(cat dry.log)"
 flow --cores 2 > run.log 2>&1 || fail "resume: $(tail -20 run.log)"
 [ -s "$out/cohort/index.html" ] || fail "the resumed run made no index.html"
 
+# Damaged inputs of the cohort summary: exit 2 and one line naming the file and
+# the field, never a traceback, and nothing written.
+summary() {
+  python3 "$source_dir/workflow/scripts/cohort_summary.py" --out bad/cohort --cases phantom-1 \
+    --plans bad/plan --experiments bad/experiment > bad.log 2>&1
+}
+expect_bad() {  # expect_bad WHAT PATTERN
+  summary
+  rc=$?
+  [ "$rc" -eq 2 ] || fail "$1: cohort_summary exits $rc, not 2: $(cat bad.log)"
+  [ "$(wc -l < bad.log)" -eq 1 ] || fail "$1: not one line: $(cat bad.log)"
+  grep -q "$2" bad.log || fail "$1: '$2' not in: $(cat bad.log)"
+  [ -e bad/cohort/index.html ] && fail "$1: index.html written from a damaged input"
+  return 0
+}
+fresh_copy() {
+  rm -rf bad && mkdir -p bad
+  cp -r "$out/cases/phantom-1/plan" bad/plan && cp -r "$out/cases/phantom-1/experiment/merged" bad/experiment
+}
+fresh_copy
+summary || fail "cohort_summary on good inputs: $(cat bad.log)"
+rm -rf bad/cohort
+sed -i '3s/,[^,]*$/,wide/' bad/experiment/runs.csv
+expect_bad "runs.csv" "bad/experiment/runs.csv: line 3: best_r_mm: not a number"
+fresh_copy
+sed -i '2s/^\([^,]*,[^,]*,[^,]*\),[^,]*/\1,x/' bad/experiment/summary.csv
+expect_bad "summary.csv" "bad/experiment/summary.csv: line 2: mean_best_r_mm: not a number"
+fresh_copy
+printf 'variant,targets\n' > bad/experiment/summary.csv
+expect_bad "summary.csv header" "summary.csv: header variant,targets"
+fresh_copy
+python3 -c "import json,sys; r=json.load(open(sys.argv[1])); r['targets'][0]['target_ras']='here'; json.dump(r,open(sys.argv[1],'w'))" bad/plan/results.json
+expect_bad "results.json" "bad/plan/results.json: targets\[0\].target_ras"
+fresh_copy
+printf '[1, 2]' > bad/plan/results.json
+expect_bad "results.json kind" "results.json: not a JSON object"
+fresh_copy
+printf '{"targets": ' > bad/plan/results.json
+expect_bad "results.json syntax" "results.json: not JSON"
+
+# A bad configuration stops the workflow before any job, naming the key.
+bad_config() {  # bad_config WHAT PATTERN, with bad.yaml written
+  flow -n --configfile bad.yaml > bad.log 2>&1 && fail "$1: the dry run accepted it"
+  grep -q "$2" bad.log || fail "$1: '$2' not in: $(cat bad.log)"
+  grep -q "Traceback" bad.log && fail "$1: a traceback: $(cat bad.log)"
+  return 0
+}
+printf 'experiment: {shards: 0}\n' > bad.yaml
+bad_config "shards 0" "config: experiment.shards: 0: must be an integer >= 1"
+printf 'experiment: {runs: two}\n' > bad.yaml
+bad_config "runs two" "config: experiment.runs: 'two' is not an integer"
+sed 's/^case_id: .*/case_id: phantom 1/' phantom-1/case.yaml > phantom-1/spaced.yaml
+printf 'cases: [%s]\n' "$work/phantom-1/spaced.yaml" > bad.yaml
+bad_config "case_id with a space" "case_id 'phantom 1' is not a folder name"
+printf 'cases: [%s]\n' "$work/no-such-case.yaml" > bad.yaml
+bad_config "a missing case" "no-such-case.yaml: cannot read"
+
 # The Slurm profile: a dry run from scratch lists every job with its resources.
 flow -n --profile "$source_dir/workflow/profiles/slurm" --forceall > slurm.log 2>&1 ||
   fail "slurm dry run: $(tail -10 slurm.log)"

@@ -57,6 +57,52 @@ def fixed(x, digits=2):
     return f"{x:.{digits}f}"
 
 
+def number(text, where):
+    """A finite float from a CSV cell or a JSON value, or InputProblem naming `where`."""
+    if isinstance(text, bool):
+        raise InputProblem(f"{where}: not a number ({text!r})")
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise InputProblem(f"{where}: not a number ({text!r})")
+    if value != value or value in (float("inf"), float("-inf")):
+        raise InputProblem(f"{where}: not a finite number ({text!r})")
+    return value
+
+
+def check_summary(rows, path):
+    """A case's summary.csv: the experiment's header, every row as long, R a number."""
+    header = rows[0]
+    if len(header) < 6 or header[0] != "variant" or header[3] != "mean_best_r_mm":
+        raise InputProblem(f"{path}: header {','.join(header)}: not an experiment's summary.csv")
+    for i, row in enumerate(rows[1:], start=2):
+        if len(row) != len(header):
+            raise InputProblem(f"{path}: line {i}: {len(row)} fields, the header has {len(header)}")
+        number(row[3], f"{path}: line {i}: mean_best_r_mm")
+    if len(rows) < 2:
+        raise InputProblem(f"{path}: no variant rows")
+
+
+def plan_targets(results, path):
+    """The targets of a plan's results.json, each checked for what the index shows."""
+    if not isinstance(results, dict):
+        raise InputProblem(f"{path}: not a JSON object")
+    targets = results.get("targets")
+    if not isinstance(targets, list):
+        raise InputProblem(f"{path}: targets: missing or not a list")
+    for i, t in enumerate(targets):
+        where = f"{path}: targets[{i}]"
+        if not isinstance(t, dict):
+            raise InputProblem(f"{where}: not an object")
+        number(t.get("best_radius_mm", 0.0), f"{where}.best_radius_mm")
+        ras = t.get("target_ras", [])
+        if not isinstance(ras, list) or len(ras) not in (0, 3):
+            raise InputProblem(f"{where}.target_ras: not [R, A, S]")
+        for v in ras:
+            number(v, f"{where}.target_ras")
+    return targets
+
+
 def per_target_finals(runs_rows, path):
     """variant -> target -> [best R at the end of each run] from a runs.csv."""
     header, body = runs_rows[0], runs_rows[1:]
@@ -66,11 +112,8 @@ def per_target_finals(runs_rows, path):
     for i, row in enumerate(body, start=2):
         if len(row) != 5:
             raise InputProblem(f"{path}: line {i}: expected 5 fields")
-        try:
-            grid = float(row[3])
-            value = float(row[4])
-        except ValueError:
-            raise InputProblem(f"{path}: line {i}: not a number")
+        grid = number(row[3], f"{path}: line {i}: {header[3]}")
+        value = number(row[4], f"{path}: line {i}: best_r_mm")
         key = (row[0], row[1], row[2])
         if key not in last or grid >= last[key][0]:
             last[key] = (grid, value)
@@ -100,6 +143,9 @@ def main():
     for case, experiment in zip(args.cases, args.experiments):
         runs_path = os.path.join(experiment, "runs.csv")
         rows = read_csv(runs_path)
+        finals_by_variant = per_target_finals(rows, runs_path)  # checks every row first
+        if not finals_by_variant:
+            raise InputProblem(f"{runs_path}: no runs")
         if grid_header is None:
             grid_header = rows[0]
             runs_writer.writerow(grid_header)
@@ -108,13 +154,14 @@ def main():
                                f"case's {','.join(grid_header)} (one grid for the cohort)")
         for row in rows[1:]:
             runs_writer.writerow([row[0], f"{case}/{row[1]}"] + row[2:])
-        for variant, targets in per_target_finals(rows, runs_path).items():
+        for variant, targets in finals_by_variant.items():
             if variant not in variants:
                 variants.append(variant)
             for target, finals in targets.items():
                 cohort_finals.setdefault(variant, {})[f"{case}/{target}"] = finals
         summary_path = os.path.join(experiment, "summary.csv")
         summary = read_csv(summary_path)
+        check_summary(summary, summary_path)
         case_summaries.append((case, summary[0], summary[1:]))
 
     summary_out = io.StringIO()
@@ -170,14 +217,13 @@ def main():
     for case, plan in zip(args.cases, args.plans):
         results_path = os.path.join(plan, "results.json")
         results = read_json(results_path)
-        targets = results.get("targets")
-        if not isinstance(targets, list):
-            raise InputProblem(f"{results_path}: targets: missing")
-        tolerance = results.get("placement_tolerance_mm", 2.7)
+        targets = plan_targets(results, results_path)
+        tolerance = number(results.get("placement_tolerance_mm", 2.7),
+                           f"{results_path}: placement_tolerance_mm")
         report = os.path.relpath(os.path.join(plan, "report.html"), args.out)
         page.append(f'<h3><a href="{esc(report, quote=True)}">{esc(str(results.get("case_id", case)))}</a>'
                     "</h3><table><tr><th>target</th><th>status</th><th>R (mm)</th>"
-                    f"<th>R &gt;= {esc(str(tolerance))} mm</th><th>target (RAS, mm)</th></tr>")
+                    f"<th>R &gt;= {fixed(tolerance, 1)} mm</th><th>target (RAS, mm)</th></tr>")
         for t in targets:
             ras = t.get("target_ras") or []
             ras_text = ", ".join(f"{float(v):.1f}" for v in ras)
@@ -202,3 +248,6 @@ if __name__ == "__main__":
     except InputProblem as e:
         print(f"cohort_summary: {e}", file=sys.stderr)
         sys.exit(2)
+    except OSError as e:  # the output folder
+        print(f"cohort_summary: {e.filename}: cannot write ({e.strerror})", file=sys.stderr)
+        sys.exit(1)
