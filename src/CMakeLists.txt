@@ -23,6 +23,7 @@ set(BULLSEYE_CORE_ENV_SOURCES
   env/scope_reach.cpp
   env/wall_potential.cpp
   env/morphology.cpp
+  env/structure_mask.cpp
   env/brute_force_clearance.cpp
   env/insertion_surface.cpp
 )
@@ -50,6 +51,7 @@ set(BULLSEYE_CORE_PLANNING_SOURCES
   planning/needle_rrt.cpp
   planning/anytime_search.cpp
   planning/sampling_evaluator.cpp
+  planning/path_risks.cpp
 )
 
 # The commit is taken at build time: every build re-reads HEAD, and the file changes

@@ -422,10 +422,24 @@ class CaseReader {
     }
     if (root["report"]) {
       const YAML::Node r = root["report"];
-      checkKeys(r, "report", {"placement_tolerance_mm"});
+      checkKeys(r, "report",
+                {"placement_tolerance_mm", "warn_vessel_clearance_mm", "warn_pleura_distance_mm",
+                 "warn_fissure_crossing"});
       if (r["placement_tolerance_mm"]) {
         c.report.placement_tolerance_mm =
             positive(r["placement_tolerance_mm"], "report.placement_tolerance_mm");
+      }
+      if (r["warn_vessel_clearance_mm"]) {
+        c.report.warn_vessel_clearance_mm =
+            nonNegative(r["warn_vessel_clearance_mm"], "report.warn_vessel_clearance_mm");
+      }
+      if (r["warn_pleura_distance_mm"]) {
+        c.report.warn_pleura_distance_mm =
+            nonNegative(r["warn_pleura_distance_mm"], "report.warn_pleura_distance_mm");
+      }
+      if (r["warn_fissure_crossing"]) {
+        c.report.warn_fissure_crossing =
+            boolean(r["warn_fissure_crossing"], "report.warn_fissure_crossing");
       }
     }
     return c;

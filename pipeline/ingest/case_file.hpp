@@ -65,6 +65,14 @@ struct ReportSettings {
   // The placement error to expect when the physician hands the needle off: an R
   // below it protects little in practice (docs/results-format.md cites the figures).
   double placement_tolerance_mm = 2.7;
+  // Warnings on the path (docs/results-format.md, "Path risks"); 0 turns one off.
+  // A plan closer than this to a vessel, centre line to the nearest vessel voxel
+  // centre (the planner keeps at least the needle's radius plus the safety margin).
+  double warn_vessel_clearance_mm = 2.0;
+  // A target closer than this to the pleura (outside the lung mask).
+  double warn_pleura_distance_mm = 10.0;
+  // A plan that crosses a segmented fissure (fissures are not obstacles by default).
+  bool warn_fissure_crossing = true;
 };
 
 struct CaseFile {

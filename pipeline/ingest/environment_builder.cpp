@@ -18,6 +18,7 @@
 #include "geometry/mesh_refinement.hpp"
 #endif
 #include "env/scope_reach.hpp"
+#include "env/structure_mask.hpp"
 #include "errors.hpp"
 #include "formats/mesh_io.hpp"
 #include "ingest/environment_cache.hpp"
@@ -209,7 +210,9 @@ struct Domain {
   Eigen::Vector3i hi;
   LabelVolume lung;
   LabelVolume airways;
-  LabelVolume obstacles;  // vessels OR outside the lung [OR fissures] OR extra obstacles
+  LabelVolume structures;  // env/structure_mask.hpp: what each voxel is
+  LabelVolume obstacles;   // the structures' obstacle bits: vessels, outside the lung,
+                           // extra obstacles [, fissures]
 };
 
 // A segmentation with nothing near the lung is of another patient, another frame, or
@@ -241,25 +244,30 @@ Domain cropAndMarkObstacles(const CaseFile& c, const EnvironmentBuildOptions& op
   d.airways = cropVolume(jobs[kAirwaysJob].volume, d.lo, d.hi);
   jobs[kAirwaysJob].volume = LabelVolume();
   requireNearLung(d.airways, jobs[kAirwaysJob], options.crop_margin_mm);
-  d.obstacles = LabelVolume(d.lung.grid, 0);
-  for (std::size_t i = 0; i < d.lung.data.size(); ++i)
-    d.obstacles.data[i] = d.lung.data[i] == 0 ? 1 : 0;
+  d.structures = LabelVolume(d.lung.grid, 0);
+  for (std::size_t i = 0; i < d.lung.data.size(); ++i) {
+    d.structures.data[i] =
+        static_cast<std::uint8_t>((d.lung.data[i] == 0 ? structure::kOutsideLung : 0) |
+                                  (d.airways.data[i] != 0 ? structure::kAirway : 0));
+  }
   for (std::size_t j = kLungJob + 1; j < jobs.size(); ++j) {
-    const bool is_target = jobs[j].role.rfind("targets", 0) == 0;
-    const bool use = jobs[j].role != "fissures" || c.obstacles.fissures_are_obstacles;
-    if (is_target || !use)
+    if (jobs[j].role.rfind("targets", 0) == 0)
       continue;
     LabelVolume cropped = cropVolume(jobs[j].volume, d.lo, d.hi);
     if (countNonZero(jobs[j].volume) != 0)  // an empty optional map is not misplaced
       requireNearLung(cropped, jobs[j], options.crop_margin_mm);
     if (jobs[j].role == "vessels" && c.obstacles.min_vessel_diameter_mm > 0.0)
       cropped = openWithBall(cropped, 0.5 * c.obstacles.min_vessel_diameter_mm, options.threads);
+    const std::uint8_t bit = jobs[j].role == "vessels"    ? structure::kVessel
+                             : jobs[j].role == "fissures" ? structure::kFissure
+                                                          : structure::kExtraObstacle;
     for (std::size_t i = 0; i < cropped.data.size(); ++i) {
       if (cropped.data[i] != 0)
-        d.obstacles.data[i] = 1;
+        d.structures.data[i] |= bit;
     }
     jobs[j].volume = LabelVolume();  // free it
   }
+  d.obstacles = structureMask(d.structures, obstacleBits(c.obstacles.fissures_are_obstacles));
   return d;
 }
 
@@ -422,7 +430,7 @@ CachedAnatomy anatomyOf(const BuiltEnvironment& out, const Domain& domain) {
       a.images.push_back(image);
   }
   a.lung = domain.lung;
-  a.obstacles = domain.obstacles;
+  a.structures = domain.structures;
   a.surface = out.environment.surface->mesh();
   a.surface_summary = out.surface;
   a.lung_voxels = out.lung_voxels;
@@ -445,7 +453,8 @@ Domain useCachedAnatomy(CachedAnatomy anatomy, const CaseFile& c,
   out.surface = anatomy.surface_summary;
   Domain d;
   d.lung = std::move(anatomy.lung);
-  d.obstacles = std::move(anatomy.obstacles);
+  d.obstacles = structureMask(anatomy.structures, obstacleBits(c.obstacles.fissures_are_obstacles));
+  d.structures = std::move(anatomy.structures);
   out.environment.clearance =
       timeStage(out.stages, "clearance", [&] { return buildClearance(d.obstacles, options); });
   out.environment.surface = timeStage(out.stages, "surface index", [&] {
@@ -505,9 +514,10 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
   BuiltEnvironment out;
   LabelReader reader(c, options, out);
   auto& stages = out.stages;
-  const auto finish = [&](std::vector<LabelJob>& jobs, const Domain& domain) {
+  const auto finish = [&](std::vector<LabelJob>& jobs, Domain& domain) {
     out.targets =
         timeStage(stages, "targets", [&] { return resolveTargets(c, jobs, domain, out); });
+    out.structures = std::make_shared<const LabelVolume>(std::move(domain.structures));
     out.total_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
@@ -524,7 +534,7 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
     if (anatomy) {
       out.cache.outcome = EnvironmentCacheUse::Outcome::Hit;
       reader.setReference(anatomy->reference_grid, c.ct ? c.ct->string() : c.airways.describe());
-      const Domain domain = useCachedAnatomy(std::move(*anatomy), c, options, out);
+      Domain domain = useCachedAnatomy(std::move(*anatomy), c, options, out);
       std::vector<LabelJob> jobs =
           timeStage(stages, "read labels", [&] { return readTargetLabelMaps(c, options, reader); });
       finish(jobs, domain);
@@ -541,7 +551,7 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
       stages, "read labels", [&] { return readLabelMaps(labelJobs(c), options, reader); });
   out.reference_grid = reader.reference();
 
-  const Domain domain =
+  Domain domain =
       timeStage(stages, "crop + obstacles", [&] { return cropAndMarkObstacles(c, options, jobs); });
   out.domain_grid = domain.lung.grid;
   out.lung_voxels = countNonZero(domain.lung);

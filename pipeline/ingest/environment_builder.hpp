@@ -101,6 +101,9 @@ struct BuiltEnvironment {
   double total_seconds = 0.0;
   EnvironmentCacheUse cache;
   std::string anatomy_key;  // anatomyCacheKey, when the cache was used ("" otherwise)
+  // On the domain grid: what each voxel is (env/structure_mask.hpp), for the risks
+  // along a plan.
+  std::shared_ptr<const LabelVolume> structures;
 };
 
 BuiltEnvironment buildEnvironment(const CaseFile& case_file,

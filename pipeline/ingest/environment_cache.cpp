@@ -29,7 +29,7 @@ namespace {
 constexpr std::size_t kMagicLength = 16;
 constexpr const char* kAnatomyMagic = "BULLSEYE-ANATOMY";
 constexpr const char* kViewsMagic = "BULLSEYE-VIEWS--";
-constexpr std::uint32_t kFormatVersion = 2;  // 2: the bronchoscope's reach
+constexpr std::uint32_t kFormatVersion = 3;  // 2: the bronchoscope's reach; 3: structures
 constexpr std::uint32_t kViewsFormatVersion = 1;
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 constexpr const char* kAnatomySuffix = ".bullseye-anatomy";
@@ -104,7 +104,7 @@ std::string payloadOf(const CachedAnatomy& a) {
     w.put(image.read_seconds);
   }
   putLabels(w, a.lung);
-  putLabels(w, a.obstacles);
+  putLabels(w, a.structures);
   putMesh(w, a.surface);
   const SurfaceSummary& s = a.surface_summary;
   w.text(s.source);
@@ -143,9 +143,9 @@ CachedAnatomy anatomyFrom(ByteReader& r) {
     a.images.push_back(std::move(image));
   }
   a.lung = getLabels(r);
-  a.obstacles = getLabels(r);
-  if (!a.obstacles.grid.matches(a.lung.grid, 0.0))
-    throw std::runtime_error("the obstacles are not on the lung's grid");
+  a.structures = getLabels(r);
+  if (!a.structures.grid.matches(a.lung.grid, 0.0))
+    throw std::runtime_error("the structures are not on the lung's grid");
   a.surface = getMesh(r);
   SurfaceSummary& s = a.surface_summary;
   s.source = r.text();

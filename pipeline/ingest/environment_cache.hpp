@@ -24,8 +24,8 @@ struct CachedAnatomy {
   // obstacles' distance transform, recomputed bit for bit in about 2 s on a Med-RAD
   // lung, where reading it back (4 bytes a voxel, some 300 MB) would take longer.
   LabelVolume lung;
-  LabelVolume obstacles;
-  TriangleMesh surface;  // the insertion surface
+  LabelVolume structures;  // env/structure_mask.hpp; the obstacles are some of its bits
+  TriangleMesh surface;    // the insertion surface
   SurfaceSummary surface_summary;
   std::size_t lung_voxels = 0;
   std::size_t obstacle_voxels = 0;

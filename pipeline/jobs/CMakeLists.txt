@@ -2,6 +2,7 @@
 # experiment.
 bullseye_pipeline_room(bullseye_jobs
   planning_job.cpp
+  path_report.cpp
   case_outputs.cpp
   experiment.cpp
 )

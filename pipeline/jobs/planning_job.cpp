@@ -13,6 +13,7 @@
 #include "formats/plan_json.hpp"
 #include "formats/result_json.hpp"
 #include "geometry/random.hpp"
+#include "jobs/path_report.hpp"
 #include "parallel_for.hpp"
 
 namespace bullseye::pipeline {
@@ -95,6 +96,9 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
     t["target_source"] = o.target.source;
     t["target_clearance_mm"] = o.target.clearance_mm;
     t["insertion_airway_width_mm"] = airwayWidthAtStartOrNull(built.environment, o.search);
+    const double pleura = targetPleuraDistance(built, o.target.ras);
+    t["target_pleura_distance_mm"] = std::isfinite(pleura) ? json(pleura) : json(nullptr);
+    t["path"] = pathRisksJson(case_file, built, o.search);
     const TargetCeiling ceiling = targetCeiling(built.environment, o.target.ras);
     t["ceiling_mm"] = ceiling.triangle >= 0 ? json(ceiling.ceiling_mm) : json(nullptr);
     t["insertion_potential_mm"] =
@@ -139,6 +143,7 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
         {"ingest_seconds", built.total_seconds},
         {"cache", toString(built.cache.outcome)}}},
       {"placement_tolerance_mm", case_file.report.placement_tolerance_mm},
+      {"warning_thresholds", warningThresholdsJson(case_file.report)},
       {"targets", targets}};
   summarizeTargets(results);
   return results;
@@ -155,9 +160,14 @@ void summarizeTargets(json& results) {
     planned += has_plan ? 1 : 0;
     reaching += reaches ? 1 : 0;
   }
+  addWarnings(results);
+  std::size_t warned = 0;
+  for (const json& t : results["targets"])
+    warned += t["warnings"].empty() ? 0 : 1;
   results["summary"] = {{"targets", results["targets"].size()},
                         {"planned", planned},
-                        {"reaching_placement_tolerance", reaching}};
+                        {"reaching_placement_tolerance", reaching},
+                        {"with_warnings", warned}};
 }
 
 int writePlanFiles(const std::filesystem::path& folder, const BuiltEnvironment& environment,

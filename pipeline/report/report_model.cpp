@@ -1,6 +1,7 @@
 #include "report/report_model.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -315,7 +316,79 @@ json targetWarnings(const TargetFacts& f, const TargetMeasures& m, double needle
     warn("The plan comes closer to an obstacle than the needle radius (" +
          fixed(needle_radius_mm, 2) + " mm).");
   }
+  // The path's own warnings (results.json targets[i].warnings); the placement
+  // tolerance's is said above.
+  const json* path_warnings = member(*f.target, "warnings");
+  if (path_warnings && path_warnings->is_array()) {
+    for (const json& w : *path_warnings) {
+      if (w.is_object() && text(w, "code", "") != "below_placement_tolerance" &&
+          !text(w, "reason", "").empty()) {
+        const std::string reason = text(w, "reason", "");
+        warn(
+            std::string(1, static_cast<char>(std::toupper(static_cast<unsigned char>(reason[0])))) +
+            reason.substr(1) + ".");
+      }
+    }
+  }
   return warnings;
+}
+
+// The path's risks per structure (results.json targets[i].path), as the report's
+// rows: clearance and where, or why there is none.
+struct PathFacts {
+  bool has_path = false;
+  json clearances = json::array();
+  std::string vessel_clearance_mm = "—";
+  std::string fissure_crossings = "—";
+  std::string fissure_crossings_where;
+  std::string depth_mm = "—";
+  std::string insertion_angle_deg = "—";
+};
+
+PathFacts pathFacts(const json& target) {
+  PathFacts p;
+  const json* path = member(target, "path");
+  if (!path || !path->is_object())
+    return p;
+  p.has_path = true;
+  const json* clearances = member(*path, "clearances");
+  if (clearances && clearances->is_array()) {
+    for (const json& c : *clearances) {
+      if (!c.is_object())
+        continue;
+      const std::string structure = text(c, "structure", "");
+      std::string value = "not segmented";
+      std::string where = "—";
+      if (isNumber(c, "clearance_mm")) {
+        value = fixed(c["clearance_mm"].get<double>(), 2);
+        where = fixedOrDash(c, "at_mm", 1);
+      } else if (isNumber(c, "more_than_mm")) {
+        value = "> " + fixed(c["more_than_mm"].get<double>(), 0);
+      }
+      if (structure == "vessels")
+        p.vessel_clearance_mm = value;
+      const std::string label = structure == "extra_obstacles" ? "extra obstacles"
+                                : structure == "pleura"        ? "pleura (outside the lung)"
+                                                               : structure;
+      p.clearances.push_back({{"structure", label},
+                              {"clearance_mm", value},
+                              {"at_mm", where},
+                              {"obstacle", c.value("obstacle", false) ? "yes" : "no"}});
+    }
+  }
+  const json* crossings = member(*path, "fissure_crossings");
+  if (path->value("fissures_segmented", false) && crossings && crossings->is_array()) {
+    p.fissure_crossings = std::to_string(crossings->size());
+    for (const json& c : *crossings)
+      if (isNumber(c, "at_mm"))
+        p.fissure_crossings_where += (p.fissure_crossings_where.empty() ? "" : ", ") +
+                                     fixed(c["at_mm"].get<double>(), 1) + " mm";
+  } else {
+    p.fissure_crossings = "not segmented";
+  }
+  p.depth_mm = fixedOrDash(*path, "parenchyma_depth_mm", 1);
+  p.insertion_angle_deg = fixedOrDash(*path, "insertion_angle_deg", 1);
+  return p;
 }
 
 std::string targetRas(const json& target, int digits) {
@@ -338,6 +411,9 @@ json summaryRow(const TargetFacts& f, const TargetMeasures& m, const std::string
           {"length_mm", f.has_plan ? fixed(m.length_mm, 1) : "—"},
           {"min_radius_mm", min_radius_text},
           {"min_clearance_mm", m.has_clearance ? fixed(m.clearance_mm, 2) : "—"},
+          {"vessel_clearance_mm", pathFacts(t).vessel_clearance_mm},
+          {"fissure_crossings", pathFacts(t).fissure_crossings},
+          {"pleura_distance_mm", fixedOrDash(t, "target_pleura_distance_mm", 1)},
           {"seconds", fixedOrDash(t, "seconds", 1)},
           {"has_warnings", !warnings.empty()},
           {"warning_count", std::to_string(warnings.size())}};
@@ -398,6 +474,14 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
                                          : std::string("—");
   if (f.has_evaluation)
     detail["insertion"] = insertionFacts(*m.evaluation);
+  const PathFacts path = pathFacts(t);
+  detail["has_path"] = path.has_path;
+  detail["path"] = {{"clearances", path.clearances},
+                    {"fissure_crossings", path.fissure_crossings},
+                    {"fissure_crossings_where", path.fissure_crossings_where},
+                    {"has_fissure_crossings_where", !path.fissure_crossings_where.empty()},
+                    {"depth_mm", path.depth_mm},
+                    {"insertion_angle_deg", path.insertion_angle_deg}};
   detail["images"] = imageList(images, f.name);
   return detail;
 }

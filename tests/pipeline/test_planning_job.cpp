@@ -4,15 +4,18 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "env/wall_potential.hpp"
 #include "formats/plan_json.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
+#include "ingest/image_io.hpp"
 #include "ingest/phantom.hpp"
 #include "jobs/case_outputs.hpp"
 #include "jobs/planning_job.hpp"
@@ -213,6 +216,144 @@ TEST_F(PhantomPlanning, ResultsJudgeEveryTargetAgainstThePlacementTolerance) {
     EXPECT_EQ(results["targets"][0]["reaches_placement_tolerance"], false);
     EXPECT_EQ(results["summary"]["planned"], outcomes.size() - 1);
   }
+}
+
+// The exact distance from the plan (densely sampled) to the nearest voxel centre of
+// a label map read from its file, 0 inside one of its voxels: independent of the
+// structure mask the path risks are measured on.
+double exactDistanceToLabels(const Plan& plan, const LabelVolume& labels, bool outside) {
+  const auto marked = [&](std::size_t i) { return (labels.data[i] != 0) != outside; };
+  std::vector<Eigen::Vector3d> centres;
+  const GridGeometry& g = labels.grid;
+  for (int k = 0; k < g.size.z(); ++k)
+    for (int j = 0; j < g.size.y(); ++j)
+      for (int i = 0; i < g.size.x(); ++i)
+        if (marked(g.linearIndex(i, j, k)))
+          centres.push_back(g.rasFromIndex(Eigen::Vector3d(i, j, k)));
+  double best = std::numeric_limits<double>::infinity();
+  for (const PlanSample& sample : plan.sample(0.05)) {
+    const Eigen::Vector3d ijk = g.indexFromRas(sample.pose.position).array().round();
+    if (g.inBounds(int(ijk.x()), int(ijk.y()), int(ijk.z())) &&
+        marked(g.linearIndex(int(ijk.x()), int(ijk.y()), int(ijk.z()))))
+      return 0.0;
+    for (const Eigen::Vector3d& c : centres)
+      best = std::min(best, (c - sample.pose.position).squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
+const nlohmann::json& clearanceOf(const nlohmann::json& target, const std::string& structure) {
+  for (const nlohmann::json& c : target["path"]["clearances"])
+    if (c["structure"] == structure)
+      return c;
+  throw std::runtime_error("no clearance to " + structure);
+}
+
+// Issue 16: the clearance to each structure against the exact distance to its label
+// map, a fissure built across a plan reported as crossed, each warning at its threshold.
+TEST_F(PhantomPlanning, PathRisksMatchTheLabelMapsAndWarnAtTheirThresholds) {
+  const PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800);
+  const auto outcomes = planTargets(*env_, o);
+  const nlohmann::json results = resultsJson(*case_, *env_, o, outcomes);
+  const fs::path phantom = dir_->path() / "phantom";
+  const LabelVolume vessels = readLabelVolume(phantom / "vessels.nii.gz");
+  const LabelVolume lung = readLabelVolume(phantom / "lung.nii.gz");
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    SCOPED_TRACE(outcomes[i].target.name);
+    ASSERT_TRUE(outcomes[i].search.best_plan);
+    const Plan& plan = *outcomes[i].search.best_plan;
+    const nlohmann::json& t = results["targets"][i];
+    const double step = t["path"]["sample_step_mm"].get<double>();
+    EXPECT_NEAR(t["path"]["length_mm"].get<double>(), plan.totalLength(), 1e-9);
+    for (const auto& [structure, labels, outside] :
+         {std::make_tuple("vessels", &vessels, false), std::make_tuple("pleura", &lung, true)}) {
+      const nlohmann::json& c = clearanceOf(t, structure);
+      ASSERT_TRUE(c["clearance_mm"].is_number()) << c.dump();
+      const double exact = exactDistanceToLabels(plan, *labels, outside);
+      EXPECT_LE(c["clearance_mm"].get<double>(), exact + 1e-9) << structure;
+      EXPECT_GE(c["clearance_mm"].get<double>() + 0.5 * step + 0.05, exact) << structure;
+      EXPECT_GE(c["clearance_mm"].get<double>(), env_->environment.collisionDistance() - 0.5 * step)
+          << "the planner keeps the needle clear of every obstacle";
+    }
+    EXPECT_EQ(clearanceOf(t, "fissures")["segmented"], false);
+    EXPECT_TRUE(t["path"]["fissure_crossings"].empty());
+    EXPECT_GT(t["path"]["parenchyma_depth_mm"].get<double>(), 0.0);
+    EXPECT_LE(t["path"]["parenchyma_depth_mm"].get<double>(), plan.totalLength() + 1e-9);
+    const double angle = t["path"]["insertion_angle_deg"].get<double>();
+    EXPECT_GE(angle, 0.0);
+    EXPECT_LE(angle, o.evaluation.surface.max_insertion_angle_deg + 1e-6);
+    // The target's distance to the pleura: the nearest voxel outside the lung map.
+    double pleura = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < lung.grid.size.z(); ++k)
+      for (int j = 0; j < lung.grid.size.y(); ++j)
+        for (int x = 0; x < lung.grid.size.x(); ++x)
+          if (lung.at(x, j, k) == 0)
+            pleura = std::min(
+                pleura,
+                (lung.grid.rasFromIndex(Eigen::Vector3d(x, j, k)) - outcomes[i].target.ras).norm());
+    EXPECT_NEAR(t["target_pleura_distance_mm"].get<double>(), pleura, 1e-6);
+  }
+
+  // Each warning fires just below its threshold, not at or above it.
+  const nlohmann::json& first = results["targets"][0];
+  const double vessel = clearanceOf(first, "vessels")["clearance_mm"].get<double>();
+  const double pleura = first["target_pleura_distance_mm"].get<double>();
+  const double r = first["best_radius_mm"].get<double>();
+  const auto codes = [&](const CaseFile& c) {
+    std::set<std::string> found;
+    const nlohmann::json judged = resultsJson(c, *env_, o, outcomes);
+    for (const nlohmann::json& w : judged["targets"][0]["warnings"]) {
+      EXPECT_FALSE(w["reason"].get<std::string>().empty());
+      EXPECT_TRUE(w.contains("value") && w.contains("threshold")) << w.dump();
+      found.insert(w["code"].get<std::string>());
+    }
+    return found;
+  };
+  CaseFile strict = *case_;
+  strict.report.warn_vessel_clearance_mm = vessel + 0.01;
+  strict.report.warn_pleura_distance_mm = pleura + 0.01;
+  strict.report.placement_tolerance_mm = r + 0.01;
+  EXPECT_EQ(codes(strict), (std::set<std::string>{"vessel_clearance", "target_near_pleura",
+                                                  "below_placement_tolerance"}));
+  CaseFile lenient = *case_;
+  lenient.report.warn_vessel_clearance_mm = vessel;
+  lenient.report.warn_pleura_distance_mm = pleura;
+  lenient.report.placement_tolerance_mm = r;
+  EXPECT_TRUE(codes(lenient).empty());
+
+  // A fissure sheet one voxel thick across the first plan, halfway along it, in the
+  // case's segmentations (not an obstacle): the plan is reported as crossing it there.
+  const Plan& plan = *outcomes[0].search.best_plan;
+  const double half = 0.5 * plan.totalLength();
+  const Pose middle = plan.poseAt(half);
+  LabelVolume fissures(lung.grid, 0);
+  const double thickness = 0.5 * lung.grid.spacing.maxCoeff();
+  for (int k = 0; k < lung.grid.size.z(); ++k)
+    for (int j = 0; j < lung.grid.size.y(); ++j)
+      for (int x = 0; x < lung.grid.size.x(); ++x) {
+        const Eigen::Vector3d p = lung.grid.rasFromIndex(Eigen::Vector3d(x, j, k));
+        if (std::abs((p - middle.position).dot(middle.heading())) <= thickness &&
+            (p - middle.position).norm() < 15.0)
+          fissures.at(x, j, k) = 1;
+      }
+  writeLabelVolume(fissures, phantom / "fissures.nii.gz");
+  CaseFile with_fissure = *case_;
+  with_fissure.fissures = LabelSource{phantom / "fissures.nii.gz", ""};
+  const BuiltEnvironment env = buildEnvironment(with_fissure);
+  const nlohmann::json crossed = resultsJson(with_fissure, env, o, outcomes)["targets"][0];
+  ASSERT_EQ(crossed["path"]["fissure_crossings"].size(), 1U) << crossed["path"].dump();
+  EXPECT_NEAR(crossed["path"]["fissure_crossings"][0]["at_mm"].get<double>(), half,
+              lung.grid.spacing.maxCoeff());
+  EXPECT_EQ(clearanceOf(crossed, "fissures")["clearance_mm"], 0.0);
+  EXPECT_EQ(clearanceOf(crossed, "fissures")["obstacle"], false);
+  bool warned = false;
+  for (const nlohmann::json& w : crossed["warnings"])
+    warned = warned || w["code"] == "fissure_crossed";
+  EXPECT_TRUE(warned) << crossed["warnings"].dump();
+  with_fissure.report.warn_fissure_crossing = false;
+  const nlohmann::json quiet = resultsJson(with_fissure, env, o, outcomes);
+  for (const nlohmann::json& w : quiet["targets"][0]["warnings"])
+    EXPECT_NE(w["code"], "fissure_crossed");
 }
 
 TEST_F(PhantomPlanning, CaseOutputsAreWrittenOnceWithTheFinalFoldersPaths) {

@@ -1,0 +1,177 @@
+#include "jobs/path_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "env/structure_mask.hpp"
+#include "formats/plan_json.hpp"
+#include "planning/path_risks.hpp"
+
+namespace bullseye::pipeline {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr double kHorizonMm = 30.0;
+
+struct StructureKind {
+  std::uint8_t bit;
+  const char* name;
+};
+
+// The obstacle kinds, in the order results.json and the report list them.
+constexpr StructureKind kKinds[] = {{structure::kVessel, "vessels"},
+                                    {structure::kOutsideLung, "pleura"},
+                                    {structure::kFissure, "fissures"},
+                                    {structure::kExtraObstacle, "extra_obstacles"}};
+
+bool segmented(const CaseFile& c, std::uint8_t bit) {
+  if (bit == structure::kFissure)
+    return c.fissures.has_value();
+  if (bit == structure::kExtraObstacle)
+    return !c.extra_obstacles.empty();
+  return true;
+}
+
+bool isObstacle(const CaseFile& c, std::uint8_t bit) {
+  return (obstacleBits(c.obstacles.fissures_are_obstacles) & bit) != 0;
+}
+
+std::string mm(double value, int digits = 1) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << value;
+  return s.str() + " mm";
+}
+
+}  // namespace
+
+json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
+                   const TargetSearchResult& search) {
+  if (!search.best_plan || !built.structures)
+    return json(nullptr);
+  const Plan& plan = *search.best_plan;
+  std::vector<std::uint8_t> bits;
+  for (const StructureKind& kind : kKinds) {
+    if (segmented(case_file, kind.bit))
+      bits.push_back(kind.bit);
+  }
+  PathRiskOptions options;
+  options.horizon_mm = kHorizonMm;
+  const PathRisks risks = pathRisks(plan, *built.structures, bits, options);
+
+  json clearances = json::array();
+  for (const StructureKind& kind : kKinds) {
+    json entry = {{"structure", kind.name},
+                  {"segmented", segmented(case_file, kind.bit)},
+                  {"obstacle", isObstacle(case_file, kind.bit)}};
+    const auto found = std::find_if(risks.clearances.begin(), risks.clearances.end(),
+                                    [&](const StructureClearance& c) { return c.bit == kind.bit; });
+    if (found == risks.clearances.end()) {
+      entry["clearance_mm"] = nullptr;
+      entry["at_mm"] = nullptr;
+    } else if (found->beyond_horizon) {
+      entry["clearance_mm"] = nullptr;
+      entry["more_than_mm"] = kHorizonMm;
+      entry["at_mm"] = nullptr;
+    } else {
+      entry["clearance_mm"] = found->clearance_mm;
+      entry["at_mm"] = found->at_mm;
+    }
+    clearances.push_back(std::move(entry));
+  }
+  json crossings = json::array();
+  for (const FissureCrossing& c : risks.fissure_crossings)
+    crossings.push_back({{"at_mm", c.at_mm}, {"ras", toJson(c.ras)}});
+
+  const Pose start = plan.insertionPose();
+  json angle = nullptr;
+  const InsertionSurface::ClosestPoint wall =
+      built.environment.surface->closestPoint(start.position);
+  if (wall.triangle >= 0) {
+    const double cosine = std::clamp(
+        start.heading().dot(built.environment.surface->normal(wall.triangle)), -1.0, 1.0);
+    angle = std::acos(cosine) * 180.0 / M_PI;
+  }
+  return {{"length_mm", risks.plan_length_mm},
+          {"sample_step_mm", risks.sample_step_mm},
+          {"horizon_mm", kHorizonMm},
+          {"clearances", clearances},
+          {"fissures_segmented", case_file.fissures.has_value()},
+          {"fissure_crossings", crossings},
+          {"parenchyma_depth_mm", risks.parenchyma_depth_mm},
+          {"insertion_angle_deg", angle}};
+}
+
+double targetPleuraDistance(const BuiltEnvironment& built, const Eigen::Vector3d& target_ras) {
+  if (!built.structures)
+    return std::nan("");
+  return distanceToStructure(target_ras, *built.structures, structure::kOutsideLung);
+}
+
+json warningThresholdsJson(const ReportSettings& report) {
+  return {{"vessel_clearance_mm", report.warn_vessel_clearance_mm},
+          {"pleura_distance_mm", report.warn_pleura_distance_mm},
+          {"fissure_crossing", report.warn_fissure_crossing}};
+}
+
+void addWarnings(json& results) {
+  const double tolerance = results.at("placement_tolerance_mm").get<double>();
+  const json thresholds = results.value("warning_thresholds", json::object());
+  const double vessel_mm = thresholds.value("vessel_clearance_mm", 0.0);
+  const double pleura_mm = thresholds.value("pleura_distance_mm", 0.0);
+  const bool fissures = thresholds.value("fissure_crossing", false);
+  for (json& t : results.at("targets")) {
+    json warnings = json::array();
+    const auto warn = [&](const char* code, const std::string& reason, const json& value,
+                          const json& threshold) {
+      warnings.push_back(
+          {{"code", code}, {"reason", reason}, {"value", value}, {"threshold", threshold}});
+    };
+    const bool has_plan = t.contains("plan") && t["plan"].is_object();
+    const double r = t.value("best_radius_mm", 0.0);
+    if (has_plan && r < tolerance) {
+      warn("below_placement_tolerance",
+           "R " + mm(r, 2) + " is below the placement tolerance " + mm(tolerance) +
+               ": a hand-off error that large may leave the certified region",
+           r, tolerance);
+    }
+    const json path = t.value("path", json(nullptr));
+    if (path.is_object()) {
+      for (const json& c : path.value("clearances", json::array())) {
+        if (c.value("structure", "") == "vessels" && c["clearance_mm"].is_number() &&
+            c["clearance_mm"].get<double>() < vessel_mm) {
+          warn("vessel_clearance",
+               "the plan passes " + mm(c["clearance_mm"].get<double>(), 2) + " from a vessel " +
+                   mm(c["at_mm"].get<double>()) + " from p_1, closer than " + mm(vessel_mm),
+               c["clearance_mm"], vessel_mm);
+        }
+      }
+      const json& crossings = path["fissure_crossings"];
+      if (fissures && crossings.is_array() && !crossings.empty()) {
+        std::string where;
+        for (const json& c : crossings)
+          where += (where.empty() ? "" : ", ") + mm(c["at_mm"].get<double>());
+        warn("fissure_crossed",
+             "the plan crosses a fissure " + std::to_string(crossings.size()) + " time" +
+                 (crossings.size() == 1 ? "" : "s") + " (at " + where +
+                 " from p_1): crossing a fissure raises the risk of a pneumothorax",
+             crossings.size(), 0);
+      }
+    }
+    const json pleura = t.value("target_pleura_distance_mm", json(nullptr));
+    if (pleura.is_number() && pleura.get<double>() < pleura_mm) {
+      warn("target_near_pleura",
+           "the target is " + mm(pleura.get<double>()) + " from the pleura, closer than " +
+               mm(pleura_mm),
+           pleura, pleura_mm);
+    }
+    t["warnings"] = std::move(warnings);
+  }
+}
+
+}  // namespace bullseye::pipeline

@@ -1,0 +1,163 @@
+#include "planning/path_risks.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+#include "env/brute_force_clearance.hpp"
+#include "env/grid_index_map.hpp"
+#include "env/structure_mask.hpp"
+#include "env/volume_ops.hpp"
+#ifdef BULLSEYE_HAVE_NANOFLANN
+#include "env/kdtree_clearance.hpp"
+#endif
+
+namespace bullseye {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// The exact distance to the nearest voxel centre of a mask (0 where the nearest
+// voxel is in it): the k-d tree when this build has nanoflann, else a scan.
+std::unique_ptr<ClearanceField> exactDistanceTo(const LabelVolume& mask) {
+#ifdef BULLSEYE_HAVE_NANOFLANN
+  return std::make_unique<KdTreeClearance>(mask);
+#else
+  return std::make_unique<BruteForceClearance>(mask);
+#endif
+}
+
+// The index box of every voxel within `radius_mm` of any of `points`: the direction
+// matrix is orthonormal, so an index offset along axis a is at most the distance
+// over that axis' spacing.
+std::pair<Eigen::Vector3i, Eigen::Vector3i> boxAround(const std::vector<Eigen::Vector3d>& points,
+                                                      const GridGeometry& grid, double radius_mm) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInfinity);
+  Eigen::Vector3d hi = Eigen::Vector3d::Constant(-kInfinity);
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d ijk = grid.indexFromRas(p);
+    lo = lo.cwiseMin(ijk);
+    hi = hi.cwiseMax(ijk);
+  }
+  Eigen::Vector3i box_lo;
+  Eigen::Vector3i box_hi;
+  for (int a = 0; a < 3; ++a) {
+    const double reach = radius_mm / grid.spacing[a] + 1.0;
+    box_lo[a] = std::max(0, static_cast<int>(std::floor(lo[a] - reach)));
+    box_hi[a] = std::min(grid.size[a], static_cast<int>(std::ceil(hi[a] + reach)) + 1);
+  }
+  return {box_lo, box_hi};
+}
+
+std::uint8_t valueAt(const LabelVolume& volume, const GridIndexMap& map, const Eigen::Vector3d& p) {
+  const Eigen::Vector3i v = GridIndexMap::nearestVoxel(map.indexFromRas(p));
+  if (!volume.grid.inBounds(v.x(), v.y(), v.z()))
+    return structure::kOutsideLung;  // beyond the domain: not parenchyma
+  return volume.at(v.x(), v.y(), v.z());
+}
+
+}  // namespace
+
+PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
+                    const std::vector<std::uint8_t>& bits, const PathRiskOptions& options) {
+  if (plan.empty())
+    throw std::invalid_argument("path risks: the plan is empty");
+  validateVolume(structures, "structure mask");
+  PathRisks risks;
+  risks.plan_length_mm = plan.totalLength();
+  risks.sample_step_mm = options.sample_step_mm > 0.0 ? options.sample_step_mm
+                                                      : 0.25 * structures.grid.spacing.minCoeff();
+  std::vector<PlanSample> samples = plan.sample(risks.sample_step_mm);
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(samples.size());
+  for (const PlanSample& s : samples)
+    points.push_back(s.pose.position);
+
+  const auto [lo, hi] = boxAround(points, structures.grid, options.horizon_mm);
+  const LabelVolume window = cropVolume(structures, lo, hi);
+  const double contact_mm = 0.5 * structures.grid.spacing.norm();
+  for (const std::uint8_t bit : bits) {
+    const std::unique_ptr<ClearanceField> distance = exactDistanceTo(structureMask(window, bit));
+    StructureClearance c;
+    c.bit = bit;
+    double best = kInfinity;
+    // The current stretch in contact with a fissure: its least distance and the
+    // first and last samples at it (a plateau of 0 through a voxel: its middle).
+    bool in_contact = false;
+    double stretch_best = kInfinity;
+    std::size_t stretch_first = 0;
+    std::size_t stretch_last = 0;
+    const auto endStretch = [&] {
+      const std::size_t middle = (stretch_first + stretch_last) / 2;
+      risks.fissure_crossings.push_back({samples[middle].arc_length, points[middle]});
+      in_contact = false;
+      stretch_best = kInfinity;
+    };
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const double d = distance->clearance(points[i]);
+      if (d < best) {
+        best = d;
+        c.at_mm = samples[i].arc_length;
+      }
+      if (bit != structure::kFissure)
+        continue;
+      if (d <= contact_mm) {
+        if (d < stretch_best) {
+          stretch_best = d;
+          stretch_first = i;
+        }
+        if (d <= stretch_best)
+          stretch_last = i;
+        in_contact = true;
+      } else if (in_contact) {
+        endStretch();
+      }
+    }
+    if (in_contact)
+      endStretch();
+    c.beyond_horizon = !(best <= options.horizon_mm);
+    c.clearance_mm =
+        c.beyond_horizon ? options.horizon_mm : std::max(0.0, best - 0.5 * risks.sample_step_mm);
+    risks.clearances.push_back(c);
+  }
+
+  const GridIndexMap map(structures.grid);
+  for (std::size_t i = 0; i + 1 < samples.size(); ++i) {
+    const Eigen::Vector3d middle = 0.5 * (points[i] + points[i + 1]);
+    if (valueAt(structures, map, middle) == 0)
+      risks.parenchyma_depth_mm += samples[i + 1].arc_length - samples[i].arc_length;
+  }
+  return risks;
+}
+
+double distanceToStructure(const Eigen::Vector3d& p, const LabelVolume& structures,
+                           std::uint8_t bits) {
+  validateVolume(structures, "structure mask");
+  const GridGeometry& grid = structures.grid;
+  const double whole = grid.spacing.cwiseProduct(grid.size.cast<double>()).norm() +
+                       (p - grid.rasFromIndex(Eigen::Vector3d::Zero())).norm();
+  for (double radius = 8.0;; radius *= 2.0) {
+    const auto [lo, hi] = boxAround({p}, grid, radius);
+    double best_squared = kInfinity;
+    for (int k = lo.z(); k < hi.z(); ++k) {
+      for (int j = lo.y(); j < hi.y(); ++j) {
+        for (int i = lo.x(); i < hi.x(); ++i) {
+          if ((structures.at(i, j, k) & bits) == 0)
+            continue;
+          const Eigen::Vector3d centre = grid.rasFromIndex(Eigen::Vector3d(
+              static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)));
+          best_squared = std::min(best_squared, (centre - p).squaredNorm());
+        }
+      }
+    }
+    const double best = std::sqrt(best_squared);
+    // Every voxel within `radius` of p is in the box, so a nearer one would be found.
+    if (best <= radius || radius > whole)
+      return best;
+  }
+}
+
+}  // namespace bullseye

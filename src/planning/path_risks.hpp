@@ -1,0 +1,63 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "env/voxel_grid.hpp"
+#include "geometry/plan.hpp"
+
+namespace bullseye {
+
+// What a plan passes near and through (issue 16), measured on the structure mask of
+// the planning domain (env/structure_mask.hpp). Distances are from the needle's
+// centre line to the nearest voxel centre of a structure, the convention of the
+// planner's clearance, in mm; positions are arc lengths from p_1 along the plan.
+struct PathRiskOptions {
+  // Distances beyond this are reported as "more than horizon_mm": only the part of
+  // the mask within it of the plan is searched.
+  double horizon_mm = 30.0;
+  // Samples along the plan; 0: a quarter of the finest voxel spacing.
+  double sample_step_mm = 0.0;
+};
+
+struct StructureClearance {
+  std::uint8_t bit = 0;  // structure::kVessel ...
+  // A lower bound of the exact minimum over the whole plan: the sampled minimum less
+  // half a sample step (the distance is 1-Lipschitz along the plan), never below 0.
+  // The exact minimum is at most sample_step_mm / 2 above it.
+  double clearance_mm = 0.0;
+  double at_mm = 0.0;           // where along the plan the sampled minimum is
+  bool beyond_horizon = false;  // nothing of it within horizon_mm of the plan
+};
+
+// Where the plan meets a fissure: a stretch of the plan within a voxel's
+// circumradius (half its diagonal) of a fissure voxel centre, i.e. through every
+// voxel it touches. Counting near misses as crossings errs on the side of a warning.
+struct FissureCrossing {
+  double at_mm = 0.0;                             // closest approach in the stretch
+  Eigen::Vector3d ras = Eigen::Vector3d::Zero();  // RAS mm
+};
+
+struct PathRisks {
+  double sample_step_mm = 0.0;
+  std::vector<StructureClearance> clearances;  // one per bit asked for, in that order
+  std::vector<FissureCrossing> fissure_crossings;
+  // Plan length whose samples' nearest voxels are lung parenchyma: inside the lung,
+  // outside the airway lumen and every other structure.
+  double parenchyma_depth_mm = 0.0;
+  double plan_length_mm = 0.0;
+};
+
+// Throws std::invalid_argument for an empty plan or an invalid mask.
+PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
+                    const std::vector<std::uint8_t>& bits, const PathRiskOptions& options = {});
+
+// The exact distance from p to the nearest voxel centre with any of `bits`, searched
+// in growing boxes; +infinity when the mask has none.
+double distanceToStructure(const Eigen::Vector3d& p, const LabelVolume& structures,
+                           std::uint8_t bits);
+
+}  // namespace bullseye
