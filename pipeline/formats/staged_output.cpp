@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -42,12 +43,19 @@ std::string utcStamp(const char* format) {
   return stamp;
 }
 
+// A string member of a JSON object, "" when missing or not a string (a damaged
+// file must not throw here: it is simply not bullseye's).
+std::string stringField(const nlohmann::json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
 bool isBullseyeResults(const fs::path& file) {
   std::ifstream in(file);
   if (!in)
     return false;
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  return j.is_object() && j.value("format", "").rfind("bullseye-", 0) == 0;
+  return j.is_object() && stringField(j, "format").rfind("bullseye-", 0) == 0;
 }
 
 // The cleanup registry, shared with the signal-handling thread.
@@ -60,68 +68,99 @@ std::set<std::string>& registry() {
   return paths;
 }
 
-// Takes the lock beside the destination, or throws naming the live holder.
-fs::path takeLock(const fs::path& destination) {
+// Takes the lock beside the destination, or throws naming the live holder. The
+// lock is an flock(2) on .DEST.lock held for the run's life: the kernel (or NFS's
+// lock manager) releases it when the process ends however it ends, so a lock file
+// left by a dead run is simply locked again, and two runs can never both hold it.
+// The file names the holder's pid and host for the message. Returns the open
+// descriptor; `lock` is set to the file.
+int takeLock(const fs::path& destination, fs::path& lock) {
   const fs::path parent = destination.has_parent_path() ? destination.parent_path() : fs::path(".");
-  const fs::path lock = parent / ("." + destination.filename().string() + ".lock");
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const int fd = ::open(lock.c_str(), O_CREAT | O_EXCL | O_WRONLY | O_CLOEXEC, 0644);
-    if (fd >= 0) {
-      const std::string pid = std::to_string(::getpid()) + "\n";
-      errno = 0;
-      const ssize_t written = ::write(fd, pid.data(), pid.size());
-      const int error = errno;
-      ::close(fd);
-      if (written != static_cast<ssize_t>(pid.size())) {
-        std::error_code ec;
-        fs::remove(lock, ec);
-        throw OutputError("cannot write the lock " + lock.string() + ": " +
-                          (error != 0 ? std::strerror(error) : "short write"));
-      }
-      return lock;
-    }
-    if (errno == EACCES || errno == EROFS || errno == EPERM)
-      throw InputError(destination.string() + ": cannot write beside it in " + parent.string() +
-                       " (" + std::strerror(errno) + "); choose another --out");
-    if (errno == ENOENT)
-      throw InputError(destination.string() + ": its parent folder " + parent.string() +
-                       " does not exist");
-    if (errno != EEXIST)
+  lock = parent / ("." + destination.filename().string() + ".lock");
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const int fd = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+    if (fd < 0) {
+      if (errno == EACCES || errno == EROFS || errno == EPERM)
+        throw InputError(destination.string() + ": cannot write beside it in " + parent.string() +
+                         " (" + std::strerror(errno) + "); choose another --out");
+      if (errno == ENOENT)
+        throw InputError(destination.string() + ": its parent folder " + parent.string() +
+                         " does not exist");
       throw OutputError("cannot create the lock " + lock.string() + ": " + std::strerror(errno));
-    long holder = 0;
-    std::ifstream in(lock);
-    in >> holder;
-    if (holder > 0 && (::kill(static_cast<pid_t>(holder), 0) == 0 || errno == EPERM)) {
-      throw InputError(destination.string() + ": another bullseye run (pid " +
-                       std::to_string(holder) +
-                       ") is writing it; wait for it or choose another "
-                       "--out (lock " +
+    }
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      char holder[128] = {};
+      const ssize_t got = ::pread(fd, holder, sizeof holder - 1, 0);
+      ::close(fd);
+      if (error != EWOULDBLOCK)
+        throw OutputError("cannot lock " + lock.string() + ": " + std::strerror(error));
+      std::string who(holder, got > 0 ? static_cast<std::size_t>(got) : 0);
+      who.erase(std::remove(who.begin(), who.end(), '\n'), who.end());
+      throw InputError(destination.string() + ": another bullseye run (" +
+                       (who.empty() ? std::string("pid unknown") : who) +
+                       ") is writing it; wait for it or choose another --out (lock " +
                        lock.string() + ")");
     }
-    std::error_code ec;
-    fs::remove(lock, ec);  // left by a process that is gone
+    // A run finishing removes the file while holding its lock: what we locked must
+    // still be the file at that path, or we locked a removed one.
+    struct stat held {};
+    struct stat named {};
+    if (::fstat(fd, &held) != 0 || ::stat(lock.c_str(), &named) != 0 ||
+        held.st_ino != named.st_ino || held.st_dev != named.st_dev) {
+      ::close(fd);
+      continue;
+    }
+    char host[256] = {};
+    ::gethostname(host, sizeof host - 1);
+    const std::string who = "pid " + std::to_string(::getpid()) + " on " + host + "\n";
+    errno = 0;
+    const bool written = ::ftruncate(fd, 0) == 0 && ::pwrite(fd, who.data(), who.size(), 0) ==
+                                                        static_cast<ssize_t>(who.size());
+    if (!written) {
+      const int error = errno;
+      ::unlink(lock.c_str());  // ours: still locked by us
+      ::close(fd);
+      throw OutputError("cannot write the lock " + lock.string() + ": " +
+                        (error != 0 ? std::strerror(error) : "short write"));
+    }
+    return fd;
   }
-  throw std::runtime_error("cannot take the lock beside " + destination.string());
+  throw OutputError("cannot take the lock " + lock.string() + ": it keeps being replaced");
+}
+
+bool processIsGone(const std::string& digits) {
+  if (digits.empty() || digits.size() > 9 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return false;
+  return ::kill(static_cast<pid_t>(std::stol(digits)), 0) != 0 && errno == ESRCH;
 }
 
 // A run killed outright (SIGKILL, power loss) leaves its staging folder
-// .NAME.partial-PID behind. Whoever holds the lock is the only one staging NAME, so
-// every other folder of that exact pattern is a dead run's and is removed.
-void removeDeadStagings(const fs::path& destination, const fs::path& own_staging) {
+// .NAME.partial-PID behind, and one killed inside commit() may leave the previous
+// output in .NAME.previous-PID with no NAME. Called with the lock held, so no live
+// run stages NAME; a folder of either pattern whose process is gone is a dead run's:
+// the staging is removed, a previous output is put back when NAME is missing.
+void clearDeadRuns(const fs::path& destination, const fs::path& own_staging) {
   const fs::path parent = destination.has_parent_path() ? destination.parent_path() : fs::path(".");
-  const std::string prefix = "." + destination.filename().string() + ".partial-";
+  const std::string staging = "." + destination.filename().string() + ".partial-";
+  const std::string previous = "." + destination.filename().string() + ".previous-";
   std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(parent, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
-        entry.path() == own_staging)
-      continue;
-    const std::string pid = name.substr(prefix.size());
-    if (!std::all_of(pid.begin(), pid.end(), [](char c) { return c >= '0' && c <= '9'; }))
-      continue;
+  fs::directory_iterator it(parent, ec);
+  for (; !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const fs::path path = it->path();
+    const std::string name = path.filename().string();
     std::error_code ignore;
-    if (entry.is_directory(ignore) && !entry.is_symlink(ignore))
-      fs::remove_all(entry.path(), ignore);
+    if (path == own_staging || it->is_symlink(ignore) || !it->is_directory(ignore))
+      continue;
+    if (name.rfind(staging, 0) == 0 && processIsGone(name.substr(staging.size()))) {
+      fs::remove_all(path, ignore);
+    } else if (name.rfind(previous, 0) == 0 && processIsGone(name.substr(previous.size()))) {
+      if (!fs::exists(destination, ignore))
+        fs::rename(path, destination, ignore);
+      else
+        fs::remove_all(path, ignore);
+    }
   }
 }
 
@@ -163,7 +202,7 @@ bool isBullseyePhantom(const fs::path& folder) {
   if (!phantom)
     return false;
   const nlohmann::json j = nlohmann::json::parse(phantom, nullptr, false);
-  return j.is_object() && j.value("generator", "") == "bullseye phantom";
+  return j.is_object() && stringField(j, "generator") == "bullseye phantom";
 }
 
 }  // namespace
@@ -179,7 +218,7 @@ std::vector<std::string> foreignEntries(const fs::path& folder) {
   std::ifstream in(folder / kOutputManifest);
   const nlohmann::json manifest = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
   const bool marked =
-      manifest.is_object() && manifest.value("format", "").rfind("bullseye-", 0) == 0;
+      manifest.is_object() && stringField(manifest, "format").rfind("bullseye-", 0) == 0;
   if (marked && manifest.contains("entries") && manifest["entries"].is_array()) {
     // Exactly what bullseye wrote there; anything added since is someone else's.
     std::set<std::string> written = {kOutputManifest};
@@ -207,7 +246,7 @@ std::string manifestCommand(const fs::path& folder) {
   if (!in)
     return "";
   const nlohmann::json manifest = nlohmann::json::parse(in, nullptr, false);
-  if (!manifest.is_object() || manifest.value("format", "").rfind("bullseye-output/", 0) != 0)
+  if (!manifest.is_object() || stringField(manifest, "format").rfind("bullseye-output/", 0) != 0)
     return "";
   const auto command = manifest.find("command");
   return command != manifest.end() && command->is_string() ? command->get<std::string>() : "";
@@ -286,16 +325,17 @@ StagedOutput::StagedOutput(fs::path destination, std::string command, bool force
     throw InputError(destination_.string() + ": cannot create its parent folder " +
                      destination_.parent_path().string() + ": " + ec.message());
   }
-  lock_ = takeLock(destination_);
+  lock_fd_ = takeLock(destination_, lock_);
   registerForCleanup(lock_);
   staging_ = hiddenSibling(destination_, "partial");
   fs::remove_all(staging_, ec);
-  removeDeadStagings(destination_, staging_);
+  clearDeadRuns(destination_, staging_);
   registerForCleanup(staging_);
   fs::create_directories(staging_, ec);
   if (ec) {
     std::error_code ignore;
     fs::remove(lock_, ignore);
+    ::close(lock_fd_);
     unregisterForCleanup(lock_);
     unregisterForCleanup(staging_);
     throw InputError("cannot create the output folder " + staging_.string() + ": " + ec.message());
@@ -306,7 +346,9 @@ StagedOutput::~StagedOutput() {
   std::error_code ec;
   if (!committed_)
     fs::remove_all(staging_, ec);
+  // Removed while still locked, then released (takeLock checks for this).
   fs::remove(lock_, ec);
+  ::close(lock_fd_);
   unregisterForCleanup(staging_);
   unregisterForCleanup(lock_);
 }

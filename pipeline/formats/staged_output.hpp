@@ -19,9 +19,11 @@ namespace bullseye::pipeline {
 //   bullseye::InputError (exit 2) naming the folder and a foreign entry; with `force`
 //   it is moved aside to a sibling DEST.moved-YYYYmmdd-HHMMSS at commit, never
 //   deleted.
-// - A lock file beside the destination (.DEST.lock, holding the writer's pid) keeps
-//   two runs from writing the same destination at once: the second is refused
-//   while the first is alive; a lock left by a dead process is taken over.
+// - A lock beside the destination (an flock on .DEST.lock, which names the writer's
+//   pid and host) keeps two runs from writing the same destination at once: the
+//   second is refused while the first runs; the lock of a run that ended, however
+//   it ended, is free. The holder clears what dead runs left: their staging
+//   folders, and a previous output left aside by a run killed while committing.
 // - Everything is written into a hidden staging folder beside the destination, and
 //   commit() renames it into place: a run that fails or is interrupted before
 //   commit() leaves the destination as it was. The destructor removes the staging
@@ -48,6 +50,7 @@ class StagedOutput {
   std::filesystem::path destination_;
   std::filesystem::path staging_;
   std::filesystem::path lock_;
+  int lock_fd_ = -1;  // holds the flock
   std::string command_;
   bool force_ = false;
   bool foreign_ = false;

@@ -61,15 +61,20 @@ rm old/draft.txt old/more.txt
 plan --out old > /dev/null 2>&1 || fail "an old output of bullseye's alone was not replaced"
 [ -f old/bullseye-output.json ] || fail "old output: not replaced"
 
-# 5. A second writer is refused while the first lives (a lock held by this shell).
-echo $$ > .planned.lock
+# 5. A second writer is refused while the first holds the lock (an flock held by
+# flock(1) here, naming this shell as bullseye does itself).
+printf 'pid %s on %s\n' $$ "$(hostname)" > .planned.lock
+flock -o .planned.lock sleep 30 > /dev/null 2>&1 &  # -o: flock holds the lock, not sleep
+holder=$!
+sleep 0.5
 plan --out planned > /dev/null 2> err5.txt
 code=$?
+kill $holder; wait $holder 2> /dev/null
 [ "$code" -eq 2 ] || fail "locked: exit $code, expected 2"
-grep -q "another bullseye run (pid $$)" err5.txt || fail "locked: message: $(cat err5.txt)"
+grep -q "another bullseye run (pid $$ on " err5.txt || fail "locked: message: $(cat err5.txt)"
 [ ! -e planned ] || fail "locked: the destination was written"
-# A lock left by a process that is gone is taken over.
-echo 999999 > .planned.lock
+# A lock file left by a process that is gone (no longer locked) is taken.
+echo "pid 999999 on elsewhere" > .planned.lock
 plan --out planned > /dev/null 2>&1 || fail "stale lock: not taken over"
 [ ! -e .planned.lock ] || fail "stale lock: not released"
 

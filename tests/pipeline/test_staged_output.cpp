@@ -1,6 +1,7 @@
 #include "formats/staged_output.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -103,22 +104,62 @@ TEST(StagedOutput, ASecondWriterIsRefusedWhileTheFirstHoldsTheLock) {
 TEST(StagedOutput, AKilledRunsLockAndStagingAreClearedByTheNextRun) {
   TempDir dir("staged-killed");
   const fs::path out = dir / "out";
-  // What a SIGKILLed run leaves: its lock and its half-written staging folder,
-  // under a pid that no longer runs (beyond pid_max).
+  // What a SIGKILLed run leaves: its lock file (no longer locked) and its
+  // half-written staging folder, under a pid that no longer runs (beyond pid_max).
   const std::string dead_pid = "4194305";
-  writeFile(dir / ".out.lock", dead_pid + "\n");
+  writeFile(dir / ".out.lock", "pid " + dead_pid + " on elsewhere\n");
   fs::create_directories(dir / (".out.partial-" + dead_pid) / "renders");
   writeFile(dir / (".out.partial-" + dead_pid) / "results.json", "{\"format\": \"bullseye-r");
-  // Not bullseye's staging pattern: kept.
+  // Not a dead run's staging folder: kept.
   fs::create_directories(dir / ".out.partial-notes");
   writeFile(dir / "out.partial-1", "mine");
+  writeFile(dir / ".out.partial-4194306", "a file, not a folder");
+  fs::create_directories(dir / "elsewhere");
+  writeFile(dir / "elsewhere" / "keep.txt", "kept");
+  fs::create_directory_symlink(dir / "elsewhere", dir / ".out.partial-4194307");
   {
     StagedOutput staged(out, "test");
     writeFileAtomically(staged.dir() / "a.txt", "one");
     staged.commit();
   }
   EXPECT_EQ(listing(dir.path()),
-            (std::vector<std::string>{".out.partial-notes", "out", "out.partial-1"}));
+            (std::vector<std::string>{".out.partial-4194306", ".out.partial-4194307",
+                                      ".out.partial-notes", "elsewhere", "out", "out.partial-1"}));
+  EXPECT_TRUE(fs::exists(dir / "elsewhere" / "keep.txt")) << "a link is never followed";
+}
+
+TEST(StagedOutput, AnOutputLeftAsideByARunKilledWhileCommittingIsPutBack) {
+  TempDir dir("staged-previous");
+  const fs::path out = dir / "out";
+  {
+    StagedOutput staged(out, "test");
+    writeFileAtomically(staged.dir() / "a.txt", "kept");
+    staged.commit();
+  }
+  // Killed between moving the old output aside and moving the new one in.
+  fs::rename(out, dir / ".out.previous-4194305");
+  try {
+    StagedOutput staged(out, "test");
+    EXPECT_TRUE(fs::exists(out / "a.txt")) << "the earlier output is back";
+    throw std::runtime_error("this run fails too");
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_EQ(listing(dir.path()), (std::vector<std::string>{"out"}));
+  EXPECT_EQ(listing(out), (std::vector<std::string>{"a.txt", kOutputManifest}));
+}
+
+TEST(StagedOutput, TheLockNamesItsHolderAndIsFreeOnceItEnds) {
+  TempDir dir("staged-holder");
+  const fs::path out = dir / "out";
+  {
+    StagedOutput first(out, "test");
+    const std::string holder = testing::readBytes(dir / ".out.lock");
+    EXPECT_EQ(holder.rfind("pid " + std::to_string(::getpid()) + " on ", 0), 0U) << holder;
+    expectInputError([&] { StagedOutput second(out, "test"); },
+                     {"another bullseye run (pid " + std::to_string(::getpid()) + " on "});
+  }
+  EXPECT_FALSE(fs::exists(dir / ".out.lock"));
+  StagedOutput again(out, "test");  // free once the first ended
 }
 
 }  // namespace
