@@ -266,6 +266,8 @@ std::string recordProblem(const fs::path& file, const ExpectedRecord& expected) 
   const auto damaged = [](const std::string& key, const char* what) {
     return "damaged (" + key + ": " + what + ")";
   };
+  if (!r.contains("setup_key"))
+    return "made by an earlier bullseye (no setup key)";
   for (const char* key : {"variant", "target", "setup_key"})
     if (!r.contains(key) || !r[key].is_string())
       return damaged(key, "missing or not a string");
@@ -334,7 +336,7 @@ PendingJobs pendingJobs(const std::vector<Job>& jobs, const RunFiles& files,
     if (problem.empty())
       continue;
     pending.jobs.push_back(j);
-    if (problem.rfind("made with", 0) == 0 || problem.rfind("of another", 0) == 0)
+    if (problem.rfind("made ", 0) == 0 || problem.rfind("of another", 0) == 0)
       ++pending.of_another_setup;
   }
   return pending;
@@ -800,8 +802,10 @@ json readShardManifest(const fs::path& dir) {
   for (const char* key : {"target_seed", "seed"})  // 64-bit seeds: any unsigned integer
     require(key, manifest.contains(key) && manifest[key].is_number_unsigned());
   require("variants", has("variants", json::value_t::array) && !manifest["variants"].empty());
-  for (const json& variant : manifest["variants"])
-    require("variants", variant.is_string());
+  for (const json& variant : manifest["variants"]) {
+    require("variants", variant.is_string() && !variant.get<std::string>().empty() &&
+                            variant.get<std::string>().find(',') == std::string::npos);
+  }
   const json* shard = has("shard", json::value_t::object) ? &manifest["shard"] : nullptr;
   const auto shardField = [&](const char* key) {
     return shard != nullptr && shard->contains(key) && (*shard)[key].is_number_integer()
@@ -956,7 +960,8 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
                   built.targets, setup_key);
   if (pending.of_another_setup > 0 && note) {
     note(std::to_string(pending.of_another_setup) + " runs in " + files.dir.string() +
-         " were made with another setup, seed or target and are run again");
+         " were made with another setup, seed or target, or by an earlier bullseye, and are "
+         "run again");
   }
   // The planning settings come from the case as given: only its targets are replaced.
   runPendingJobs(pending.jobs, built, planJobOptionsFromCase(case_file), options, setup_key, files,

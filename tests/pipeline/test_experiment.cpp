@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <utility>
 
 #include "formats/plan_json.hpp"
@@ -300,12 +301,50 @@ TEST(Experiment, ResumeAndMergeKeepOnlyRecordsOfTheSameSetup) {
                             {record.string(), "damaged (history: a point is not", "resumes"});
   EXPECT_FALSE(fs::exists(dir / "merged"));
   EXPECT_EQ(runExperiment(other_needle, other_seed, out), 1U);
-  for (const char* bad : {"{\"best_radius_mm\": \"big\"}", "[1, 2]", "{\"format\": "}) {
+  for (const char* bad : {"[1, 2]", "{\"format\": "}) {
     testing::writeFile(record, bad);
     testing::expectInputError([&] { mergeExperiments({out}, dir / "merged"); },
                               {record.string(), "damaged"});
   }
   EXPECT_EQ(runExperiment(other_needle, other_seed, out), 1U);
+  // Every field the summaries read, damaged or removed one at a time, is named.
+  const nlohmann::json good = readJsonFile(record);
+  for (const char* field :
+       {"variant", "target", "best_radius_mm", "seconds", "budget_s", "plans_found",
+        "max_iterations", "seed", "first_plan_seconds", "ceiling_mm", "history", "setup_key"}) {
+    SCOPED_TRACE(field);
+    nlohmann::json broken = good;
+    broken[field] = nlohmann::json::array({"x"});
+    testing::writeFile(record, broken.dump());
+    testing::expectInputError([&] { mergeExperiments({out}, dir / "merged"); },
+                              {record.string(), std::string("damaged (") + field + ":"});
+    if (std::string(field) != "ceiling_mm" && std::string(field) != "setup_key") {
+      broken.erase(field);
+      testing::writeFile(record, broken.dump());
+      testing::expectInputError([&] { mergeExperiments({out}, dir / "merged"); },
+                                {record.string(), std::string("damaged (") + field + ":"});
+    }
+  }
+  // A whole record of another setup, seed or target position: refused by merge.
+  for (const auto& [field, value, problem] :
+       {std::make_tuple("setup_key", nlohmann::json(std::string(64, '0')),
+                        "made with another setup"),
+        std::make_tuple("seed", nlohmann::json(12345U), "of another variant, target"),
+        std::make_tuple("target_ras", nlohmann::json::array({1.0, 2.0, 3.0}), "of another")}) {
+    nlohmann::json other = good;
+    other[field] = value;
+    testing::writeFile(record, other.dump());
+    testing::expectInputError([&] { mergeExperiments({out}, dir / "merged"); },
+                              {record.string(), problem});
+  }
+  // A record of an earlier bullseye (no setup key) is redone with a note.
+  nlohmann::json earlier = good;
+  earlier.erase("setup_key");
+  testing::writeFile(record, earlier.dump());
+  notes.clear();
+  EXPECT_EQ(runExperiment(other_needle, other_seed, out, {}, note), 1U);
+  ASSERT_EQ(notes.size(), 1U);
+  EXPECT_NE(notes[0].find("by an earlier bullseye"), std::string::npos) << notes[0];
   EXPECT_EQ(mergeExperiments({out}, dir / "merged"), 2U);
 
   // A manifest's variants are named as the file's, not as the flag's.
@@ -314,6 +353,10 @@ TEST(Experiment, ResumeAndMergeKeepOnlyRecordsOfTheSameSetup) {
   testing::writeFile(out / "experiment.json", bad_manifest.dump());
   testing::expectInputError([&] { mergeExperiments({out}, dir / "merged-2"); },
                             {"experiment.json: variants:", "magic"});
+  bad_manifest["variants"] = {"rrt-funnel,rrt-sampling"};
+  testing::writeFile(out / "experiment.json", bad_manifest.dump());
+  testing::expectInputError([&] { mergeExperiments({out}, dir / "merged-2"); },
+                            {"experiment.json: variants:"});
   // An edited setup no longer matches its key.
   bad_manifest = readJsonFile(dir / "merged" / "experiment.json");
   bad_manifest["setup"]["safety_margin_mm"] =

@@ -86,7 +86,7 @@ expect_bad() {  # expect_bad WHAT PATTERN
   [ "$rc" -eq 2 ] || fail "$1: cohort_summary exits $rc, not 2: $(cat bad.log)"
   [ "$(wc -l < bad.log)" -eq 1 ] || fail "$1: not one line: $(cat bad.log)"
   grep -q "$2" bad.log || fail "$1: '$2' not in: $(cat bad.log)"
-  [ -e bad/cohort/index.html ] && fail "$1: index.html written from a damaged input"
+  [ -e bad/cohort ] && fail "$1: bad/cohort made from a damaged input"
   return 0
 }
 fresh_copy() {
@@ -116,15 +116,22 @@ expect_bad "results.json syntax" "results.json: not JSON"
 
 # A bad configuration stops the workflow before any job, naming the key.
 bad_config() {  # bad_config WHAT PATTERN, with bad.yaml written
-  flow -n --configfile bad.yaml > bad.log 2>&1 && fail "$1: the dry run accepted it"
+  snakemake -s "$source_dir/workflow/Snakefile" --directory "$work" -n \
+    --configfile config.yaml bad.yaml > bad.log 2>&1 && fail "$1: the dry run accepted it"
   grep -q "$2" bad.log || fail "$1: '$2' not in: $(cat bad.log)"
   grep -q "Traceback" bad.log && fail "$1: a traceback: $(cat bad.log)"
   return 0
 }
 printf 'experiment: {shards: 0}\n' > bad.yaml
-bad_config "shards 0" "config: experiment.shards: 0: must be an integer >= 1"
+bad_config "shards 0" "config: experiment.shards: 0: must be an integer in \\[1, 10000\\]"
 printf 'experiment: {runs: two}\n' > bad.yaml
 bad_config "runs two" "config: experiment.runs: 'two' is not an integer"
+printf 'experiment: {budget_s: .nan}\n' > bad.yaml
+bad_config "budget nan" "config: experiment.budget_s: nan: must be a number in"
+printf 'experiment: {runs: 5000}\n' > bad.yaml
+bad_config "runs 5000" "config: experiment.runs: 5000: must be an integer in \[1, 1000\]"
+printf 'experiment: {variants: "rrt-funnel, rrt-sampling"}\n' > bad.yaml
+bad_config "variants with a space" "config: experiment.variants: 'rrt-funnel, rrt-sampling'"
 sed 's/^case_id: .*/case_id: phantom 1/' phantom-1/case.yaml > phantom-1/spaced.yaml
 printf 'cases: [%s]\n' "$work/phantom-1/spaced.yaml" > bad.yaml
 bad_config "case_id with a space" "case_id 'phantom 1' is not a folder name"

@@ -31,6 +31,8 @@ def read_csv(path):
             rows = list(csv.reader(f))
     except OSError as e:
         raise InputProblem(f"{path}: cannot read ({e.strerror})")
+    except (csv.Error, UnicodeDecodeError) as e:
+        raise InputProblem(f"{path}: not a readable CSV file ({e})")
     if not rows:
         raise InputProblem(f"{path}: empty")
     return rows
@@ -44,6 +46,8 @@ def read_json(path):
         raise InputProblem(f"{path}: cannot read ({e.strerror})")
     except json.JSONDecodeError as e:
         raise InputProblem(f"{path}: not JSON ({e.msg} at line {e.lineno})")
+    except (ValueError, RecursionError) as e:  # bad UTF-8, huge numbers, deep nesting
+        raise InputProblem(f"{path}: not readable JSON ({type(e).__name__})")
 
 
 def write_atomically(path, text):
@@ -63,10 +67,11 @@ def number(text, where):
         raise InputProblem(f"{where}: not a number ({text!r})")
     try:
         value = float(text)
-    except (TypeError, ValueError):
-        raise InputProblem(f"{where}: not a number ({text!r})")
-    if value != value or value in (float("inf"), float("-inf")):
-        raise InputProblem(f"{where}: not a finite number ({text!r})")
+    except (TypeError, ValueError, OverflowError):
+        raise InputProblem(f"{where}: not a number ({str(text)[:40]!r})")
+    # Distances, radii and times of a plan: anything beyond this is damage.
+    if not abs(value) <= 1e9:
+        raise InputProblem(f"{where}: not a plausible finite number ({str(text)[:40]!r})")
     return value
 
 
@@ -132,7 +137,6 @@ def main():
     args = parser.parse_args()
     if not len(args.cases) == len(args.plans) == len(args.experiments):
         raise InputProblem("--cases, --plans and --experiments must name as many folders each")
-    os.makedirs(args.out, exist_ok=True)
 
     runs_out = io.StringIO()
     runs_writer = csv.writer(runs_out, lineterminator="\n")
@@ -235,6 +239,7 @@ def main():
         page.append("</table>")
     page.append("</body></html>")
 
+    os.makedirs(args.out, exist_ok=True)  # only once every input has been read
     write_atomically(os.path.join(args.out, "runs.csv"), runs_out.getvalue())
     write_atomically(os.path.join(args.out, "summary.csv"), summary_out.getvalue())
     write_atomically(os.path.join(args.out, "summary.md"), "\n".join(md))
@@ -249,5 +254,5 @@ if __name__ == "__main__":
         print(f"cohort_summary: {e}", file=sys.stderr)
         sys.exit(2)
     except OSError as e:  # the output folder
-        print(f"cohort_summary: {e.filename}: cannot write ({e.strerror})", file=sys.stderr)
+        print(f"cohort_summary: {e.filename or '--out'}: cannot write ({e.strerror})", file=sys.stderr)
         sys.exit(1)
