@@ -1,12 +1,15 @@
 #include "jobs/path_report.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "env/grid_index_map.hpp"
 #include "env/structure_mask.hpp"
 #include "formats/plan_json.hpp"
 #include "planning/path_risks.hpp"
@@ -18,6 +21,8 @@ using nlohmann::json;
 namespace {
 
 constexpr double kHorizonMm = 30.0;
+// How far around the plan the lobes are traced for target_across_fissure.
+constexpr double kLobeSearchMarginMm = 20.0;
 
 struct StructureKind {
   std::uint8_t bit;
@@ -54,6 +59,7 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
                    const TargetSearchResult& search) {
   if (!search.best_plan || !built.structures)
     return json(nullptr);
+  const auto started = std::chrono::steady_clock::now();
   const Plan& plan = *search.best_plan;
   std::vector<std::uint8_t> bits;
   for (const StructureKind& kind : kKinds) {
@@ -88,6 +94,30 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
   for (const FissureCrossing& c : risks.fissure_crossings)
     crossings.push_back({{"at_mm", c.at_mm}, {"ras", toJson(c.ras)}});
 
+  // Whether the target lies across a fissure from where the plan enters the lung
+  // tissue: in another lobe, as far as the fissures near the path tell.
+  json across = nullptr;
+  if (case_file.fissures) {
+    constexpr std::uint8_t kNotLobe =
+        structure::kOutsideLung | structure::kFissure | structure::kAirway;
+    const GridIndexMap map(built.structures->grid);
+    std::vector<Eigen::Vector3d> near;
+    std::optional<Eigen::Vector3d> entry;
+    for (const PlanSample& sample : plan.sample(risks.sample_step_mm)) {
+      near.push_back(sample.pose.position);
+      const Eigen::Vector3i v = GridIndexMap::nearestVoxel(map.indexFromRas(sample.pose.position));
+      if (!entry && built.structures->grid.inBounds(v.x(), v.y(), v.z()) &&
+          (built.structures->at(v.x(), v.y(), v.z()) & kNotLobe) == 0)
+        entry = sample.pose.position;
+    }
+    if (entry) {
+      const std::optional<bool> same =
+          sameRegion(*built.structures, kNotLobe, *entry, plan.target(), near, kLobeSearchMarginMm);
+      if (same)
+        across = !*same;
+    }
+  }
+
   const Pose start = plan.insertionPose();
   json angle = nullptr;
   const InsertionSurface::ClosestPoint wall =
@@ -103,8 +133,11 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
           {"clearances", clearances},
           {"fissures_segmented", case_file.fissures.has_value()},
           {"fissure_crossings", crossings},
+          {"target_across_fissure", across},
           {"parenchyma_depth_mm", risks.parenchyma_depth_mm},
-          {"insertion_angle_deg", angle}};
+          {"insertion_angle_deg", angle},
+          {"seconds",
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()}};
 }
 
 double targetPleuraDistance(const BuiltEnvironment& built, const Eigen::Vector3d& target_ras) {

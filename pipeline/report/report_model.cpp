@@ -342,6 +342,7 @@ struct PathFacts {
   std::string fissure_crossings = "—";
   std::string fissure_crossings_where;
   std::string depth_mm = "—";
+  std::string target_across_fissure = "—";
   std::string insertion_angle_deg = "—";
 };
 
@@ -387,6 +388,9 @@ PathFacts pathFacts(const json& target) {
     p.fissure_crossings = "not segmented";
   }
   p.depth_mm = fixedOrDash(*path, "parenchyma_depth_mm", 1);
+  const json* across = member(*path, "target_across_fissure");
+  if (across && across->is_boolean())
+    p.target_across_fissure = across->get<bool>() ? "yes" : "no";
   p.insertion_angle_deg = fixedOrDash(*path, "insertion_angle_deg", 1);
   return p;
 }
@@ -481,6 +485,7 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
                     {"fissure_crossings_where", path.fissure_crossings_where},
                     {"has_fissure_crossings_where", !path.fissure_crossings_where.empty()},
                     {"depth_mm", path.depth_mm},
+                    {"target_across_fissure", path.target_across_fissure},
                     {"insertion_angle_deg", path.insertion_angle_deg}};
   detail["images"] = imageList(images, f.name);
   return detail;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <queue>
 #include <stdexcept>
 
 #include "env/brute_force_clearance.hpp"
@@ -158,6 +159,65 @@ double distanceToStructure(const Eigen::Vector3d& p, const LabelVolume& structur
     if (best <= radius || radius > whole)
       return best;
   }
+}
+
+std::optional<bool> sameRegion(const LabelVolume& structures, std::uint8_t blocking,
+                               const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                               const std::vector<Eigen::Vector3d>& near, double margin_mm) {
+  validateVolume(structures, "structure mask");
+  const GridGeometry& grid = structures.grid;
+  const GridIndexMap map(grid);
+  const Eigen::Vector3i start = GridIndexMap::nearestVoxel(map.indexFromRas(from));
+  const Eigen::Vector3i goal = GridIndexMap::nearestVoxel(map.indexFromRas(to));
+  std::vector<Eigen::Vector3d> box_points = near;
+  box_points.push_back(from);
+  box_points.push_back(to);
+  const auto [lo, hi] = boxAround(box_points, grid, margin_mm);
+  const auto open = [&](const Eigen::Vector3i& v) {
+    return (v.array() >= lo.array()).all() && (v.array() < hi.array()).all() &&
+           (structures.at(v.x(), v.y(), v.z()) & blocking) == 0;
+  };
+  if (!open(start) || !open(goal))
+    return std::nullopt;
+  // Best-first toward the goal (distance in mm as the priority): in one region the
+  // search usually walks almost straight there; across a cut it floods the region.
+  const auto priority = [&](const Eigen::Vector3i& v) {
+    return grid.spacing.cwiseProduct((v - goal).cast<double>()).norm();
+  };
+  std::vector<std::uint64_t> seen((grid.voxelCount() + 63) / 64, 0);
+  const auto mark = [&](const Eigen::Vector3i& v) {
+    const std::size_t i = grid.linearIndex(v.x(), v.y(), v.z());
+    const std::uint64_t bit = std::uint64_t{1} << (i % 64);
+    if ((seen[i / 64] & bit) != 0)
+      return false;
+    seen[i / 64] |= bit;
+    return true;
+  };
+  using Entry = std::pair<double, std::size_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> frontier;
+  const auto push = [&](const Eigen::Vector3i& v) {
+    if (open(v) && mark(v))
+      frontier.push({priority(v), grid.linearIndex(v.x(), v.y(), v.z())});
+  };
+  push(start);
+  const std::size_t nx = static_cast<std::size_t>(grid.size.x());
+  const std::size_t ny = static_cast<std::size_t>(grid.size.y());
+  while (!frontier.empty()) {
+    const std::size_t i = frontier.top().second;
+    frontier.pop();
+    const Eigen::Vector3i v(static_cast<int>(i % nx), static_cast<int>((i / nx) % ny),
+                            static_cast<int>(i / (nx * ny)));
+    if (v == goal)
+      return true;
+    for (int a = 0; a < 3; ++a) {
+      for (const int step : {-1, 1}) {
+        Eigen::Vector3i next = v;
+        next[a] += step;
+        push(next);
+      }
+    }
+  }
+  return false;
 }
 
 }  // namespace bullseye

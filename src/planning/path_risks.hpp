@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,5 +60,14 @@ PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
 // in growing boxes; +infinity when the mask has none.
 double distanceToStructure(const Eigen::Vector3d& p, const LabelVolume& structures,
                            std::uint8_t bits);
+
+// Whether `from` and `to` lie in one 6-connected region of the voxels without any
+// of `blocking` (e.g. the lung cut by its fissures: one lobe), looking only within
+// `margin_mm` of the box around `near` (e.g. the plan's samples): a cut that closes
+// only farther away counts as a cut. nullopt when either voxel is blocked or
+// outside the mask.
+std::optional<bool> sameRegion(const LabelVolume& structures, std::uint8_t blocking,
+                               const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                               const std::vector<Eigen::Vector3d>& near, double margin_mm);
 
 }  // namespace bullseye

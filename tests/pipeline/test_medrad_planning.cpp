@@ -3,9 +3,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
+#include "env/kdtree_clearance.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
+#include "ingest/image_io.hpp"
 #include "jobs/planning_job.hpp"
 #include "pipeline_test_support.hpp"
 #include "robustness/guarantee_check.hpp"
@@ -43,6 +46,43 @@ TEST_P(MedRadPlanning, PlansAndTheGuaranteeHolds) {
               << " plans, witnesses " << report.witnessed << "/" << report.sampled << "\n";
     EXPECT_GT(report.sampled, 0u) << t.target.name << ": no point of U was checked";
     EXPECT_EQ(report.witnessed, report.sampled) << t.target.name;
+  }
+
+  // Issue 16 on real anatomy: each structure's clearance against the exact distance
+  // to its label map as read from the file (a k-d tree over the whole map, no crop,
+  // no structure mask), and the fissure crossings against where that distance
+  // comes within a voxel's circumradius.
+  const nlohmann::json results = resultsJson(c, env, o, outcomes);
+  const KdTreeClearance vessels(readLabelVolume(c.vessels.file));
+  const KdTreeClearance fissures(readLabelVolume(c.fissures->file));
+  const double contact = 0.5 * env.structures->grid.spacing.norm();
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    SCOPED_TRACE(outcomes[i].target.name);
+    const nlohmann::json& path = results["targets"][i]["path"];
+    ASSERT_TRUE(path.is_object());
+    const double step = path["sample_step_mm"].get<double>();
+    double vessel_min = std::numeric_limits<double>::infinity();
+    int contacts = 0;
+    bool in_contact = false;
+    for (const PlanSample& sample : outcomes[i].search.best_plan->sample(0.02)) {
+      vessel_min = std::min(vessel_min, vessels.clearance(sample.pose.position));
+      const bool touching = fissures.clearance(sample.pose.position) <= contact;
+      contacts += touching && !in_contact ? 1 : 0;
+      in_contact = touching;
+    }
+    const nlohmann::json& vessel = path["clearances"][0];
+    ASSERT_EQ(vessel["structure"], "vessels");
+    EXPECT_LE(vessel["clearance_mm"].get<double>(), vessel_min + 1e-9);
+    // The dense minimum may itself be up to half its own step (0.01 mm) above the exact.
+    EXPECT_GE(vessel["clearance_mm"].get<double>() + 0.5 * step + 0.01 + 1e-9, vessel_min);
+    // Sampled at a tenth of the step here, so a graze shorter than a step may add one.
+    const int reported = static_cast<int>(path["fissure_crossings"].size());
+    EXPECT_LE(std::abs(reported - contacts), 1) << path.dump();
+    EXPECT_EQ(reported > 0, contacts > 0);
+    std::cout << "Patient" << GetParam() << " " << outcomes[i].target.name << ": vessel clearance "
+              << vessel["clearance_mm"] << " mm, fissure crossings " << reported
+              << ", across a fissure " << path["target_across_fissure"] << ", depth "
+              << path["parenchyma_depth_mm"] << " mm\n";
   }
 }
 

@@ -323,24 +323,37 @@ TEST_F(PhantomPlanning, PathRisksMatchTheLabelMapsAndWarnAtTheirThresholds) {
 
   // A fissure sheet one voxel thick across the first plan, halfway along it, in the
   // case's segmentations (not an obstacle): the plan is reported as crossing it there.
+  // A plane through the whole lung puts the target in another lobe; a small disc
+  // does not (the lobe goes round it).
   const Plan& plan = *outcomes[0].search.best_plan;
   const double half = 0.5 * plan.totalLength();
   const Pose middle = plan.poseAt(half);
-  LabelVolume fissures(lung.grid, 0);
-  const double thickness = 0.5 * lung.grid.spacing.maxCoeff();
-  for (int k = 0; k < lung.grid.size.z(); ++k)
-    for (int j = 0; j < lung.grid.size.y(); ++j)
-      for (int x = 0; x < lung.grid.size.x(); ++x) {
-        const Eigen::Vector3d p = lung.grid.rasFromIndex(Eigen::Vector3d(x, j, k));
-        if (std::abs((p - middle.position).dot(middle.heading())) <= thickness &&
-            (p - middle.position).norm() < 15.0)
-          fissures.at(x, j, k) = 1;
-      }
-  writeLabelVolume(fissures, phantom / "fissures.nii.gz");
-  CaseFile with_fissure = *case_;
-  with_fissure.fissures = LabelSource{phantom / "fissures.nii.gz", ""};
+  const auto withFissure = [&](double radius_mm, const std::string& file) {
+    LabelVolume fissures(lung.grid, 0);
+    const double thickness = 0.5 * lung.grid.spacing.maxCoeff();
+    for (int k = 0; k < lung.grid.size.z(); ++k)
+      for (int j = 0; j < lung.grid.size.y(); ++j)
+        for (int x = 0; x < lung.grid.size.x(); ++x) {
+          const Eigen::Vector3d p = lung.grid.rasFromIndex(Eigen::Vector3d(x, j, k));
+          if (std::abs((p - middle.position).dot(middle.heading())) <= thickness &&
+              (p - middle.position).norm() < radius_mm)
+            fissures.at(x, j, k) = 1;
+        }
+    writeLabelVolume(fissures, phantom / file);
+    CaseFile c = *case_;
+    c.fissures = LabelSource{phantom / file, ""};
+    return c;
+  };
+  const CaseFile small_fissure = withFissure(6.0, "small-fissure.nii.gz");
+  const nlohmann::json round =
+      resultsJson(small_fissure, buildEnvironment(small_fissure), o, outcomes)["targets"][0];
+  EXPECT_EQ(round["path"]["fissure_crossings"].size(), 1U);
+  EXPECT_EQ(round["path"]["target_across_fissure"], false) << "the lobe goes round a small disc";
+  CaseFile with_fissure = withFissure(1000.0, "fissures.nii.gz");
   const BuiltEnvironment env = buildEnvironment(with_fissure);
   const nlohmann::json crossed = resultsJson(with_fissure, env, o, outcomes)["targets"][0];
+  EXPECT_EQ(crossed["path"]["target_across_fissure"], true);
+  EXPECT_TRUE(first["path"]["target_across_fissure"].is_null()) << "no fissures segmented";
   ASSERT_EQ(crossed["path"]["fissure_crossings"].size(), 1U) << crossed["path"].dump();
   EXPECT_NEAR(crossed["path"]["fissure_crossings"][0]["at_mm"].get<double>(), half,
               lung.grid.spacing.maxCoeff());

@@ -166,6 +166,26 @@ TEST(PathRisks, DistanceToAStructureIsExact) {
   EXPECT_TRUE(std::isinf(distanceToStructure({30, 30, 30}, s, structure::kExtraObstacle)));
 }
 
+TEST(PathRisks, TheFissureSheetCutsTheLungIntoTwoRegionsUnlessItHasAHoleNearby) {
+  LabelVolume s = box();
+  constexpr std::uint8_t kCut = structure::kOutsideLung | structure::kFissure;
+  const Eigen::Vector3d below(30.0, 30.0, 20.0);
+  const Eigen::Vector3d above(30.0, 30.0, 60.0);
+  EXPECT_EQ(sameRegion(s, kCut, below, Eigen::Vector3d(20.0, 40.0, 45.0), {}, 5.0), true);
+  EXPECT_EQ(sameRegion(s, kCut, below, above, {}, 50.0), false);
+  EXPECT_EQ(sameRegion(s, kCut, below, above, {}, 5.0), false);
+  EXPECT_EQ(sameRegion(s, kCut, below, Eigen::Vector3d(30.0, 30.0, 49.6), {}, 5.0), std::nullopt)
+      << "the goal is in the sheet";
+  // A hole in the sheet 15 mm to the side: found with a margin that reaches it.
+  for (int j = 28; j <= 32; ++j)
+    for (int i = 43; i <= 47; ++i)
+      s.at(i, j, 62) = 0;
+  EXPECT_EQ(sameRegion(s, kCut, below, above, {}, 20.0), true);
+  EXPECT_EQ(sameRegion(s, kCut, below, above, {}, 5.0), false) << "beyond the margin";
+  EXPECT_EQ(sameRegion(s, kCut, below, above, {Eigen::Vector3d(45.0, 30.0, 40.0)}, 5.0), true)
+      << "the box holds the points given";
+}
+
 TEST(PathRisks, AnEmptyPlanIsRefused) {
   EXPECT_THROW(pathRisks(Plan(), box(), kAll), std::invalid_argument);
 }
