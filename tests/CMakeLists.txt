@@ -142,6 +142,9 @@ if(NOT BULLSEYE_CORE_ONLY)
       pipeline/test_report.cpp
       pipeline/test_exports.cpp
     LIBS bullseye_pipeline bullseye_render assimp::assimp)
+  bullseye_add_test(NAME test_scene_3d LABELS unit
+    SOURCES pipeline/test_scene_3d.cpp
+    LIBS bullseye_pipeline)
   bullseye_add_test(NAME test_report_browser LABELS integration
     SOURCES pipeline/test_report_browser.cpp
     LIBS bullseye_pipeline bullseye_render)

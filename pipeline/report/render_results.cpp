@@ -10,6 +10,7 @@
 #include "formats/file_names.hpp"
 #include "formats/staged_output.hpp"
 #include "image.hpp"
+#include "report/scene_3d.hpp"
 
 namespace bullseye::pipeline {
 
@@ -90,7 +91,10 @@ json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
       ms[view] += millisecondsSince(view_start);
       views[view] = file;
     }
-    targets.push_back({{"name", target.name}, {"views", views}});
+    // The interactive 3D view's data, for the report (scene_3d.hpp).
+    const std::string scene_file = stem + "_3d.json";
+    writeFileAtomically(staged.dir() / scene_file, scene3dJson(inputs.anatomy, target).dump());
+    targets.push_back({{"name", target.name}, {"views", views}, {"scene_3d", scene_file}});
   }
   ms["total"] = millisecondsSince(start) + ms["load"];
   json index = {

@@ -6,6 +6,7 @@
 
 #include "formats/exports.hpp"
 #include "formats/staged_output.hpp"
+#include "report_scripts_embedded.hpp"
 #include "report_templates_embedded.hpp"
 
 namespace bullseye::pipeline {
@@ -44,6 +45,17 @@ mustache::data toMustache(const json& j) {
   }
 }
 
+std::string joined(const char* const* pieces) {
+  std::string text;
+  for (; *pieces != nullptr; ++pieces)
+    text += *pieces;
+  return text;
+}
+
+bool threeJsAvailable() {
+  return embedded::kThreeJs[0] != nullptr && embedded::kOrbitControlsJs[0] != nullptr;
+}
+
 }  // namespace
 
 const std::string& reportTemplate() {
@@ -62,6 +74,14 @@ std::string renderReportHtml(const json& model) {
     throw std::logic_error("report template: " + tmpl.error_message());
   mustache::data data = toMustache(model);
   data.set("report_css", reportCss());
+  // The 3D viewer's scripts, once, when a target has a 3D view and this build has
+  // three.js (libjs-three); inlined, so the report needs no network.
+  if (model.value("has_scenes", false) && threeJsAvailable()) {
+    data.set("three_js", joined(embedded::kThreeJs));
+    data.set("orbit_controls_js", joined(embedded::kOrbitControlsJs));
+    data.set("viewer_js", joined(embedded::kViewerJs));
+    data.set("has_viewer_scripts", mustache::data::type::bool_true);
+  }
   const std::string html = tmpl.render(data);
   if (!tmpl.is_valid())
     throw std::logic_error("report template: " + tmpl.error_message());

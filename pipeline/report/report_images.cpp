@@ -93,6 +93,18 @@ ReportImages loadReportImages(const json& index, const fs::path& renders_dir) {
       if (readFile(renders_dir / file.get<std::string>(), bytes) && isPng(bytes))
         views[view] = dataUri("image/png", bytes);
     }
+    const json* scene_file = target.contains("scene_3d") ? &target["scene_3d"] : nullptr;
+    std::string text;
+    if (scene_file && scene_file->is_string() && isPlainFileName(scene_file->get<std::string>()) &&
+        readFile(renders_dir / scene_file->get<std::string>(), text)) {
+      const json scene = json::parse(text, nullptr, /*allow_exceptions=*/false);
+      if (scene.is_object() && scene.value("format", json()) == "bullseye-scene/1") {
+        std::string safe;
+        for (const char c : scene.dump())
+          safe += c == '<' ? std::string("\\u003c") : std::string(1, c);
+        images.scenes[target["name"].get<std::string>()] = std::move(safe);
+      }
+    }
   }
   return images;
 }

@@ -15,6 +15,9 @@ namespace bullseye::pipeline {
 struct ReportImages {
   std::map<std::string, std::map<std::string, std::string>> data_uris;
   std::string note;  // why there are no images at all (no index, unreadable index), or empty
+  // Per target name: its 3D scene ("bullseye-scene/1", report/scene_3d.hpp) as JSON
+  // text safe inside an HTML <script> element (every '<' escaped as \u003c).
+  std::map<std::string, std::string> scenes;
 
   const std::string* find(const std::string& target, const std::string& view) const;
 };

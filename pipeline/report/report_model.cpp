@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -488,6 +489,25 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
                     {"target_across_fissure", path.target_across_fissure},
                     {"insertion_angle_deg", path.insertion_angle_deg}};
   detail["images"] = imageList(images, f.name);
+  const auto scene = images.scenes.find(f.name);
+  detail["has_scene"] = scene != images.scenes.end();
+  if (scene != images.scenes.end()) {
+    detail["scene_json"] = scene->second;
+    json layers = json::array();
+    const json parsed = json::parse(scene->second, nullptr, false);
+    static const std::map<std::string, std::string> kLabels = {
+        {"airway", "airway wall"}, {"vessels", "vessels"}, {"lung", "lung surface"},
+        {"valid_surface", "U"},    {"funnel", "funnel"},   {"plan", "plan"}};
+    if (parsed.is_object() && parsed.contains("layers") && parsed["layers"].is_array()) {
+      for (const json& layer : parsed["layers"]) {
+        const std::string name = text(layer, "name", "");
+        const auto label = kLabels.find(name);
+        layers.push_back(
+            {{"name", name}, {"label", label != kLabels.end() ? label->second : name}});
+      }
+    }
+    detail["scene_layers"] = layers;
+  }
   return detail;
 }
 
@@ -511,6 +531,8 @@ void addTargetSections(json& model, const std::vector<TargetFacts>& facts, doubl
     targets.push_back(targetDetail(row, f, m, warnings, images));
   }
   model["summary"] = rows;
+  model["has_scenes"] = std::any_of(targets.begin(), targets.end(),
+                                    [](const json& t) { return t.value("has_scene", false); });
   model["targets"] = targets;
   model["target_count"] = std::to_string(rows.size());
   model["planned_count"] = std::to_string(

@@ -8,6 +8,8 @@
 #include "image.hpp"
 #include "pipeline_test_support.hpp"
 #include "report/report.hpp"
+#include "report/report_images.hpp"
+#include "report/report_model.hpp"
 #include "test_report_support.hpp"
 
 namespace bullseye::pipeline {
@@ -51,8 +53,33 @@ TEST(Report, TemplateUsesRawOutputOnlyForItsOwnCss) {
     raw.push_back(m[1].matched ? m[1].str() : m[2].str());
     rest = m.suffix();
   }
-  ASSERT_EQ(raw.size(), 1u);
-  EXPECT_EQ(raw[0], "report_css");
+  // Raw: bullseye's own stylesheet and scripts (three.js is Debian's), and the 3D
+  // scene, whose every '<' is escaped (ReportImages::scenes).
+  EXPECT_EQ(raw, (std::vector<std::string>{"report_css", "scene_json", "three_js",
+                                           "orbit_controls_js", "viewer_js"}));
+}
+
+TEST(Report, ASceneCannotCloseItsScriptElement) {
+  testing::TempDir dir("report-scene-escape");
+  const std::string name = "</script><script>alert(1)</script>";
+  const nlohmann::json scene = {
+      {"format", "bullseye-scene/1"}, {"name", name}, {"layers", nlohmann::json::array()}};
+  testing::writeFile(dir / "t_3d.json", scene.dump());
+  testing::writeFile(
+      dir / "index.json",
+      nlohmann::json(
+          {{"format", "bullseye-renders/1"},
+           {"targets",
+            {{{"name", "best"}, {"views", nlohmann::json::object()}, {"scene_3d", "t_3d.json"}}}}})
+          .dump());
+  const ReportImages images = loadReportImages(dir.path());
+  ASSERT_EQ(images.scenes.count("best"), 1U);
+  EXPECT_EQ(images.scenes.at("best").find('<'), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(images.scenes.at("best"))["name"], name) << "still the same JSON";
+  const std::string html =
+      renderReportHtml(buildReportModel(sampleResults(), images, {}, "r.json"));
+  EXPECT_EQ(html.find("<script>alert(1)"), std::string::npos);
+  EXPECT_NE(html.find("class=\"viewer-data\""), std::string::npos);
 }
 
 TEST(Report, SaysResearchUseAndFrame) {

@@ -11,6 +11,8 @@
 #include "image.hpp"
 #include "pipeline_test_support.hpp"
 #include "report/report.hpp"
+#include "report/scene_3d.hpp"
+#include "scene_3d_support.hpp"
 #include "test_report_support.hpp"
 
 namespace bullseye::pipeline {
@@ -35,23 +37,28 @@ struct BrowserRun {
   std::vector<std::string> console;        // console messages
 };
 
-// One headless load with a fresh profile, a screenshot and a net log.
-BrowserRun loadInChromium(const fs::path& html, const fs::path& screenshot, const fs::path& work) {
+// One headless load with a fresh profile, a screenshot (or, with `dom`, the document
+// as the page's scripts left it) and a net log. `fragment` is appended to the URL.
+BrowserRun loadInChromium(const fs::path& html, const fs::path& screenshot, const fs::path& work,
+                          const std::string& fragment = "", const fs::path& dom = {},
+                          const std::string& flags = "") {
   const fs::path profile = work / "profile";
   fs::remove_all(profile);
   const fs::path netlog = work / "netlog.json";
   const fs::path log = work / "chromium.log";
   const std::string command =
       std::string("timeout 120 ") + kChromium +
-      " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
+      " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run " + flags +
       " --disable-background-networking --disable-component-update --disable-sync"
       " --user-data-dir='" +
       profile.string() +
       "' --enable-logging=stderr --v=0"
       " --log-net-log='" +
-      netlog.string() + "' --screenshot='" + screenshot.string() +
-      "' --window-size=1280,2000 'file://" + fs::absolute(html).string() + "' > '" + log.string() +
-      "' 2>&1";
+      netlog.string() + "'" +
+      (dom.empty() ? " --screenshot='" + screenshot.string() + "'" : std::string(" --dump-dom")) +
+      " --window-size=1280,2000 'file://" + fs::absolute(html).string() + fragment + "' > '" +
+      (dom.empty() ? log.string() : dom.string()) + "' 2>" +
+      (dom.empty() ? "&1" : "'" + log.string() + "'");
   BrowserRun run;
   run.status = std::system(command.c_str());
   run.log = readText(log);
@@ -80,9 +87,25 @@ BrowserRun loadInChromium(const fs::path& html, const fs::path& screenshot, cons
   return run;
 }
 
-// Every src/href value in the document: data URIs and in-page anchors only.
-std::vector<std::string> externalReferences(const std::string& html) {
+// Every src/href value in the document's markup (inline scripts' code aside; a
+// <script src> is caught): data URIs and in-page anchors only.
+std::vector<std::string> externalReferences(const std::string& page) {
   std::vector<std::string> bad;
+  // By hand: std::regex recurses per character and overflows the stack on the
+  // inlined scripts (about 1 MB).
+  std::string html;
+  for (std::size_t at = 0;;) {
+    const std::size_t open = page.find("<script", at);
+    const std::size_t tag_end = open == std::string::npos ? open : page.find('>', open);
+    const std::size_t close =
+        tag_end == std::string::npos ? tag_end : page.find("</script>", tag_end);
+    if (close == std::string::npos) {
+      html += page.substr(at);
+      break;
+    }
+    html += page.substr(at, tag_end + 1 - at);
+    at = close;
+  }
   const std::regex attribute(
       "\\b(src|href|action|srcset|poster|data)\\s*=\\s*(\"([^\"]*)\"|'([^']*)'|([^\\s>]+))",
       std::regex::icase);
@@ -160,6 +183,55 @@ TEST_F(ReportInBrowser, LoadsWithoutConsoleMessagesOrNetworkAndScreenshots) {
       red += p[0] > 150 && p[1] < 60 && p[2] < 60;
     }
   EXPECT_GT(red, 100) << "no research-use banner in " << (work / "report.png");
+}
+
+// Issue 16: the interactive 3D view draws in headless Chromium (software WebGL), with
+// no console message and no network request; hiding a layer changes the picture.
+TEST_F(ReportInBrowser, TheThreeDViewDrawsOfflineAndALayerToggleChangesIt) {
+  const fs::path work = fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "report-browser-3d";
+  fs::remove_all(work);
+  fs::create_directories(work / "renders");
+  const nlohmann::json scene = scene3dJson(testing::sceneAnatomy(), testing::sceneTarget());
+  testing::writeFile(work / "renders" / "best_3d.json", scene.dump());
+  testing::writeFile(
+      work / "renders" / "index.json",
+      json({{"format", "bullseye-renders/1"},
+            {"size", {160, 120}},
+            {"targets",
+             {{{"name", "best"}, {"views", json::object()}, {"scene_3d", "best_3d.json"}}}}})
+          .dump());
+  ReportFolderOptions options;
+  options.renders = work / "renders";
+  options.exports = false;
+  const auto written = writeReportFolder(work, testing::sampleResults(), options);
+  const std::string html = readText(written.report);
+  ASSERT_NE(html.find("class=\"viewer-data\""), std::string::npos) << "no 3D view in the report";
+  ASSERT_NE(html.find("OrbitControls"), std::string::npos) << "three.js is not inlined";
+  EXPECT_EQ(externalReferences(html), std::vector<std::string>{});
+
+  const BrowserRun run =
+      loadInChromium(written.report, {}, work, "#viewer-selftest", work / "dom.html",
+                     // Software WebGL (SwiftShader), as on a machine without a GPU.
+                     "--enable-unsafe-swiftshader");
+  ASSERT_EQ(run.status, 0) << run.log;
+  // The self-test's own readPixels makes the GL driver note a stall: that alone.
+  std::vector<std::string> console;
+  for (const std::string& line : run.console)
+    if (line.find("GPU stall due to ReadPixels") == std::string::npos)
+      console.push_back(line);
+  EXPECT_EQ(console, std::vector<std::string>{}) << "console messages";
+  EXPECT_EQ(run.page_requests, std::vector<std::string>{}) << "network requests";
+  const std::string dom = readText(work / "dom.html");
+  std::smatch lit;
+  ASSERT_TRUE(std::regex_search(dom, std::regex("data-viewer-selftest=\"1\""))) << "no view ran";
+  ASSERT_TRUE(std::regex_search(
+      dom, lit,
+      std::regex("data-lit-pixels=\"([0-9]+)\" data-lit-pixels-without-airway=\"([0-9]+)\"")))
+      << dom.substr(0, 2000);
+  const long with_airway = std::stol(lit[1]);
+  const long without = std::stol(lit[2]);
+  EXPECT_GT(with_airway, 2000) << "the canvas is blank";
+  EXPECT_LT(without, with_airway) << "hiding the airway wall did not change the picture";
 }
 
 // The checks above must be able to fail: a page with a remote image and a console

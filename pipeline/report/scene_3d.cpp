@@ -1,0 +1,231 @@
+#include "report/scene_3d.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "report/report_images.hpp"
+
+namespace bullseye::pipeline {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Triangles as the viewer takes them: positions relative to the origin, indices,
+// and optional per-vertex colours.
+struct LayerMesh {
+  std::vector<float> positions;
+  std::vector<std::uint32_t> indices;
+  std::vector<float> colours;  // r, g, b per vertex, or empty
+
+  std::uint32_t addVertex(const Eigen::Vector3d& ras, const Eigen::Vector3d& origin) {
+    const Eigen::Vector3d p = ras - origin;
+    positions.insert(positions.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                       static_cast<float>(p.z())});
+    return static_cast<std::uint32_t>(positions.size() / 3 - 1);
+  }
+};
+
+template <typename T>
+std::string base64Of(const std::vector<T>& values) {
+  static_assert(sizeof(float) == 4 && sizeof(std::uint32_t) == 4, "32-bit values");
+  std::string bytes(values.size() * sizeof(T), '\0');
+  if (!values.empty())
+    std::memcpy(bytes.data(), values.data(), bytes.size());  // x86-64 and ARM: little-endian
+  return base64Encode(bytes);
+}
+
+json layerJson(const std::string& name, const LayerMesh& mesh, const std::array<double, 3>& colour,
+               double opacity) {
+  json layer = {{"name", name},
+                {"vertex_count", mesh.positions.size() / 3},
+                {"triangle_count", mesh.indices.size() / 3},
+                {"positions", base64Of(mesh.positions)},
+                {"indices", base64Of(mesh.indices)},
+                {"colour", colour},
+                {"opacity", opacity}};
+  if (!mesh.colours.empty())
+    layer["colours"] = base64Of(mesh.colours);
+  return layer;
+}
+
+// The plan every 2 mm (or the target alone without one): what "near the plan" means.
+std::vector<Eigen::Vector3d> pathPoints(const render::TargetScene& target) {
+  std::vector<Eigen::Vector3d> points;
+  if (target.hasPlan()) {
+    for (const PlanSample& s : target.plan->sample(2.0))
+      points.push_back(s.pose.position);
+  }
+  points.push_back(target.target);
+  return points;
+}
+
+// The triangles of `mesh` with a corner within `radius` of a path point (the
+// corners, not the faces: a large face crossing the neighbourhood is left out, which
+// only trims the picture), vertices re-indexed.
+LayerMesh cropNear(const TriangleMesh& mesh, const std::vector<Eigen::Vector3d>& path,
+                   double radius, const Eigen::Vector3d& origin) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const Eigen::Vector3d& p : path) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  lo.array() -= radius;
+  hi.array() += radius;
+  const double r2 = radius * radius;
+  std::vector<char> near(mesh.vertices.size(), 0);
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Eigen::Vector3d& x = mesh.vertices[v];
+    if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any())
+      continue;
+    for (const Eigen::Vector3d& p : path) {
+      if ((x - p).squaredNorm() <= r2) {
+        near[v] = 1;
+        break;
+      }
+    }
+  }
+  LayerMesh out;
+  std::vector<std::int64_t> remap(mesh.vertices.size(), -1);
+  for (const auto& tri : mesh.triangles) {
+    if (!near[static_cast<std::size_t>(tri[0])] && !near[static_cast<std::size_t>(tri[1])] &&
+        !near[static_cast<std::size_t>(tri[2])])
+      continue;
+    for (const int corner : tri) {
+      std::int64_t& index = remap[static_cast<std::size_t>(corner)];
+      if (index < 0)
+        index = out.addVertex(mesh.vertices[static_cast<std::size_t>(corner)], origin);
+      out.indices.push_back(static_cast<std::uint32_t>(index));
+    }
+  }
+  return out;
+}
+
+// The bullseye view's ramp: from the funnel boundary (orange) to the most robust
+// part of U (deep green).
+std::array<float, 3> robustnessColour(double distance, double max_distance) {
+  const double t = max_distance > 0.0 ? std::clamp(distance / max_distance, 0.0, 1.0) : 1.0;
+  return {static_cast<float>(0.95 - 0.85 * t), static_cast<float>(0.55 + 0.15 * t),
+          static_cast<float>(0.15 + 0.15 * t)};
+}
+
+LayerMesh validSurface(const TriangleMesh& wall, const render::TargetScene& target,
+                       const Eigen::Vector3d& origin) {
+  LayerMesh out;
+  double max_distance = 0.0;
+  for (const double d : target.boundary_distance_mm)
+    max_distance = std::max(max_distance, d);
+  for (std::size_t k = 0; k < target.valid_triangles.size(); ++k) {
+    const int t = target.valid_triangles[k];
+    if (t < 0 || static_cast<std::size_t>(t) >= wall.triangles.size())
+      continue;
+    const double d = k < target.boundary_distance_mm.size() ? target.boundary_distance_mm[k] : 0.0;
+    const std::array<float, 3> colour = robustnessColour(d, max_distance);
+    // Lifted off the wall by 0.05 mm along its normal so that it is drawn over it.
+    const Eigen::Vector3d lift = 0.05 * wall.normal(static_cast<std::size_t>(t));
+    for (int c = 0; c < 3; ++c) {
+      out.indices.push_back(
+          out.addVertex(wall.corner(static_cast<std::size_t>(t), c) + lift, origin));
+      out.colours.insert(out.colours.end(), colour.begin(), colour.end());
+    }
+  }
+  return out;
+}
+
+// Two unit vectors perpendicular to `axis`.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> perpendiculars(const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d helper =
+      std::abs(axis.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d u = axis.cross(helper).normalized();
+  return {u, axis.cross(u).normalized()};
+}
+
+// A tube through rings of (centre, tangent, radius), open at both ends.
+LayerMesh tube(const std::vector<std::tuple<Eigen::Vector3d, Eigen::Vector3d, double>>& rings,
+               int sides, const Eigen::Vector3d& origin) {
+  LayerMesh out;
+  if (rings.size() < 2)
+    return out;
+  for (const auto& [centre, tangent, radius] : rings) {
+    const auto [u, v] = perpendiculars(tangent.normalized());
+    for (int k = 0; k < sides; ++k) {
+      const double a = 2.0 * kPi * k / sides;
+      out.addVertex(centre + radius * (std::cos(a) * u + std::sin(a) * v), origin);
+    }
+  }
+  const auto n = static_cast<std::uint32_t>(sides);
+  for (std::uint32_t r = 0; r + 1 < rings.size(); ++r) {
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const std::uint32_t a = r * n + k;
+      const std::uint32_t b = r * n + (k + 1) % n;
+      out.indices.insert(out.indices.end(), {a, b, a + n, b, b + n, a + n});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+json scene3dJson(const render::AnatomyScene& anatomy, const render::TargetScene& target,
+                 const Scene3dOptions& options) {
+  const Eigen::Vector3d origin = target.target;
+  const std::vector<Eigen::Vector3d> path = pathPoints(target);
+  json layers = json::array();
+  const auto add = [&](const std::string& name, const LayerMesh& mesh,
+                       const std::array<double, 3>& colour, double opacity) {
+    if (!mesh.indices.empty())
+      layers.push_back(layerJson(name, mesh, colour, opacity));
+  };
+  if (anatomy.airway_wall)
+    add("airway", cropNear(*anatomy.airway_wall, path, options.airway_radius_mm, origin),
+        {0.85, 0.78, 0.70}, 1.0);
+  if (anatomy.vessels)
+    add("vessels", cropNear(*anatomy.vessels, path, options.vessel_radius_mm, origin),
+        {0.80, 0.15, 0.15}, 1.0);
+  if (anatomy.lung)
+    add("lung", cropNear(*anatomy.lung, path, options.lung_radius_mm, origin), {0.55, 0.70, 0.90},
+        0.18);
+  json points = {{"target", {0.0, 0.0, 0.0}}};
+  if (target.hasPlan()) {
+    if (anatomy.airway_wall)
+      add("valid_surface", validSurface(*anatomy.airway_wall, target, origin), {1.0, 1.0, 1.0},
+          1.0);
+    std::vector<std::tuple<Eigen::Vector3d, Eigen::Vector3d, double>> funnel;
+    // At most about 100 rings: the funnel's discs are a voxel apart, far finer than
+    // its radius changes.
+    const std::size_t stride = std::max<std::size_t>(1, target.funnel.size() / 100);
+    for (std::size_t k = 0; k < target.funnel.size(); k += stride) {
+      const render::FunnelDisc& disc = target.funnel[k];
+      funnel.emplace_back(disc.centre, disc.tangent, std::max(disc.radius_mm, 1e-3));
+    }
+    if (!target.funnel.empty() && (target.funnel.size() - 1) % stride != 0) {
+      const render::FunnelDisc& last = target.funnel.back();
+      funnel.emplace_back(last.centre, last.tangent, std::max(last.radius_mm, 1e-3));
+    }
+    add("funnel", tube(funnel, options.funnel_sides, origin), {0.30, 0.55, 1.00}, 0.25);
+    std::vector<std::tuple<Eigen::Vector3d, Eigen::Vector3d, double>> needle;
+    for (const PlanSample& s : target.plan->sample(1.0))
+      needle.emplace_back(s.pose.position, s.pose.heading(), 0.5);
+    add("plan", tube(needle, 12, origin), {1.0, 0.85, 0.10}, 1.0);
+    const Eigen::Vector3d p1 = target.insertion_point - origin;
+    points["insertion"] = {p1.x(), p1.y(), p1.z()};
+  }
+  return {{"format", "bullseye-scene/1"},
+          {"coordinate_system", "RAS"},
+          {"units", "mm"},
+          {"name", target.name},
+          {"origin_ras", {origin.x(), origin.y(), origin.z()}},
+          {"layers", layers},
+          {"points", points}};
+}
+
+}  // namespace bullseye::pipeline

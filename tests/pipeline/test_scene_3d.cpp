@@ -1,0 +1,111 @@
+#include "report/scene_3d.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "scene_3d_support.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+using nlohmann::json;
+
+std::string base64Decode(const std::string& text) {
+  static const std::string alphabet =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  unsigned value = 0;
+  int bits = 0;
+  for (const char c : text) {
+    if (c == '=')
+      break;
+    value = (value << 6) | static_cast<unsigned>(alphabet.find(c));
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out += static_cast<char>((value >> bits) & 0xff);
+    }
+  }
+  return out;
+}
+
+template <typename T>
+std::vector<T> decoded(const json& layer, const char* key) {
+  const std::string bytes = base64Decode(layer[key].get<std::string>());
+  std::vector<T> values(bytes.size() / sizeof(T));
+  std::memcpy(values.data(), bytes.data(), values.size() * sizeof(T));
+  return values;
+}
+
+const json& layerNamed(const json& scene, const std::string& name) {
+  for (const json& layer : scene["layers"])
+    if (layer["name"] == name)
+      return layer;
+  throw std::runtime_error("no layer " + name);
+}
+
+TEST(Scene3d, LayersAreTheAnatomyNearThePlanRelativeToTheTarget) {
+  const render::AnatomyScene anatomy = testing::sceneAnatomy();
+  const render::TargetScene target = testing::sceneTarget();
+  Scene3dOptions options;
+  options.airway_radius_mm = 10.0;
+  const json scene = scene3dJson(anatomy, target, options);
+  EXPECT_EQ(scene["format"], "bullseye-scene/1");
+  EXPECT_EQ(scene["coordinate_system"], "RAS");
+  EXPECT_EQ(scene["origin_ras"], json::array({0.0, 0.0, 40.0}));
+  std::set<std::string> names;
+  for (const json& layer : scene["layers"])
+    names.insert(layer["name"].get<std::string>());
+  EXPECT_EQ(names, (std::set<std::string>{"airway", "vessels", "valid_surface", "funnel", "plan"}))
+      << "no lung mesh given, so no lung layer";
+
+  // The airway layer: exactly the wall triangles with a corner within 10 mm of the
+  // plan's points (every 2 mm from p_1 to the target), positions less the origin.
+  const json& airway = layerNamed(scene, "airway");
+  const std::vector<float> positions = decoded<float>(airway, "positions");
+  const std::vector<std::uint32_t> indices = decoded<std::uint32_t>(airway, "indices");
+  ASSERT_EQ(positions.size(), 3 * airway["vertex_count"].get<std::size_t>());
+  ASSERT_EQ(indices.size(), 3 * airway["triangle_count"].get<std::size_t>());
+  std::size_t expected = 0;
+  const TriangleMesh& wall = *anatomy.airway_wall;
+  for (std::size_t t = 0; t < wall.triangleCount(); ++t) {
+    bool near = false;
+    for (int c = 0; c < 3; ++c)
+      for (const PlanSample& s : target.plan->sample(2.0))
+        near = near || (wall.corner(t, c) - s.pose.position).norm() <= 10.0;
+    expected += near ? 1 : 0;
+  }
+  EXPECT_EQ(indices.size() / 3, expected);
+  for (const std::uint32_t i : indices) {
+    ASSERT_LT(i, positions.size() / 3);
+    EXPECT_NEAR(positions[3 * i + 2], -40.0F, 1e-5) << "the wall z = 0, 40 mm below the target";
+  }
+  // U: its six triangles, coloured per vertex, from the boundary (orange) to the
+  // most robust (green).
+  const json& u = layerNamed(scene, "valid_surface");
+  EXPECT_EQ(u["triangle_count"], 6U);
+  const std::vector<float> colours = decoded<float>(u, "colours");
+  ASSERT_EQ(colours.size(), 6U * 3U * 3U);
+  EXPECT_GT(colours[0], colours[1]) << "at the boundary: more red than green";
+  EXPECT_LT(colours[colours.size() - 3], colours[colours.size() - 2]) << "inside: green";
+  // The plan and the insertion point.
+  EXPECT_GT(layerNamed(scene, "plan")["triangle_count"].get<int>(), 0);
+  EXPECT_EQ(scene["points"]["insertion"], json::array({0.0, 0.0, -40.0}));
+  EXPECT_EQ(scene["points"]["target"], json::array({0.0, 0.0, 0.0}));
+}
+
+TEST(Scene3d, WithoutAPlanOnlyTheTargetAndTheAnatomyAroundIt) {
+  render::TargetScene target = testing::sceneTarget();
+  target.plan.reset();
+  const json scene = scene3dJson(testing::sceneAnatomy(), target);
+  for (const json& layer : scene["layers"])
+    EXPECT_TRUE(layer["name"] == "airway" || layer["name"] == "vessels") << layer["name"];
+  EXPECT_FALSE(scene["points"].contains("insertion"));
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline
