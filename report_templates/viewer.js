@@ -25,6 +25,8 @@
       status.textContent = 'This browser cannot show the 3D view (no WebGL); the pictures above show the same plan.';
       return null;
     }
+    status.textContent = 'Drag to rotate, scroll to zoom, right-drag to pan; click the anatomy for its ' +
+                         'position (RAS, mm). The insertion point is white, the target green.';
     var width = holder.clientWidth || 800;
     var height = holder.clientHeight || 420;
     renderer.setPixelRatio(1);
@@ -131,13 +133,36 @@
   }
 
   var viewers = [];
-  document.querySelectorAll('section.viewer').forEach(function (section) {
-    var viewer = makeViewer(section);
-    if (viewer) viewers.push({ section: section, viewer: viewer });
-  });
+  function start(section) {
+    if (section.getAttribute('data-started')) return;
+    section.setAttribute('data-started', '1');
+    try {  // one view that fails leaves the others, and says so in its status line
+      var viewer = makeViewer(section);
+      if (viewer) viewers.push({ section: section, viewer: viewer });
+    } catch (e) {
+      section.querySelector('.viewer-status').textContent = 'The 3D view could not be shown (' + e.message + ').';
+    }
+  }
+  var sections = Array.prototype.slice.call(document.querySelectorAll('section.viewer'));
+  var selftest = location.hash === '#viewer-selftest';
+  // Each view is a WebGL context, and browsers keep only about 16: a view starts when
+  // it first comes near the screen, so a report with many targets shows them all.
+  if (selftest || typeof IntersectionObserver === 'undefined') {
+    sections.forEach(start);
+  } else {
+    var observer = new IntersectionObserver(function (entries) {
+      entries.forEach(function (entry) {
+        if (entry.isIntersecting) {
+          observer.unobserve(entry.target);
+          start(entry.target);
+        }
+      });
+    }, { rootMargin: '300px' });
+    sections.forEach(function (section) { observer.observe(section); });
+  }
   // report.html#viewer-selftest: each view's lit pixels, and with the airway wall
   // hidden, as data attributes (tests/pipeline/test_report_browser.cpp reads them).
-  if (location.hash === '#viewer-selftest') {
+  if (selftest) {
     viewers.forEach(function (v) {
       v.section.setAttribute('data-lit-pixels', String(v.viewer.litPixels()));
       var airway = v.viewer.layers.airway;

@@ -228,6 +228,23 @@ void requireNearLung(const LabelVolume& cropped, const LabelJob& job, double mar
                    "frame, or the wrong file?");
 }
 
+// Lung voxels on the domain's outermost layer get kImageEdge: the domain is the lung's
+// box plus a margin, so there the lung met the image's edge.
+void markImageEdge(LabelVolume& structures) {
+  const Eigen::Vector3i n = structures.grid.size;
+  const auto mark = [&](int i, int j, int k) {
+    std::uint8_t& v = structures.at(i, j, k);
+    if ((v & structure::kOutsideLung) == 0)
+      v |= structure::kImageEdge;
+  };
+  for (int k = 0; k < n.z(); ++k)
+    for (int j = 0; j < n.y(); ++j) {
+      const bool face = k == 0 || j == 0 || k + 1 == n.z() || j + 1 == n.y();
+      for (int i = 0; i < n.x(); i += face ? 1 : std::max(1, n.x() - 1))
+        mark(i, j, k);
+    }
+}
+
 // Crops the lung and airways, and marks the obstacles; the obstacle label maps are
 // freed once marked (target label maps are kept for the targets).
 Domain cropAndMarkObstacles(const CaseFile& c, const EnvironmentBuildOptions& options,
@@ -267,6 +284,7 @@ Domain cropAndMarkObstacles(const CaseFile& c, const EnvironmentBuildOptions& op
     }
     jobs[j].volume = LabelVolume();  // free it
   }
+  markImageEdge(d.structures);
   d.obstacles = structureMask(d.structures, obstacleBits(c.obstacles.fissures_are_obstacles));
   return d;
 }

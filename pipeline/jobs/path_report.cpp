@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,7 @@ struct StructureKind {
 
 // The obstacle kinds, in the order results.json and the report list them.
 constexpr StructureKind kKinds[] = {{structure::kVessel, "vessels"},
-                                    {structure::kOutsideLung, "pleura"},
+                                    {structure::kPleura, "pleura"},
                                     {structure::kFissure, "fissures"},
                                     {structure::kExtraObstacle, "extra_obstacles"}};
 
@@ -67,14 +68,22 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
       bits.push_back(kind.bit);
   }
   PathRiskOptions options;
-  options.horizon_mm = kHorizonMm;
-  const PathRisks risks = pathRisks(plan, *built.structures, bits, options);
+  // Far enough to judge the vessel warning's threshold, whatever the case sets.
+  options.horizon_mm = std::max(kHorizonMm, case_file.report.warn_vessel_clearance_mm + 1.0);
+  PathRisks risks;
+  try {
+    risks = pathRisks(plan, *built.structures, bits, options);
+  } catch (const std::invalid_argument& e) {
+    return json{{"error", std::string("not measured: ") + e.what()}};  // a plan off the grid
+  }
 
   json clearances = json::array();
   for (const StructureKind& kind : kKinds) {
     json entry = {{"structure", kind.name},
                   {"segmented", segmented(case_file, kind.bit)},
                   {"obstacle", isObstacle(case_file, kind.bit)}};
+    if (kind.bit == structure::kVessel)  // thinner vessels are not in the mask
+      entry["min_diameter_mm"] = case_file.obstacles.min_vessel_diameter_mm;
     const auto found = std::find_if(risks.clearances.begin(), risks.clearances.end(),
                                     [&](const StructureClearance& c) { return c.bit == kind.bit; });
     if (found == risks.clearances.end()) {
@@ -82,7 +91,7 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
       entry["at_mm"] = nullptr;
     } else if (found->beyond_horizon) {
       entry["clearance_mm"] = nullptr;
-      entry["more_than_mm"] = kHorizonMm;
+      entry["more_than_mm"] = found->clearance_mm;
       entry["at_mm"] = nullptr;
     } else {
       entry["clearance_mm"] = found->clearance_mm;
@@ -129,7 +138,7 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
   }
   return {{"length_mm", risks.plan_length_mm},
           {"sample_step_mm", risks.sample_step_mm},
-          {"horizon_mm", kHorizonMm},
+          {"horizon_mm", options.horizon_mm},
           {"clearances", clearances},
           {"fissures_segmented", case_file.fissures.has_value()},
           {"fissure_crossings", crossings},
@@ -143,7 +152,7 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
 double targetPleuraDistance(const BuiltEnvironment& built, const Eigen::Vector3d& target_ras) {
   if (!built.structures)
     return std::nan("");
-  return distanceToStructure(target_ras, *built.structures, structure::kOutsideLung);
+  return distanceToStructure(target_ras, *built.structures, structure::kPleura);
 }
 
 json warningThresholdsJson(const ReportSettings& report) {

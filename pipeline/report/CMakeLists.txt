@@ -43,6 +43,12 @@ foreach(_pair "kThreeJs;_three" "kOrbitControlsJs;_orbit" "kViewerJs;_viewer")
   list(GET _pair 0 _name)
   list(GET _pair 1 _var)
   set(_text "${${_var}}")
+  string(FIND "${_text}" ")bullseye_js\"" _delimiter)
+  string(TOLOWER "${_text}" _lower)
+  string(FIND "${_lower}" "</script" _closing)
+  if(NOT _delimiter EQUAL -1 OR NOT _closing EQUAL -1)
+    message(FATAL_ERROR "bullseye: ${_name} cannot be inlined: it holds the literal's delimiter or </script")
+  endif()
   string(LENGTH "${_text}" _length)
   string(APPEND _js_header "inline constexpr const char* ${_name}[] = {\n")
   set(_at 0)
@@ -55,8 +61,8 @@ foreach(_pair "kThreeJs;_three" "kOrbitControlsJs;_orbit" "kViewerJs;_viewer")
 endforeach()
 string(APPEND _js_header "}  // namespace bullseye::pipeline::embedded\n")
 file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/generated/report_scripts_embedded.hpp.new" "${_js_header}")
-file(COPY_FILE "${CMAKE_CURRENT_BINARY_DIR}/generated/report_scripts_embedded.hpp.new"
-     "${CMAKE_CURRENT_BINARY_DIR}/generated/report_scripts_embedded.hpp" ONLY_IF_DIFFERENT)
+configure_file("${CMAKE_CURRENT_BINARY_DIR}/generated/report_scripts_embedded.hpp.new"
+               "${CMAKE_CURRENT_BINARY_DIR}/generated/report_scripts_embedded.hpp" COPYONLY)
 
 bullseye_pipeline_room(bullseye_report
   render_inputs.cpp

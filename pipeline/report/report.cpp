@@ -58,6 +58,10 @@ bool threeJsAvailable() {
 
 }  // namespace
 
+bool reportHas3dViewer() {
+  return threeJsAvailable();
+}
+
 const std::string& reportTemplate() {
   static const std::string text = embedded::kReportTemplate;
   return text;

@@ -16,6 +16,9 @@ namespace bullseye::pipeline {
 // script, no external URL. Every string from the model goes through the template's
 // escaping {{ }}; only the report's own CSS is inserted verbatim.
 std::string renderReportHtml(const nlohmann::json& model);
+// Whether this build inlines three.js (libjs-three at configure time): without it the
+// report has no interactive 3D view, and says so.
+bool reportHas3dViewer();
 
 // The template and the stylesheet compiled into the binary (from report_templates/).
 const std::string& reportTemplate();

@@ -11,6 +11,7 @@
 
 #include "errors.hpp"
 #include "geometry/angles.hpp"
+#include "report/report.hpp"
 
 namespace bullseye::pipeline {
 
@@ -227,6 +228,19 @@ void addPlanningSettings(json& model, const json& results, const ReportOptions& 
   model["budget_s"] = fixed(number(planning, "budget_s", NAN), 1);
   model["thresholds"] = {{"placement_tolerance_mm", fixed(placementTolerance(results, options), 2)},
                          {"low_clearance_mm", fixed(options.low_clearance_mm, 2)}};
+  // The path warnings' thresholds (results.json warning_thresholds; 0 is off).
+  const json& path = objectOrEmpty(results, "warning_thresholds");
+  std::string path_warnings;
+  if (number(path, "vessel_clearance_mm", 0.0) > 0.0)
+    path_warnings +=
+        ", vessel clearance < " + fixed(number(path, "vessel_clearance_mm", 0.0), 1) + " mm";
+  if (number(path, "pleura_distance_mm", 0.0) > 0.0)
+    path_warnings += ", target within " + fixed(number(path, "pleura_distance_mm", 0.0), 1) +
+                     " mm of the pleura";
+  if (path.contains("fissure_crossing") && path["fissure_crossing"].is_boolean() &&
+      path["fissure_crossing"].get<bool>())
+    path_warnings += ", a fissure crossed";
+  model["thresholds"]["path_warnings"] = path_warnings;
 }
 
 TargetFacts readTargetFacts(const json& target, std::size_t index, const std::string& source) {
@@ -365,13 +379,16 @@ PathFacts pathFacts(const json& target) {
         value = fixed(c["clearance_mm"].get<double>(), 2);
         where = fixedOrDash(c, "at_mm", 1);
       } else if (isNumber(c, "more_than_mm")) {
-        value = "> " + fixed(c["more_than_mm"].get<double>(), 0);
+        value = "> " + fixed(c["more_than_mm"].get<double>(), 1);
       }
       if (structure == "vessels")
         p.vessel_clearance_mm = value;
-      const std::string label = structure == "extra_obstacles" ? "extra obstacles"
-                                : structure == "pleura"        ? "pleura (outside the lung)"
-                                                               : structure;
+      std::string label = structure == "extra_obstacles" ? "extra obstacles"
+                          : structure == "pleura"        ? "pleura (outside the lung)"
+                                                         : structure;
+      if (structure == "vessels" && isNumber(c, "min_diameter_mm") &&
+          c["min_diameter_mm"].get<double>() > 0.0)  // thinner ones were not obstacles
+        label = "vessels of " + fixed(c["min_diameter_mm"].get<double>(), 1) + " mm and wider";
       p.clearances.push_back({{"structure", label},
                               {"clearance_mm", value},
                               {"at_mm", where},
@@ -490,8 +507,9 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
                     {"insertion_angle_deg", path.insertion_angle_deg}};
   detail["images"] = imageList(images, f.name);
   const auto scene = images.scenes.find(f.name);
-  detail["has_scene"] = scene != images.scenes.end();
-  if (scene != images.scenes.end()) {
+  detail["has_scene"] = scene != images.scenes.end() && reportHas3dViewer();
+  detail["no_viewer"] = scene != images.scenes.end() && !reportHas3dViewer();
+  if (detail["has_scene"].get<bool>()) {
     detail["scene_json"] = scene->second;
     json layers = json::array();
     const json parsed = json::parse(scene->second, nullptr, false);

@@ -39,7 +39,16 @@ std::string base64Of(const std::vector<T>& values) {
   static_assert(sizeof(float) == 4 && sizeof(std::uint32_t) == 4, "32-bit values");
   std::string bytes(values.size() * sizeof(T), '\0');
   if (!values.empty())
-    std::memcpy(bytes.data(), values.data(), bytes.size());  // x86-64 and ARM: little-endian
+    std::memcpy(bytes.data(), values.data(), bytes.size());
+  const std::uint32_t probe = 1;
+  unsigned char first = 0;
+  std::memcpy(&first, &probe, 1);
+  if (first != 1) {  // a big-endian machine: the format is little-endian
+    for (std::size_t at = 0; at + 4 <= bytes.size(); at += 4) {
+      std::swap(bytes[at], bytes[at + 3]);
+      std::swap(bytes[at + 1], bytes[at + 2]);
+    }
+  }
   return base64Encode(bytes);
 }
 

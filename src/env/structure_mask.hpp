@@ -15,6 +15,12 @@ constexpr std::uint8_t kOutsideLung = 2;    // the pleura and beyond: outside th
 constexpr std::uint8_t kFissure = 4;        // segmented fissures, obstacles or not
 constexpr std::uint8_t kExtraObstacle = 8;  // the case's extra obstacles
 constexpr std::uint8_t kAirway = 16;        // the airway lumen (never an obstacle)
+// Lung on the domain's outermost layer: where the lung reaches the image's edge, what
+// lies beyond was not imaged. Not an obstacle bit (the planner's clearance already
+// treats the outside of its domain as an obstacle); the pleura's distance counts it.
+constexpr std::uint8_t kImageEdge = 32;
+// The pleura as the path's risks measure it: outside the lung, or not imaged.
+constexpr std::uint8_t kPleura = kOutsideLung | kImageEdge;
 }  // namespace structure
 
 // The bits that are obstacles for a case.

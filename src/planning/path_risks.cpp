@@ -79,7 +79,11 @@ PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
 
   const auto [lo, hi] = boxAround(points, structures.grid, options.horizon_mm);
   const LabelVolume window = cropVolume(structures, lo, hi);
-  const double contact_mm = 0.5 * structures.grid.spacing.norm();
+  // A point inside a voxel is within its circumradius of the centre; the nearest
+  // sample may be half a step farther. Stretches closer than a voxel diagonal along
+  // the plan are one crossing (a plan running along a sheet is not many).
+  const double contact_mm = 0.5 * structures.grid.spacing.norm() + 0.5 * risks.sample_step_mm;
+  const double merge_mm = structures.grid.spacing.norm();
   for (const std::uint8_t bit : bits) {
     const std::unique_ptr<ClearanceField> distance = exactDistanceTo(structureMask(window, bit));
     StructureClearance c;
@@ -87,14 +91,15 @@ PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
     double best = kInfinity;
     // The current stretch in contact with a fissure: its least distance and the
     // first and last samples at it (a plateau of 0 through a voxel: its middle).
-    bool in_contact = false;
     double stretch_best = kInfinity;
     std::size_t stretch_first = 0;
     std::size_t stretch_last = 0;
-    const auto endStretch = [&] {
+    std::size_t stretch_end = 0;  // the last sample in contact
+    bool pending = false;         // a stretch ended, kept open for merging
+    const auto emit = [&] {
       const std::size_t middle = (stretch_first + stretch_last) / 2;
       risks.fissure_crossings.push_back({samples[middle].arc_length, points[middle]});
-      in_contact = false;
+      pending = false;
       stretch_best = kInfinity;
     };
     for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -106,22 +111,26 @@ PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
       if (bit != structure::kFissure)
         continue;
       if (d <= contact_mm) {
+        // A new stretch: samples out of contact in between, over more than a voxel.
+        if (pending && i > stretch_end + 1 &&
+            samples[i].arc_length - samples[stretch_end].arc_length > merge_mm)
+          emit();
         if (d < stretch_best) {
           stretch_best = d;
           stretch_first = i;
         }
         if (d <= stretch_best)
           stretch_last = i;
-        in_contact = true;
-      } else if (in_contact) {
-        endStretch();
+        stretch_end = i;
+        pending = true;
       }
     }
-    if (in_contact)
-      endStretch();
+    if (pending)
+      emit();
     c.beyond_horizon = !(best <= options.horizon_mm);
+    // A lower bound either way: beyond the horizon, every sample is farther than it.
     c.clearance_mm =
-        c.beyond_horizon ? options.horizon_mm : std::max(0.0, best - 0.5 * risks.sample_step_mm);
+        std::max(0.0, (c.beyond_horizon ? options.horizon_mm : best) - 0.5 * risks.sample_step_mm);
     risks.clearances.push_back(c);
   }
 
@@ -137,6 +146,8 @@ PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
 double distanceToStructure(const Eigen::Vector3d& p, const LabelVolume& structures,
                            std::uint8_t bits) {
   validateVolume(structures, "structure mask");
+  if (!p.allFinite())
+    return std::nan("");
   const GridGeometry& grid = structures.grid;
   const double whole = grid.spacing.cwiseProduct(grid.size.cast<double>()).norm() +
                        (p - grid.rasFromIndex(Eigen::Vector3d::Zero())).norm();
@@ -172,7 +183,10 @@ std::optional<bool> sameRegion(const LabelVolume& structures, std::uint8_t block
   std::vector<Eigen::Vector3d> box_points = near;
   box_points.push_back(from);
   box_points.push_back(to);
-  const auto [lo, hi] = boxAround(box_points, grid, margin_mm);
+  // Not a structured binding: C++17 lambdas cannot capture those (Clang refuses).
+  const std::pair<Eigen::Vector3i, Eigen::Vector3i> box = boxAround(box_points, grid, margin_mm);
+  const Eigen::Vector3i lo = box.first;
+  const Eigen::Vector3i hi = box.second;
   const auto open = [&](const Eigen::Vector3i& v) {
     return (v.array() >= lo.array()).all() && (v.array() < hi.array()).all() &&
            (structures.at(v.x(), v.y(), v.z()) & blocking) == 0;
@@ -200,6 +214,9 @@ std::optional<bool> sameRegion(const LabelVolume& structures, std::uint8_t block
       frontier.push({priority(v), grid.linearIndex(v.x(), v.y(), v.z())});
   };
   push(start);
+  // Bounded work: a box flooded this far without an answer is left undetermined.
+  constexpr std::size_t kMaxVisited = 40'000'000;
+  std::size_t visited = 0;
   const std::size_t nx = static_cast<std::size_t>(grid.size.x());
   const std::size_t ny = static_cast<std::size_t>(grid.size.y());
   while (!frontier.empty()) {
@@ -209,6 +226,8 @@ std::optional<bool> sameRegion(const LabelVolume& structures, std::uint8_t block
                             static_cast<int>(i / (nx * ny)));
     if (v == goal)
       return true;
+    if (++visited > kMaxVisited)
+      return std::nullopt;
     for (int a = 0; a < 3; ++a) {
       for (const int step : {-1, 1}) {
         Eigen::Vector3i next = v;

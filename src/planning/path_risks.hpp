@@ -26,17 +26,22 @@ struct PathRiskOptions {
 
 struct StructureClearance {
   std::uint8_t bit = 0;  // structure::kVessel ...
-  // A lower bound of the exact minimum over the whole plan: the sampled minimum less
-  // half a sample step (the distance is 1-Lipschitz along the plan), never below 0.
-  // The exact minimum is at most sample_step_mm / 2 above it.
+  // A lower bound of the minimum over the whole plan of the distance to the nearest
+  // voxel centre: the sampled minimum less half a sample step (that distance is
+  // 1-Lipschitz along the plan), never below 0; the minimum is at most half a step
+  // above it. A sample whose nearest voxel is the structure's counts 0 (a voxel is
+  // solid, as for the planner's clearance). Beyond the horizon: the horizon less
+  // half a step.
   double clearance_mm = 0.0;
   double at_mm = 0.0;           // where along the plan the sampled minimum is
   bool beyond_horizon = false;  // nothing of it within horizon_mm of the plan
 };
 
-// Where the plan meets a fissure: a stretch of the plan within a voxel's
-// circumradius (half its diagonal) of a fissure voxel centre, i.e. through every
-// voxel it touches. Counting near misses as crossings errs on the side of a warning.
+// Where the plan meets a fissure: a stretch of samples within a voxel's circumradius
+// (half its diagonal) plus half a sample step of a fissure voxel centre, so that the
+// plan passing through any part of a fissure voxel is caught between samples; near
+// misses count too, which errs on the side of a warning. Stretches less than a voxel
+// diagonal apart along the plan are one crossing.
 struct FissureCrossing {
   double at_mm = 0.0;                             // closest approach in the stretch
   Eigen::Vector3d ras = Eigen::Vector3d::Zero();  // RAS mm
@@ -65,7 +70,7 @@ double distanceToStructure(const Eigen::Vector3d& p, const LabelVolume& structur
 // of `blocking` (e.g. the lung cut by its fissures: one lobe), looking only within
 // `margin_mm` of the box around `near` (e.g. the plan's samples): a cut that closes
 // only farther away counts as a cut. nullopt when either voxel is blocked or
-// outside the mask.
+// outside the mask, or after 40 million voxels visited without an answer.
 std::optional<bool> sameRegion(const LabelVolume& structures, std::uint8_t blocking,
                                const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                                const std::vector<Eigen::Vector3d>& near, double margin_mm);

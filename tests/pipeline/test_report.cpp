@@ -79,7 +79,10 @@ TEST(Report, ASceneCannotCloseItsScriptElement) {
   const std::string html =
       renderReportHtml(buildReportModel(sampleResults(), images, {}, "r.json"));
   EXPECT_EQ(html.find("<script>alert(1)"), std::string::npos);
-  EXPECT_NE(html.find("class=\"viewer-data\""), std::string::npos);
+  if (reportHas3dViewer())
+    EXPECT_NE(html.find("class=\"viewer-data\""), std::string::npos);
+  else
+    EXPECT_NE(html.find("built without three.js"), std::string::npos);
 }
 
 TEST(Report, SaysResearchUseAndFrame) {

@@ -188,6 +188,8 @@ TEST_F(ReportInBrowser, LoadsWithoutConsoleMessagesOrNetworkAndScreenshots) {
 // Issue 16: the interactive 3D view draws in headless Chromium (software WebGL), with
 // no console message and no network request; hiding a layer changes the picture.
 TEST_F(ReportInBrowser, TheThreeDViewDrawsOfflineAndALayerToggleChangesIt) {
+  if (!reportHas3dViewer())
+    GTEST_SKIP() << "this build has no three.js (Debian's libjs-three): no 3D view to check";
   const fs::path work = fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "report-browser-3d";
   fs::remove_all(work);
   fs::create_directories(work / "renders");
@@ -232,6 +234,77 @@ TEST_F(ReportInBrowser, TheThreeDViewDrawsOfflineAndALayerToggleChangesIt) {
   const long without = std::stol(lit[2]);
   EXPECT_GT(with_airway, 2000) << "the canvas is blank";
   EXPECT_LT(without, with_airway) << "hiding the airway wall did not change the picture";
+}
+
+// Issue 16: printed, the report is the summary and then one A4 page a target, each
+// with its four views, facts, path risks, warnings and plan sections.
+TEST_F(ReportInBrowser, PrintsOneA4PageATarget) {
+  const fs::path work = fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "report-browser-print";
+  fs::remove_all(work);
+  fs::create_directories(work / "renders");
+  render::RgbImage image;
+  image.width = 640;
+  image.height = 640;
+  image.pixels.assign(640 * 640 * 3, 90);
+  json results = testing::sampleResults();
+  json index_targets = json::array();
+  for (json& t : results["targets"]) {
+    const std::string name = t["name"].get<std::string>();
+    json views = json::object();
+    for (const char* view : {"bullseye", "overview", "slices", "chart"}) {
+      const std::string file = name + "_" + view + ".png";
+      render::writePng(image, work / "renders" / file);
+      views[view] = file;
+    }
+    index_targets.push_back({{"name", name}, {"views", views}});
+    if (!t["plan"].is_object())
+      continue;
+    json clearances = json::array();
+    for (const char* structure : {"vessels", "pleura", "fissures", "extra_obstacles"})
+      clearances.push_back({{"structure", structure},
+                            {"segmented", true},
+                            {"obstacle", true},
+                            {"clearance_mm", 1.9},
+                            {"at_mm", 36.6}});
+    t["path"] = {{"clearances", clearances},
+                 {"fissures_segmented", true},
+                 {"fissure_crossings", {{{"at_mm", 13.2}, {"ras", {1.0, 2.0, 3.0}}}}},
+                 {"target_across_fissure", false},
+                 {"parenchyma_depth_mm", 63.6},
+                 {"insertion_angle_deg", 74.1}};
+    t["target_pleura_distance_mm"] = 4.5;
+    t["warnings"] = {
+        {{"code", "vessel_clearance"},
+         {"reason", "the plan passes 1.91 mm from a vessel 36.6 mm from p_1, closer than 2.0 mm"}},
+        {{"code", "fissure_crossed"},
+         {"reason",
+          "the plan crosses a fissure 1 time (at 13.2 mm from p_1): crossing a "
+          "fissure raises the risk of a pneumothorax"}},
+        {{"code", "target_near_pleura"},
+         {"reason", "the target is 4.5 mm from the pleura, closer than 10.0 mm"}}};
+  }
+  testing::writeFile(work / "renders" / "index.json",
+                     json({{"format", "bullseye-renders/1"}, {"targets", index_targets}}).dump());
+  ReportFolderOptions options;
+  options.renders = work / "renders";
+  options.exports = false;
+  const auto written = writeReportFolder(work, results, options);
+  const fs::path pdf = work / "report.pdf";
+  const std::string command = std::string("timeout 120 ") + kChromium +
+                              " --headless --no-sandbox --disable-gpu --no-first-run"
+                              " --disable-background-networking --user-data-dir='" +
+                              (work / "profile").string() +
+                              "' --no-pdf-header-footer --print-to-pdf='" + pdf.string() +
+                              "' 'file://" + fs::absolute(written.report).string() + "' > '" +
+                              (work / "chromium.log").string() + "' 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << readText(work / "chromium.log");
+  const std::string bytes = readText(pdf);
+  std::size_t pages = 0;  // "/Type /Page" objects (not "/Type /Pages")
+  for (std::size_t at = bytes.find("/Type /Page"); at != std::string::npos;
+       at = bytes.find("/Type /Page", at + 1))
+    pages += at + 11 < bytes.size() && bytes[at + 11] != 's' ? 1 : 0;
+  EXPECT_EQ(pages, 1U + results["targets"].size()) << "the summary, then a page a target";
+  EXPECT_NE(bytes.find("/MediaBox [0 0 594.9"), std::string::npos) << "not A4";
 }
 
 // The checks above must be able to fail: a page with a remote image and a console

@@ -129,7 +129,7 @@ TEST(PathRisks, BeyondTheHorizonIsSaidSo) {
   const PathRisks r = pathRisks(straightUp(60.0), s, {structure::kVessel}, options);
   ASSERT_EQ(r.clearances.size(), 1U);
   EXPECT_TRUE(r.clearances[0].beyond_horizon) << "the vessel is 7 mm away";
-  EXPECT_DOUBLE_EQ(r.clearances[0].clearance_mm, 5.0);
+  EXPECT_DOUBLE_EQ(r.clearances[0].clearance_mm, 5.0 - 0.5 * r.sample_step_mm);
   options.horizon_mm = 8.0;
   EXPECT_FALSE(
       pathRisks(straightUp(60.0), s, {structure::kVessel}, options).clearances[0].beyond_horizon);
@@ -149,6 +149,29 @@ TEST(PathRisks, APlanShortOfTheFissureCrossesNone) {
   EXPECT_EQ(pathRisks(twice, s, kAll).fissure_crossings.size(), 2U);
 }
 
+TEST(PathRisks, APlanThroughAFissureVoxelBetweenTwoSamplesStillCrossesIt) {
+  LabelVolume s = box();
+  for (std::uint8_t& v : s.data)
+    v &= static_cast<std::uint8_t>(~structure::kFissure);
+  s.at(30, 30, 62) |= structure::kFissure;  // centre (30, 30, 49.6), 1 x 1 x 0.8 mm
+  // Along x through a corner of that voxel (0.45 mm off its centre in y, 0.35 in z),
+  // sampled every 2 mm: no sample's nearest voxel is it.
+  Plan plan;
+  Eigen::Matrix3d along_x;
+  along_x << 0, 0, 1, 0, 1, 0, -1, 0, 0;  // heading +x
+  plan.append(Arc{Pose(along_x, Eigen::Vector3d(9.0, 30.45, 49.95)), kStraight, 40.0, 0.0});
+  PathRiskOptions coarse;
+  coarse.sample_step_mm = 2.0;
+  const PathRisks r = pathRisks(plan, s, {structure::kFissure}, coarse);
+  ASSERT_EQ(r.fissure_crossings.size(), 1U);
+  EXPECT_NEAR(r.fissure_crossings[0].at_mm, 21.0, 2.0 + 1e-9);
+  // A plan running along the sheet, just off its centres, grazes it once, not once a voxel.
+  const LabelVolume sheet = box();
+  Plan along;
+  along.append(Arc{Pose(along_x, Eigen::Vector3d(10.0, 30.0, 49.6 + 0.45)), kStraight, 40.0, 0.0});
+  EXPECT_EQ(pathRisks(along, sheet, {structure::kFissure}).fissure_crossings.size(), 1U);
+}
+
 TEST(PathRisks, DistanceToAStructureIsExact) {
   const LabelVolume s = box();
   std::mt19937 random(7);
@@ -164,6 +187,8 @@ TEST(PathRisks, DistanceToAStructureIsExact) {
     EXPECT_NEAR(distanceToStructure(p, s, structure::kOutsideLung), exact, 1e-9);
   }
   EXPECT_TRUE(std::isinf(distanceToStructure({30, 30, 30}, s, structure::kExtraObstacle)));
+  EXPECT_TRUE(std::isnan(distanceToStructure({std::nan(""), 30, 30}, s, structure::kOutsideLung)))
+      << "a non-finite point is no distance, and ends";
 }
 
 TEST(PathRisks, TheFissureSheetCutsTheLungIntoTwoRegionsUnlessItHasAHoleNearby) {
