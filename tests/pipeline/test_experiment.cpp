@@ -74,7 +74,10 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     if (run["plans_found"].get<long>() > 0) {
       ASSERT_TRUE(run["best_start_potential_mm"].is_number()) << entry.path();
       ASSERT_TRUE(run["best_start_clearance_mm"].is_number()) << entry.path();
-      ASSERT_TRUE(run["best_start_lumen_mm"].is_number()) << entry.path();
+      // Null where no wall lies opposite p_1 within 100 mm (airwayWidthAtStartOrNull):
+      // a start the sampling evaluation's timing may pick on the phantom.
+      ASSERT_TRUE(run["best_start_lumen_mm"].is_number() || run["best_start_lumen_mm"].is_null())
+          << entry.path();
       // The sampling evaluation only looks at triangles within p_1's clearance.
       if (run["variant"].get<std::string>().find("sampling") != std::string::npos) {
         EXPECT_LE(run["best_radius_mm"].get<double>(),
@@ -92,8 +95,9 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
   // may all end at R = 0 (the paper's AO-RRT with it averages 0.6 mm in 90 s).
   ASSERT_EQ(best_by_variant.size(), 5U);
   for (const auto& [variant, r] : best_by_variant) {
-    if (variant.find("sampling") == std::string::npos)
+    if (variant.find("sampling") == std::string::npos) {
       EXPECT_GT(r, 0.0) << variant;
+    }
   }
 
   // runs.csv: every run on the common time grid, best R never decreasing in time.
