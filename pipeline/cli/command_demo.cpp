@@ -59,13 +59,6 @@ int runDemo(const DemoCommandOptions& o) {
   options.budget_s = o.budget_s;
   options.threads = o.threads;
   options.seed = o.seed;
-  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, o.cache.options());
-  reportCacheProblems(env);
-  std::cerr << "  environment ready: " << env.surface.triangles << " airway triangles, "
-            << env.targets.size() << " targets (" << secondsSince(start) << " s)\n";
-
-  const auto outcomes = pipeline::planTargets(env, options);
-  std::cerr << "  planned (" << secondsSince(start) << " s)\n";
   pipeline::CaseOutputOptions outputs;
   outputs.environment = o.cache.options();
   outputs.image_size = o.image_size;
@@ -74,6 +67,14 @@ int runDemo(const DemoCommandOptions& o) {
   outputs.on_warning = [](const std::string& warning) {
     std::cerr << "  " << warning << ": the report has no images\n";
   };
+  outputs.views = pipeline::startViewAnatomy(case_file, outputs);
+  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, o.cache.options());
+  reportCacheProblems(env);
+  std::cerr << "  environment ready: " << env.surface.triangles << " airway triangles, "
+            << env.targets.size() << " targets (" << secondsSince(start) << " s)\n";
+
+  const auto outcomes = pipeline::planTargets(env, options);
+  std::cerr << "  planned (" << secondsSince(start) << " s)\n";
   const pipeline::CaseOutputSummary written =
       pipeline::writeCaseOutputs(staging, case_file, env, options, outcomes, outputs);
   pipeline::writeFileAtomically(

@@ -80,6 +80,19 @@ int runPlan(const PlanCommandOptions& o) {
 
   if (!o.quiet)
     std::cerr << "Loading " << case_file.source.string() << " ...\n";
+  pipeline::CaseOutputOptions outputs;
+  outputs.environment = o.cache.options();
+  outputs.render = !o.no_render;
+  outputs.report = !o.no_report;
+  outputs.on_step = [&](const std::string& step) {
+    if (!o.quiet && step == "rendering")
+      std::cerr << "Rendering ...\n";
+  };
+  outputs.on_warning = [&](const std::string& warning) {
+    log->warn("{}", warning);
+    std::cerr << "bullseye: warning: " << warning << '\n';
+  };
+  outputs.views = pipeline::startViewAnatomy(case_file, outputs);
   const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, o.cache.options());
   reportCacheProblems(env);
   log->info("environment ready in {:.2f} s (cache {}): {} surface triangles, {} targets",
@@ -102,18 +115,6 @@ int runPlan(const PlanCommandOptions& o) {
               outcome.search.plans_found, outcome.search.best_radius_mm,
               toString(outcome.search.status));
   }
-  pipeline::CaseOutputOptions outputs;
-  outputs.environment = o.cache.options();
-  outputs.render = !o.no_render;
-  outputs.report = !o.no_report;
-  outputs.on_step = [&](const std::string& step) {
-    if (!o.quiet && step == "rendering")
-      std::cerr << "Rendering ...\n";
-  };
-  outputs.on_warning = [&](const std::string& warning) {
-    log->warn("{}", warning);
-    std::cerr << "bullseye: warning: " << warning << '\n';
-  };
   const pipeline::CaseOutputSummary written =
       pipeline::writeCaseOutputs(output.dir(), case_file, env, options, outcomes, outputs);
   log->flush();

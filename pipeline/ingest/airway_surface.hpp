@@ -26,6 +26,16 @@ struct LabelSurfaceOptions {
   // overview) whose target edge is several voxels: step 2 cuts a Med-RAD lung's
   // extraction from about 35 s to a few.
   int sample_step = 1;
+  // Mesh in this many slabs across the grid's third axis, about the same surface in
+  // each, which extractLabelSurfaces runs on its threads: smoothing and decimation
+  // are the long pole of a view mesh (4.4 of 5.1 s for a Med-RAD vessel tree) and
+  // run on one core per piece. A cut plane's vertices are boundary vertices of both
+  // slabs, so neither smoothing nor decimation moves or removes them, and they are
+  // welded: the pieces meet without a crack, and the mesh is closed where the label
+  // is, but its cut planes keep the contour's fine triangles and unsmoothed rings.
+  // For view meshes; the airway wall is meshed whole (1). The result depends on
+  // this number, never on the thread count.
+  int slabs = 1;
 };
 
 struct LabelSurfaceStats {

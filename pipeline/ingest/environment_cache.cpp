@@ -249,7 +249,9 @@ std::string viewAnatomyCacheKey(const std::string& anatomy_key, double lung_edge
   std::ostringstream k;
   k << "bullseye-views/" << kViewsFormatVersion << "\n";
   k << "anatomy " << anatomy_key << "\n";
-  k << "meshes " << exact(lung_edge_mm) << " " << exact(vessel_edge_mm) << "\n";
+  // "slabs": the meshes are built in slabs (airway_surface.hpp), the lung's blocks
+  // sized by the mean spacing.
+  k << "meshes slabs " << exact(lung_edge_mm) << " " << exact(vessel_edge_mm) << "\n";
   Sha256 h;
   h.update(k.str());
   return h.hexDigest();
@@ -396,8 +398,15 @@ void EnvironmentCache::evict(const fs::path& keep) const {
   for (const auto& item : fs::directory_iterator(dir_, ec)) {
     if (!isEntryName(item.path().filename().string()) || !item.is_regular_file(ec))
       continue;
+    // An entry another run (or the view anatomy's thread) removes meanwhile is
+    // skipped, never counted with the error value as its size.
     const std::uint64_t bytes = item.file_size(ec);
-    entries.push_back({item.path(), bytes, item.last_write_time(ec)});
+    if (ec)
+      continue;
+    const fs::file_time_type used = item.last_write_time(ec);
+    if (ec)
+      continue;
+    entries.push_back({item.path(), bytes, used});
     total += bytes;
   }
   std::sort(entries.begin(), entries.end(),

@@ -3,6 +3,7 @@
 #include "file_output.hpp"
 #include "report/render_results.hpp"
 #include "report/report.hpp"
+#include "report/view_anatomy.hpp"
 
 namespace bullseye::pipeline {
 
@@ -21,7 +22,27 @@ void relocatePaths(nlohmann::json& j, const std::string& from, const std::string
   }
 }
 
+// The render options writeCaseOutputs renders with.
+RenderOptions caseRenderOptions(const CaseFile& case_file, const CaseOutputOptions& options) {
+  RenderOptions render;
+  render.width = options.image_size;
+  render.height = options.image_size;
+  render.inputs.case_file = case_file.source;
+  render.inputs.environment = options.environment;
+  render.inputs.views = options.views;
+  return render;
+}
+
 }  // namespace
+
+std::shared_ptr<ViewAnatomyPrefetch> startViewAnatomy(const CaseFile& case_file,
+                                                      const CaseOutputOptions& options) {
+  if (!options.render)
+    return nullptr;
+  RenderInputOptions inputs = caseRenderOptions(case_file, options).inputs;
+  inputs.views = nullptr;
+  return std::make_shared<ViewAnatomyPrefetch>(case_file, std::move(inputs));
+}
 
 CaseOutputSummary writeCaseOutputs(const std::filesystem::path& folder, const CaseFile& case_file,
                                    const BuiltEnvironment& environment,
@@ -43,12 +64,8 @@ CaseOutputSummary writeCaseOutputs(const std::filesystem::path& folder, const Ca
 
   if (output_options.render) {
     step("rendering");
-    RenderOptions render;
-    render.width = output_options.image_size;
-    render.height = output_options.image_size;
-    render.inputs.case_file = case_file.source;
+    RenderOptions render = caseRenderOptions(case_file, output_options);
     render.inputs.surface = environment.environment.surface;
-    render.inputs.environment = output_options.environment;
     try {
       const nlohmann::json index = renderResults(summary.results, render, folder / "renders");
       summary.rendered = true;

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,8 @@
 #include "jobs/planning_job.hpp"
 
 namespace bullseye::pipeline {
+
+class ViewAnatomyPrefetch;
 
 struct CaseOutputOptions {
   bool render = true;     // FOLDER/renders/ (PNG views + index.json)
@@ -27,7 +30,17 @@ struct CaseOutputOptions {
   // OpenGL context: the report then says "image not rendered").
   std::function<void(const std::string& step)> on_step;
   std::function<void(const std::string& warning)> on_warning;
+  // The views' anatomy, started by startViewAnatomy before the environment was
+  // built; null: loaded when rendering.
+  std::shared_ptr<ViewAnatomyPrefetch> views;
 };
+
+// Starts reading and meshing the anatomy the views show, in the background and in
+// the idle scheduling class (report/view_anatomy.hpp), so that it overlaps the
+// ingest: call it before buildEnvironment and put the result in `options.views`.
+// Null when `options.render` is off.
+std::shared_ptr<ViewAnatomyPrefetch> startViewAnatomy(const CaseFile& case_file,
+                                                      const CaseOutputOptions& options);
 
 struct CaseOutputSummary {
   nlohmann::json results;  // as written to FOLDER/results.json

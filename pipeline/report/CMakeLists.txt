@@ -73,6 +73,7 @@ bullseye_pipeline_room(bullseye_report
   render_check.cpp
   convergence_chart.cpp
   scene_3d.cpp
+  view_anatomy.cpp
 )
 target_include_directories(bullseye_report PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
 target_include_directories(bullseye_report SYSTEM PRIVATE "${KAINJOW_MUSTACHE_INCLUDE_DIR}")

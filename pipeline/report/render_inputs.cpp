@@ -5,17 +5,17 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
 #include "errors.hpp"
 #include "formats/plan_json.hpp"
-#include "ingest/airway_surface.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
 #include "ingest/environment_cache.hpp"
 #include "ingest/image_io.hpp"
-#include "parallel_for.hpp"
+#include "report/view_anatomy.hpp"
 
 namespace bullseye::pipeline {
 
@@ -37,74 +37,9 @@ Eigen::Vector3d vectorField(const json& parent, const char* key, const std::stri
   return v;
 }
 
-LabelVolume readLabel(const LabelSource& source, const ImageReadOptions& options) {
-  return source.segment.empty() ? readLabelVolume(source.file, options)
-                                : readSegment(source.file, source.segment, options);
-}
-
 template <typename T>
 std::shared_ptr<const T> share(T value) {
   return std::make_shared<const T>(std::move(value));
-}
-
-// The view anatomy from the case: its lung, vessel and airway maps read (in
-// parallel), and the lung and vessels meshed. `everything` also builds what the
-// options do not ask for (to fill the cache).
-CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputOptions& options,
-                                   bool everything) {
-  ImageReadOptions read;
-  read.max_voxels = case_file.limits.max_voxels;
-  CachedViewAnatomy views;
-  const bool volumes = everything || options.load_volumes;
-  const bool meshes = everything || options.build_meshes;
-  const std::vector<std::pair<const LabelSource*, LabelVolume*>> maps = {
-      {&case_file.lung, &views.lung},
-      {&case_file.vessels, &views.vessels},
-      {&case_file.airways, &views.airways}};
-  // The lung and vessel maps always (the meshes need them), the airways for slices.
-  parallelFor(volumes ? maps.size() : 2, options.environment.threads,
-              [&](std::size_t i) { *maps[i].second = readLabel(*maps[i].first, read); });
-  if (meshes) {
-    LabelSurfaceOptions lung_mesh;
-    lung_mesh.target_edge_mm = options.lung_edge_mm;
-    lung_mesh.max_reduction = 0.97;
-    // A translucent context surface at ~2 mm edges: contour blocks no wider than
-    // that edge (2 x 2 x 2 on Med-RAD, single voxels on the small phantom).
-    lung_mesh.sample_step = std::max(
-        1, static_cast<int>(std::floor(options.lung_edge_mm / views.lung.grid.spacing.maxCoeff())));
-    LabelSurfaceOptions vessel_mesh;
-    vessel_mesh.target_edge_mm = options.vessel_edge_mm;
-    std::vector<TriangleMesh> surfaces = extractLabelSurfaces(
-        {{&views.lung, lung_mesh}, {&views.vessels, vessel_mesh}}, options.environment.threads);
-    views.lung_mesh = std::move(surfaces[0]);
-    views.vessel_mesh = std::move(surfaces[1]);
-  }
-  return views;
-}
-
-// From the environment cache when it holds this case's view anatomy, else built
-// and stored there. A cache that cannot be written only costs the next run.
-CachedViewAnatomy loadViewAnatomy(const CaseFile& case_file, const RenderInputOptions& options,
-                                  std::vector<std::string>& cache_problems) {
-  const EnvironmentBuildOptions& environment = options.environment;
-  if (environment.cache_dir.empty())
-    return buildViewAnatomy(case_file, options, false);
-  const EnvironmentCache cache(environment.cache_dir, environment.cache_max_bytes);
-  const std::string key = viewAnatomyCacheKey(anatomyCacheKey(case_file, environment),
-                                              options.lung_edge_mm, options.vessel_edge_mm);
-  std::string problem;
-  std::optional<CachedViewAnatomy> cached = cache.loadViews(key, &problem);
-  if (!problem.empty())
-    cache_problems.push_back(problem);
-  if (cached)
-    return std::move(*cached);
-  CachedViewAnatomy views = buildViewAnatomy(case_file, options, true);
-  try {
-    cache.storeViews(key, views);
-  } catch (const OutputError&) {
-    // Not stored: the next render reads and meshes again, this one is complete.
-  }
-  return views;
 }
 
 }  // namespace
@@ -207,8 +142,16 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
   }
   inputs.anatomy.airway_wall = std::shared_ptr<const TriangleMesh>(surface, &surface->mesh());
 
+  if (options.views &&
+      (options.views->caseFile().source.lexically_normal() != case_file.source.lexically_normal() ||
+       options.views->options().lung_edge_mm != options.lung_edge_mm ||
+       options.views->options().vessel_edge_mm != options.vessel_edge_mm ||
+       options.views->options().environment.cache_dir != options.environment.cache_dir))
+    throw std::logic_error("the view anatomy was started for another case or other settings");
   if (options.load_volumes || options.build_meshes) {
-    CachedViewAnatomy views = loadViewAnatomy(case_file, options, inputs.cache_problems);
+    CachedViewAnatomy views = options.views
+                                  ? options.views->take(inputs.cache_problems)
+                                  : loadViewAnatomy(case_file, options, inputs.cache_problems);
     if (options.build_meshes) {
       inputs.anatomy.lung = share(std::move(views.lung_mesh));
       inputs.anatomy.vessels = share(std::move(views.vessel_mesh));

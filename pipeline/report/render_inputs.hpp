@@ -13,6 +13,8 @@
 
 namespace bullseye::pipeline {
 
+class ViewAnatomyPrefetch;
+
 // What the planning views need, loaded from a results.json ("bullseye-results/1")
 // and the case it names: the insertion surface exactly as the planner built it (U's
 // triangle ids index it), lung and vessel meshes from the label maps, the CT and the
@@ -32,6 +34,10 @@ struct RenderInputOptions {
   bool build_meshes = true;     // lung and vessel meshes (the overview needs them)
   double lung_edge_mm = 2.0;    // decimation target of the lung mesh
   double vessel_edge_mm = 1.0;  // decimation target of the vessel mesh
+  // The view anatomy (maps and meshes) when it was started in the background before
+  // the environment was built, with these same options (view_anatomy.hpp); null:
+  // loaded here. Taken once.
+  std::shared_ptr<ViewAnatomyPrefetch> views;
 };
 
 struct RenderInputs {

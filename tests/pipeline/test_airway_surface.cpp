@@ -2,8 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
+#include <set>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -116,6 +119,101 @@ TEST(LabelSurface, SurfacesExtractedTogetherAreEachTheSerialOne) {
   }
   const LabelVolume empty(g, 0);
   EXPECT_THROW(extractLabelSurfaces({{&ball, {}}, {&empty, {}}}, 2), InputError);
+}
+
+// Each undirected edge of `mesh` and how many triangles use it, and whether any
+// directed edge is used twice (two neighbours wound against each other).
+struct EdgeUse {
+  std::map<std::pair<int, int>, int> uses;
+  bool consistent = true;
+};
+EdgeUse edgeUse(const TriangleMesh& mesh) {
+  EdgeUse e;
+  std::set<std::pair<int, int>> directed;
+  for (const auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k];
+      const int b = t[(k + 1) % 3];
+      ++e.uses[{std::min(a, b), std::max(a, b)}];
+      if (!directed.insert({a, b}).second)
+        e.consistent = false;
+    }
+  }
+  return e;
+}
+
+double enclosedVolume(const TriangleMesh& m) {
+  double v = 0.0;
+  for (const auto& t : m.triangles)
+    v += m.vertices[static_cast<std::size_t>(t[0])].dot(
+             m.vertices[static_cast<std::size_t>(t[1])].cross(
+                 m.vertices[static_cast<std::size_t>(t[2])])) /
+         6.0;
+  return std::abs(v);
+}
+
+// A view mesh built in slabs (smoothed and decimated piece by piece on the threads)
+// is one closed, consistently wound surface, its cut planes welded: every edge has
+// exactly two triangles. It keeps the ellipsoid's volume and the whole mesh's area,
+// and it is the same for every thread count.
+TEST(LabelSurface, SlabsMeetWithoutACrack) {
+  GridGeometry grid;
+  grid.size = {40, 40, 70};
+  grid.spacing = {0.55, 0.62, 0.7};
+  grid.origin = {-11.0, -12.4, -24.5};
+  const Eigen::Vector3d axes(8.0, 7.0, 20.0);
+  LabelVolume label(grid, 0);
+  for (int k = 0; k < grid.size.z(); ++k)
+    for (int j = 0; j < grid.size.y(); ++j)
+      for (int i = 0; i < grid.size.x(); ++i)
+        if (grid.rasFromIndex(Eigen::Vector3d(i, j, k)).cwiseQuotient(axes).squaredNorm() <= 1.0)
+          label.at(i, j, k) = 1;
+  const double volume = 4.0 / 3.0 * M_PI * axes.prod();
+  LabelSurfaceOptions whole_options;
+  whole_options.target_edge_mm = 1.0;
+  const TriangleMesh whole = extractLabelSurface(label, whole_options);
+  EXPECT_NEAR(enclosedVolume(whole), volume, 0.04 * volume);
+  // The ellipsoid is 57 voxels tall: up to 3 slabs of 16 or more layers.
+  std::vector<TriangleMesh> by_slabs;
+  for (int slabs : {2, 3, 7}) {
+    SCOPED_TRACE(slabs);
+    LabelSurfaceOptions options = whole_options;
+    options.slabs = slabs;
+    const TriangleMesh mesh = extractLabelSurface(label, options);
+    const EdgeUse use = edgeUse(mesh);
+    int open_or_non_manifold = 0;
+    for (const auto& [edge, count] : use.uses)
+      open_or_non_manifold += count != 2;
+    EXPECT_EQ(open_or_non_manifold, 0);
+    EXPECT_TRUE(use.consistent);
+    EXPECT_NEAR(area(mesh), area(whole), 0.03 * area(whole));
+    EXPECT_NEAR(enclosedVolume(mesh), volume, 0.04 * volume);
+    EXPECT_NE(mesh.vertices, whole.vertices);  // it was cut
+    for (int threads : {1, 2, 3}) {
+      const TriangleMesh threaded =
+          std::move(extractLabelSurfaces({{&label, options}}, threads).front());
+      EXPECT_EQ(threaded.vertices, mesh.vertices) << threads;
+      EXPECT_EQ(threaded.triangles, mesh.triangles) << threads;
+    }
+    by_slabs.push_back(mesh);
+  }
+  EXPECT_NE(by_slabs[0].vertices, by_slabs[1].vertices);
+  EXPECT_EQ(by_slabs[1].vertices, by_slabs[2].vertices);  // 7 asked, 3 fit
+  // A map too thin for slabs is meshed whole.
+  GridGeometry g;
+  g.size = {20, 20, 3};
+  LabelVolume sheet(g, 0);
+  for (int j = 5; j < 15; ++j)
+    for (int i = 5; i < 15; ++i)
+      sheet.at(i, j, 1) = 1;
+  LabelSurfaceOptions many;
+  many.slabs = 8;
+  many.target_edge_mm = 0.0;
+  LabelSurfaceOptions one = many;
+  one.slabs = 1;
+  EXPECT_EQ(extractLabelSurface(sheet, many).vertices, extractLabelSurface(sheet, one).vertices);
+  many.slabs = 0;
+  EXPECT_THROW(extractLabelSurface(sheet, many), std::invalid_argument);
 }
 
 // R must not depend on the tessellation, with bullseye's own mesh too: the wall of a

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "pipeline/pipeline_test_support.hpp"
 #include "report/render_inputs.hpp"
 #include "report/render_results.hpp"
+#include "report/view_anatomy.hpp"
 
 namespace bullseye::pipeline {
 namespace {
@@ -106,6 +108,27 @@ TEST(RenderResults, ThePlannersSurfaceGivesTheSameImagesAsRebuildingIt) {
   }
 }
 
+// The same anatomy, bit for bit: the wall, the meshes, the label maps and the CT.
+void expectSameAnatomy(const RenderInputs& direct, const RenderInputs& cached) {
+  const render::AnatomyScene& a = direct.anatomy;
+  const render::AnatomyScene& b = cached.anatomy;
+  for (const auto& [x, y] :
+       {std::pair{a.airway_wall, b.airway_wall}, {a.lung, b.lung}, {a.vessels, b.vessels}}) {
+    ASSERT_TRUE(x && y);
+    EXPECT_EQ(x->vertices, y->vertices);
+    EXPECT_EQ(x->triangles, y->triangles);
+  }
+  for (const auto& [x, y] : {std::pair{a.lung_labels, b.lung_labels},
+                             {a.vessel_labels, b.vessel_labels},
+                             {a.airway_labels, b.airway_labels}}) {
+    ASSERT_TRUE(x && y);
+    EXPECT_TRUE(x->grid.matches(y->grid, 0.0));
+    EXPECT_EQ(x->data, y->data);
+  }
+  ASSERT_TRUE(a.ct && b.ct);
+  EXPECT_EQ(a.ct->data, b.ct->data);
+}
+
 // Through the environment cache, the views get what reading and meshing the case
 // gives, bit for bit: on the miss that fills it, on the hit, and after a damaged
 // views entry was replaced.
@@ -114,25 +137,7 @@ TEST(RenderResults, TheEnvironmentCacheGivesTheViewsTheSameAnatomy) {
   const testing::TempDir cache_dir("render-inputs-cache");
   RenderInputOptions options;
   options.environment.cache_dir = cache_dir.path();
-  auto expectSame = [&](const RenderInputs& cached) {
-    const render::AnatomyScene& a = direct.anatomy;
-    const render::AnatomyScene& b = cached.anatomy;
-    for (const auto& [x, y] :
-         {std::pair{a.airway_wall, b.airway_wall}, {a.lung, b.lung}, {a.vessels, b.vessels}}) {
-      ASSERT_TRUE(x && y);
-      EXPECT_EQ(x->vertices, y->vertices);
-      EXPECT_EQ(x->triangles, y->triangles);
-    }
-    for (const auto& [x, y] : {std::pair{a.lung_labels, b.lung_labels},
-                               {a.vessel_labels, b.vessel_labels},
-                               {a.airway_labels, b.airway_labels}}) {
-      ASSERT_TRUE(x && y);
-      EXPECT_TRUE(x->grid.matches(y->grid, 0.0));
-      EXPECT_EQ(x->data, y->data);
-    }
-    ASSERT_TRUE(a.ct && b.ct);
-    EXPECT_EQ(a.ct->data, b.ct->data);
-  };
+  auto expectSame = [&](const RenderInputs& cached) { expectSameAnatomy(direct, cached); };
   auto viewsEntries = [&] {
     std::vector<fs::path> entries;
     for (const auto& item : fs::directory_iterator(cache_dir.path())) {
@@ -167,6 +172,33 @@ TEST(RenderResults, TheEnvironmentCacheGivesTheViewsTheSameAnatomy) {
     EXPECT_NE(rebuilt.cache_problems[0].find("rebuilt"), std::string::npos);
   }
   EXPECT_EQ(testing::readBytes(entries[0]), whole) << "the damaged entry is written anew";
+}
+
+// plan and demo start the view anatomy in the background before the ingest: the
+// views get exactly what loading it when rendering gives, with and without the
+// cache; it is taken once, only for its own case and settings, and one that is
+// never taken stops and goes away.
+TEST(RenderResults, AViewAnatomyStartedInTheBackgroundIsTheSame) {
+  const RenderInputs direct = loadRenderInputs(plannedResults());
+  const CaseFile case_file = loadCaseFile(plannedResults()["case_file"].get<std::string>());
+  const testing::TempDir cache_dir("render-inputs-prefetch-cache");
+  for (const bool cached : {false, true, true}) {
+    SCOPED_TRACE(cached);
+    RenderInputOptions options;
+    if (cached)
+      options.environment.cache_dir = cache_dir.path();
+    options.views = std::make_shared<ViewAnatomyPrefetch>(case_file, options);
+    const RenderInputs background = loadRenderInputs(plannedResults(), options);
+    expectSameAnatomy(direct, background);
+    EXPECT_TRUE(background.cache_problems.empty());
+    EXPECT_THROW(loadRenderInputs(plannedResults(), options), std::logic_error) << "taken twice";
+  }
+  RenderInputOptions other;
+  other.views = std::make_shared<ViewAnatomyPrefetch>(case_file, RenderInputOptions{});
+  other.lung_edge_mm = 3.0;
+  EXPECT_THROW(loadRenderInputs(plannedResults(), other), std::logic_error);
+  // Never taken: stopped at its next step, then joined.
+  { const ViewAnatomyPrefetch unused(case_file, RenderInputOptions{}); }
 }
 
 TEST(RenderResults, ATargetWithoutAPlanStillRenders) {

@@ -1,0 +1,170 @@
+#include "report/view_anatomy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <utility>
+
+#ifdef __linux__
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
+#include "errors.hpp"
+#include "ingest/airway_surface.hpp"
+#include "ingest/image_io.hpp"
+#include "parallel_for.hpp"
+
+namespace bullseye::pipeline {
+
+namespace {
+
+LabelVolume readLabel(const LabelSource& source, const ImageReadOptions& options) {
+  return source.segment.empty() ? readLabelVolume(source.file, options)
+                                : readSegment(source.file, source.segment, options);
+}
+
+// Decimation is most of a view mesh's time and runs on one core per slab
+// (LabelSurfaceOptions::slabs): the vessel tree, about three times the lung's work,
+// in four. Fixed numbers, so the meshes do not depend on the thread count.
+constexpr int kVesselSlabs = 4;
+constexpr int kLungSlabs = 2;
+
+// The view anatomy from the case: its lung, vessel and airway maps read, and the
+// lung and vessels meshed. `everything` also builds what the options do not ask for
+// (to fill the cache). In the background (`stop` set) the maps are read one at a
+// time and the airways, which only the slices need, after the meshes: that keeps
+// its memory low while the ingest's is high.
+CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputOptions& options,
+                                   bool everything, const std::atomic<bool>* stop) {
+  const auto poll = [stop] {
+    if (stop && stop->load())
+      throw ViewAnatomyStopped();
+  };
+  ImageReadOptions read;
+  read.max_voxels = case_file.limits.max_voxels;
+  CachedViewAnatomy views;
+  const bool volumes = everything || options.load_volumes;
+  const bool meshes = everything || options.build_meshes;
+  const std::vector<std::pair<const LabelSource*, LabelVolume*>> maps = {
+      {&case_file.lung, &views.lung},
+      {&case_file.vessels, &views.vessels},
+      {&case_file.airways, &views.airways}};
+  const bool background = stop != nullptr;
+  const auto readMaps = [&](std::size_t first, std::size_t last) {
+    poll();
+    parallelFor(last - first, background ? 1 : options.environment.threads, [&](std::size_t i) {
+      *maps[first + i].second = readLabel(*maps[first + i].first, read);
+    });
+  };
+  // The lung and vessel maps always (the meshes need them), the airways for slices.
+  readMaps(0, volumes && !background ? 3 : 2);
+  if (meshes) {
+    poll();
+    // A translucent context surface at ~2 mm edges: contour blocks whose mean width
+    // is no wider than that edge (3 x 3 x 3 on Med-RAD, single voxels on the small
+    // phantom), which leaves the decimation a third of the work of finer blocks.
+    LabelSurfaceOptions lung_mesh;
+    lung_mesh.target_edge_mm = options.lung_edge_mm;
+    lung_mesh.max_reduction = 0.97;
+    const Eigen::Vector3d& spacing = views.lung.grid.spacing;
+    lung_mesh.sample_step = std::clamp(
+        static_cast<int>(std::floor(options.lung_edge_mm / std::cbrt(spacing.prod()))), 1, 32);
+    lung_mesh.slabs = kLungSlabs;
+    LabelSurfaceOptions vessel_mesh;
+    vessel_mesh.target_edge_mm = options.vessel_edge_mm;
+    vessel_mesh.slabs = kVesselSlabs;
+    std::vector<TriangleMesh> surfaces = extractLabelSurfaces(
+        {{&views.vessels, vessel_mesh}, {&views.lung, lung_mesh}}, options.environment.threads);
+    views.vessel_mesh = std::move(surfaces[0]);
+    views.lung_mesh = std::move(surfaces[1]);
+  }
+  if (volumes && background)
+    readMaps(2, 3);
+  return views;
+}
+
+// A cache that cannot be written only costs the next run.
+}  // namespace
+
+CachedViewAnatomy loadViewAnatomy(const CaseFile& case_file, const RenderInputOptions& options,
+                                  std::vector<std::string>& cache_problems,
+                                  const std::atomic<bool>* stop) {
+  const EnvironmentBuildOptions& environment = options.environment;
+  if (environment.cache_dir.empty())
+    return buildViewAnatomy(case_file, options, false, stop);
+  const EnvironmentCache cache(environment.cache_dir, environment.cache_max_bytes);
+  const std::string key = viewAnatomyCacheKey(anatomyCacheKey(case_file, environment),
+                                              options.lung_edge_mm, options.vessel_edge_mm);
+  std::string problem;
+  std::optional<CachedViewAnatomy> cached = cache.loadViews(key, &problem);
+  if (!problem.empty())
+    cache_problems.push_back(problem);
+  if (cached)
+    return std::move(*cached);
+  CachedViewAnatomy views = buildViewAnatomy(case_file, options, true, stop);
+  try {
+    cache.storeViews(key, views);
+  } catch (const OutputError&) {
+    // Not stored: the next render reads and meshes again, this one is complete.
+  }
+  return views;
+}
+
+namespace {
+
+// The calling thread, and the threads it starts, to the idle scheduling class; else
+// to the lowest priority. Neither needs privileges; failing both, it runs as it is.
+void yieldToEveryOtherThread() {
+#ifdef __linux__
+  sched_param idle{};
+  idle.sched_priority = 0;
+  if (pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle) == 0)
+    return;
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+#endif
+}
+
+RenderInputOptions everything(RenderInputOptions options) {
+  options.load_volumes = true;
+  options.build_meshes = true;
+  options.views = nullptr;
+  return options;
+}
+
+}  // namespace
+
+ViewAnatomyPrefetch::ViewAnatomyPrefetch(CaseFile case_file, RenderInputOptions options)
+    : case_file_(std::move(case_file)), options_(everything(std::move(options))) {
+  thread_ = std::thread([this] {
+    yieldToEveryOtherThread();
+    try {
+      result_ = loadViewAnatomy(case_file_, options_, problems_, &stop_);
+    } catch (...) {
+      error_ = std::current_exception();
+    }
+  });
+}
+
+ViewAnatomyPrefetch::~ViewAnatomyPrefetch() {
+  stop_ = true;
+  if (thread_.joinable())
+    thread_.join();
+}
+
+CachedViewAnatomy ViewAnatomyPrefetch::take(std::vector<std::string>& cache_problems) {
+  if (taken_)
+    throw std::logic_error("ViewAnatomyPrefetch::take called twice");
+  taken_ = true;
+  thread_.join();
+  cache_problems.insert(cache_problems.end(), problems_.begin(), problems_.end());
+  if (error_)
+    std::rethrow_exception(error_);
+  return std::move(result_);
+}
+
+}  // namespace bullseye::pipeline
