@@ -16,6 +16,7 @@
 #include "ingest/phantom.hpp"
 #include "jobs/case_outputs.hpp"
 #include "jobs/planning_job.hpp"
+#include "report/view_anatomy.hpp"
 
 namespace bullseye::cli {
 
@@ -68,7 +69,12 @@ int runDemo(const DemoCommandOptions& o) {
     std::cerr << "  " << warning << ": the report has no images\n";
   };
   outputs.views = pipeline::startViewAnatomy(case_file, outputs);
-  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, o.cache.options());
+  pipeline::EnvironmentBuildOptions build = o.cache.options();
+  if (outputs.views)
+    build.on_labels_read = [views = outputs.views.get()] { views->start(); };
+  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, build);
+  if (outputs.views)
+    outputs.views->start();
   reportCacheProblems(env);
   std::cerr << "  environment ready: " << env.surface.triangles << " airway triangles, "
             << env.targets.size() << " targets (" << secondsSince(start) << " s)\n";

@@ -18,6 +18,7 @@
 #include "ingest/environment_builder.hpp"
 #include "jobs/case_outputs.hpp"
 #include "jobs/planning_job.hpp"
+#include "report/view_anatomy.hpp"
 
 namespace bullseye::cli {
 
@@ -93,7 +94,12 @@ int runPlan(const PlanCommandOptions& o) {
     std::cerr << "bullseye: warning: " << warning << '\n';
   };
   outputs.views = pipeline::startViewAnatomy(case_file, outputs);
-  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, o.cache.options());
+  pipeline::EnvironmentBuildOptions build = o.cache.options();
+  if (outputs.views)
+    build.on_labels_read = [views = outputs.views.get()] { views->start(); };
+  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, build);
+  if (outputs.views)
+    outputs.views->start();
   reportCacheProblems(env);
   log->info("environment ready in {:.2f} s (cache {}): {} surface triangles, {} targets",
             env.total_seconds, pipeline::toString(env.cache.outcome), env.surface.triangles,

@@ -440,21 +440,28 @@ std::vector<Target> resolveTargets(const CaseFile& c, const std::vector<LabelJob
 namespace {
 
 // The anatomy of a finished build, as the cache keeps it.
-CachedAnatomy anatomyOf(const BuiltEnvironment& out, const Domain& domain) {
+// The domain's lung and structure masks are moved into the entry, not copied (160 MB
+// on a Med-RAD lung, the ingest's peak): give them back with returnMasks.
+CachedAnatomy anatomyOf(const BuiltEnvironment& out, Domain& domain) {
   CachedAnatomy a;
   a.reference_grid = out.reference_grid;
   for (const ImageSummary& image : out.images) {
     if (image.role.rfind("targets", 0) != 0)
       a.images.push_back(image);
   }
-  a.lung = domain.lung;
-  a.structures = domain.structures;
+  a.lung = std::move(domain.lung);
+  a.structures = std::move(domain.structures);
   a.surface = out.environment.surface->mesh();
   a.surface_summary = out.surface;
   a.lung_voxels = out.lung_voxels;
   a.obstacle_voxels = out.obstacle_voxels;
   a.obstacle_volume_ml = out.obstacle_volume_ml;
   return a;
+}
+
+void returnMasks(CachedAnatomy& anatomy, Domain& domain) {
+  domain.lung = std::move(anatomy.lung);
+  domain.structures = std::move(anatomy.structures);
 }
 
 // The environment from a cache entry; what the anatomy does not hold (the target
@@ -555,6 +562,8 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
       Domain domain = useCachedAnatomy(std::move(*anatomy), c, options, out);
       std::vector<LabelJob> jobs =
           timeStage(stages, "read labels", [&] { return readTargetLabelMaps(c, options, reader); });
+      if (options.on_labels_read)
+        options.on_labels_read();
       finish(jobs, domain);
       return out;
     }
@@ -567,6 +576,8 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
     timeStage(stages, "read ct", [&] { readCt(c, reader, out); });
   std::vector<LabelJob> jobs = timeStage(
       stages, "read labels", [&] { return readLabelMaps(labelJobs(c), options, reader); });
+  if (options.on_labels_read)
+    options.on_labels_read();
   out.reference_grid = reader.reference();
 
   Domain domain =
@@ -590,12 +601,14 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
   if (cache) {
     // The cache only saves time: a full disk there costs the next run, not this one.
     timeStage(stages, "cache write", [&] {
+      CachedAnatomy anatomy = anatomyOf(out, domain);
       try {
-        cache->store(key, anatomyOf(out, domain));
+        cache->store(key, anatomy);
       } catch (const OutputError& e) {
         out.cache.note +=
             std::string(out.cache.note.empty() ? "" : "; ") + "not stored: " + e.what();
       }
+      returnMasks(anatomy, domain);
     });
   }
   finish(jobs, domain);

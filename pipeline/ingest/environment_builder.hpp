@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,10 @@ struct EnvironmentBuildOptions {
   // that shapes it changes. Empty = off. Only for the distance-field clearance.
   std::filesystem::path cache_dir;
   std::uint64_t cache_max_bytes = 4ULL << 30;  // least recently used entries go first
+  // Called on the builder's thread once the label maps are read (or the cache entry
+  // is), past the ingest's reading peak: `plan` starts the views' background work
+  // then (report/view_anatomy.hpp). Shapes nothing.
+  std::function<void()> on_labels_read;
 };
 
 // What the cache did for one build.

@@ -133,6 +133,7 @@ RenderInputOptions everything(RenderInputOptions options) {
   options.load_volumes = true;
   options.build_meshes = true;
   options.views = nullptr;
+  options.environment.on_labels_read = nullptr;
   return options;
 }
 
@@ -142,6 +143,12 @@ ViewAnatomyPrefetch::ViewAnatomyPrefetch(CaseFile case_file, RenderInputOptions 
     : case_file_(std::move(case_file)), options_(everything(std::move(options))) {
   thread_ = std::thread([this] {
     yieldToEveryOtherThread();
+    {
+      std::unique_lock<std::mutex> lock(start_mutex_);
+      start_signal_.wait(lock, [this] { return started_ || stop_.load(); });
+    }
+    if (stop_)
+      return;
     try {
       result_ = loadViewAnatomy(case_file_, options_, problems_, &stop_);
     } catch (...) {
@@ -151,15 +158,28 @@ ViewAnatomyPrefetch::ViewAnatomyPrefetch(CaseFile case_file, RenderInputOptions 
 }
 
 ViewAnatomyPrefetch::~ViewAnatomyPrefetch() {
-  stop_ = true;
+  {
+    const std::lock_guard<std::mutex> lock(start_mutex_);
+    stop_ = true;
+  }
+  start_signal_.notify_all();
   if (thread_.joinable())
     thread_.join();
+}
+
+void ViewAnatomyPrefetch::start() {
+  {
+    const std::lock_guard<std::mutex> lock(start_mutex_);
+    started_ = true;
+  }
+  start_signal_.notify_all();
 }
 
 CachedViewAnatomy ViewAnatomyPrefetch::take(std::vector<std::string>& cache_problems) {
   if (taken_)
     throw std::logic_error("ViewAnatomyPrefetch::take called twice");
   taken_ = true;
+  start();
   thread_.join();
   cache_problems.insert(cache_problems.end(), problems_.begin(), problems_.end());
   if (error_)

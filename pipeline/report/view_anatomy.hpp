@@ -1,8 +1,10 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <exception>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -32,6 +34,9 @@ CachedViewAnatomy loadViewAnatomy(const CaseFile& case_file, const RenderInputOp
 // unused: the search keeps its whole budget. What is left when the views are
 // rendered runs on the cores then free. Memory: the maps it holds (about 250 MB on
 // Med-RAD) are held from the start, not from rendering.
+// It waits for start() before it reads anything: `plan` calls that once the ingest
+// has read its own label maps (EnvironmentBuildOptions::on_labels_read), so the two
+// never read at once, which would only add their memory peaks.
 // The result is exactly loadViewAnatomy's with both the volumes and the meshes.
 class ViewAnatomyPrefetch {
  public:
@@ -41,6 +46,8 @@ class ViewAnatomyPrefetch {
   ViewAnatomyPrefetch(const ViewAnatomyPrefetch&) = delete;
   ViewAnatomyPrefetch& operator=(const ViewAnatomyPrefetch&) = delete;
 
+  // Lets the build begin; more calls do nothing. take() calls it too.
+  void start();
   // Waits for the build; its cache problems are appended to `cache_problems`, its
   // error rethrown. Once: a second call throws std::logic_error.
   CachedViewAnatomy take(std::vector<std::string>& cache_problems);
@@ -52,6 +59,9 @@ class ViewAnatomyPrefetch {
   const CaseFile case_file_;
   const RenderInputOptions options_;
   std::atomic<bool> stop_{false};
+  std::mutex start_mutex_;
+  std::condition_variable start_signal_;
+  bool started_ = false;
   bool taken_ = false;
   CachedViewAnatomy result_;
   std::vector<std::string> problems_;

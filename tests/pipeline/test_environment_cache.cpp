@@ -79,6 +79,9 @@ class EnvironmentCacheTest : public ::testing::Test {
       const Eigen::Vector3d p = g.origin + g.direction * ijk.cwiseProduct(g.spacing);
       ASSERT_EQ(a.environment.clearance->clearance(p), b.environment.clearance->clearance(p));
     }
+    ASSERT_TRUE(a.structures && b.structures);
+    EXPECT_TRUE(a.structures->grid.matches(b.structures->grid, 0.0));
+    EXPECT_EQ(a.structures->data, b.structures->data);
     EXPECT_EQ(a.environment.needle.min_radius_mm, b.environment.needle.min_radius_mm);
     EXPECT_EQ(a.environment.safety_margin_mm, b.environment.safety_margin_mm);
   }
@@ -92,12 +95,18 @@ std::unique_ptr<testing::TempDir> EnvironmentCacheTest::dir_;
 std::unique_ptr<CaseFile> EnvironmentCacheTest::case_;
 std::unique_ptr<BuiltEnvironment> EnvironmentCacheTest::fresh_;
 
+// Both builds tell once that their label maps are read (plan starts the views'
+// background work then).
 TEST_F(EnvironmentCacheTest, ASecondBuildReadsTheEntryAndIsTheSameEnvironment) {
-  const EnvironmentBuildOptions o = cached("hit");
+  EnvironmentBuildOptions o = cached("hit");
+  int labels_read = 0;
+  o.on_labels_read = [&labels_read] { ++labels_read; };
   const BuiltEnvironment first = buildEnvironment(*case_, o);
+  EXPECT_EQ(labels_read, 1);
   EXPECT_EQ(first.cache.outcome, Outcome::Miss);
   EXPECT_TRUE(fs::is_regular_file(first.cache.entry)) << first.cache.note;
   const BuiltEnvironment second = buildEnvironment(*case_, o);
+  EXPECT_EQ(labels_read, 2);
   EXPECT_EQ(second.cache.outcome, Outcome::Hit);
   EXPECT_EQ(second.cache.entry, first.cache.entry);
   expectSameEnvironment(*fresh_, first);
