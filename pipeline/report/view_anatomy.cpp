@@ -88,7 +88,6 @@ CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputO
   return views;
 }
 
-// A cache that cannot be written only costs the next run.
 }  // namespace
 
 CachedViewAnatomy loadViewAnatomy(const CaseFile& case_file, const RenderInputOptions& options,
@@ -107,6 +106,7 @@ CachedViewAnatomy loadViewAnatomy(const CaseFile& case_file, const RenderInputOp
   if (cached)
     return std::move(*cached);
   CachedViewAnatomy views = buildViewAnatomy(case_file, options, true, stop);
+  // A cache that cannot be written only costs the next run.
   try {
     cache.storeViews(key, views);
   } catch (const OutputError&) {
