@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -31,16 +32,22 @@ struct HistorySeries {
   std::vector<std::pair<double, double>> points;
 };
 
+// The slice view's labels: one map with a bit per structure, a third of the memory
+// of three maps (about 100 MB against 300 on a Med-RAD lung).
+namespace slice_label {
+constexpr std::uint8_t kLung = 1;
+constexpr std::uint8_t kAirway = 2;
+constexpr std::uint8_t kVessel = 4;
+}  // namespace slice_label
+
 // The anatomy of the case. Any mesh may be empty and any volume absent: the views
 // draw what there is.
 struct AnatomyScene {
   std::shared_ptr<const TriangleMesh> airway_wall;  // insertion surface S: U indexes it
   std::shared_ptr<const TriangleMesh> lung;         // pleural boundary
   std::shared_ptr<const TriangleMesh> vessels;
-  std::shared_ptr<const ScalarVolume> ct;  // HU
-  std::shared_ptr<const LabelVolume> airway_labels;
-  std::shared_ptr<const LabelVolume> vessel_labels;
-  std::shared_ptr<const LabelVolume> lung_labels;
+  std::shared_ptr<const ScalarVolume> ct;           // HU
+  std::shared_ptr<const LabelVolume> slice_labels;  // slice_label bits
 };
 
 // One target's plan and its funnel evaluation. Without a plan only `name`, `target`,

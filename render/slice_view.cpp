@@ -17,8 +17,8 @@
 #include <vtkRenderer.h>
 
 #include "detail/vtk_offscreen_window.hpp"
-#include "geometry/angles.hpp"
 #include "detail/vtk_scene_tools.hpp"
+#include "geometry/angles.hpp"
 #include "views.hpp"
 
 namespace bullseye::render {
@@ -140,9 +140,10 @@ void drawPanel(Canvas& canvas, int x0, int y0, int side, double fov_mm, const Sl
     for (int u = 0; u < side; ++u) {
       const Eigen::Vector3d p = ras(u, v);
       const std::size_t i = static_cast<std::size_t>(v * side + u);
-      lung[i] = sampleLabel(anatomy.lung_labels.get(), p) != 0;
-      airway[i] = sampleLabel(anatomy.airway_labels.get(), p) != 0;
-      vessel[i] = sampleLabel(anatomy.vessel_labels.get(), p) != 0;
+      const std::uint8_t labels = sampleLabel(anatomy.slice_labels.get(), p);
+      lung[i] = (labels & slice_label::kLung) != 0;
+      airway[i] = (labels & slice_label::kAirway) != 0;
+      vessel[i] = (labels & slice_label::kVessel) != 0;
       Pixel pixel;
       if (has_ct) {
         const double hu = sampleScalar(*anatomy.ct, p, -1000.0);

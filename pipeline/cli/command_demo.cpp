@@ -68,13 +68,8 @@ int runDemo(const DemoCommandOptions& o) {
   outputs.on_warning = [](const std::string& warning) {
     std::cerr << "  " << warning << ": the report has no images\n";
   };
-  outputs.views = pipeline::startViewAnatomy(case_file, outputs);
-  pipeline::EnvironmentBuildOptions build = o.cache.options();
-  if (outputs.views)
-    build.on_labels_read = [views = outputs.views.get()] { views->start(); };
-  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, build);
-  if (outputs.views)
-    outputs.views->start();
+  pipeline::BuiltEnvironment env =
+      pipeline::buildCaseEnvironment(case_file, o.cache.options(), outputs);
   reportCacheProblems(env);
   std::cerr << "  environment ready: " << env.surface.triangles << " airway triangles, "
             << env.targets.size() << " targets (" << secondsSince(start) << " s)\n";
@@ -82,7 +77,7 @@ int runDemo(const DemoCommandOptions& o) {
   const auto outcomes = pipeline::planTargets(env, options);
   std::cerr << "  planned (" << secondsSince(start) << " s)\n";
   const pipeline::CaseOutputSummary written =
-      pipeline::writeCaseOutputs(staging, case_file, env, options, outcomes, outputs);
+      pipeline::writeCaseOutputs(staging, case_file, std::move(env), options, outcomes, outputs);
   pipeline::writeFileAtomically(
       staging / "bullseye-demo.txt",
       "Written by `bullseye demo`; `bullseye demo --out` replaces this folder.\n"

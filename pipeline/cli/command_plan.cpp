@@ -93,13 +93,8 @@ int runPlan(const PlanCommandOptions& o) {
     log->warn("{}", warning);
     std::cerr << "bullseye: warning: " << warning << '\n';
   };
-  outputs.views = pipeline::startViewAnatomy(case_file, outputs);
-  pipeline::EnvironmentBuildOptions build = o.cache.options();
-  if (outputs.views)
-    build.on_labels_read = [views = outputs.views.get()] { views->start(); };
-  const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, build);
-  if (outputs.views)
-    outputs.views->start();
+  pipeline::BuiltEnvironment env =
+      pipeline::buildCaseEnvironment(case_file, o.cache.options(), outputs);
   reportCacheProblems(env);
   log->info("environment ready in {:.2f} s (cache {}): {} surface triangles, {} targets",
             env.total_seconds, pipeline::toString(env.cache.outcome), env.surface.triangles,
@@ -121,8 +116,8 @@ int runPlan(const PlanCommandOptions& o) {
               outcome.search.plans_found, outcome.search.best_radius_mm,
               toString(outcome.search.status));
   }
-  const pipeline::CaseOutputSummary written =
-      pipeline::writeCaseOutputs(output.dir(), case_file, env, options, outcomes, outputs);
+  const pipeline::CaseOutputSummary written = pipeline::writeCaseOutputs(
+      output.dir(), case_file, std::move(env), options, outcomes, outputs);
   log->flush();
   spdlog::drop(log->name());
   if (!log_error->empty())

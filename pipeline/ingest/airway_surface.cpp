@@ -68,7 +68,8 @@ struct BlockImage {
 };
 
 BlockImage blockImage(const LabelVolume& label, const LabelSurfaceOptions& options) {
-  const auto bounds = nonZeroBounds(label);
+  const std::uint8_t bits = options.label_bits;
+  const auto bounds = labelBounds(label, bits);
   if (!bounds)
     throw InputError("label map has no non-zero voxel: no surface to extract");
   if (options.sample_step < 1 || options.sample_step > 32)
@@ -90,14 +91,14 @@ BlockImage blockImage(const LabelVolume& label, const LabelSurfaceOptions& optio
       for (int j = 0; j < extent.y(); ++j)
         for (int i = 0; i < extent.x(); ++i)
           image.inside[image.index(kPad + i, kPad + j, kPad + k)] =
-              label.at(first.x() + i, first.y() + j, first.z() + k) != 0;
+              (label.at(first.x() + i, first.y() + j, first.z() + k) & bits) != 0;
   } else {
     // Voxels inside the label per block (a block holds at most step^3 <= 32768).
     std::vector<std::uint16_t> votes(count, 0);
     for (int k = 0; k < extent.z(); ++k)
       for (int j = 0; j < extent.y(); ++j)
         for (int i = 0; i < extent.x(); ++i)
-          if (label.at(first.x() + i, first.y() + j, first.z() + k) != 0)
+          if ((label.at(first.x() + i, first.y() + j, first.z() + k) & bits) != 0)
             ++votes[image.index(kPad + i / step, kPad + j / step, kPad + k / step)];
     const long block = static_cast<long>(step) * step * step;
     for (std::size_t c = 0; c < count; ++c)
@@ -336,10 +337,17 @@ TriangleMesh joinSlabs(const std::vector<vtkSmartPointer<vtkPolyData>>& pieces,
 // Every job's slabs on the threads, the biggest pieces first; then each job's
 // slabs joined.
 std::vector<TriangleMesh> extractSurfaces(const std::vector<LabelSurfaceJob>& jobs, int threads,
-                                          LabelSurfaceStats* stats) {
+                                          LabelSurfaceStats* stats,
+                                          const std::function<void()>& poll) {
+  const auto check = [&poll] {
+    if (poll)
+      poll();
+  };
   std::vector<BlockImage> blocks(jobs.size());
-  parallelFor(jobs.size(), threads,
-              [&](std::size_t i) { blocks[i] = blockImage(*jobs[i].label, jobs[i].options); });
+  parallelFor(jobs.size(), threads, [&](std::size_t i) {
+    check();
+    blocks[i] = blockImage(*jobs[i].label, jobs[i].options);
+  });
   struct Piece {
     std::size_t job = 0;
     std::size_t slab = 0;
@@ -365,6 +373,7 @@ std::vector<TriangleMesh> extractSurfaces(const std::vector<LabelSurfaceJob>& jo
     piece_stats[i].resize(cuts[i].size() - 1);
   }
   parallelFor(pieces.size(), threads, [&](std::size_t p) {
+    check();
     const Piece& piece = pieces[p];
     const std::vector<int>& c = cuts[piece.job];
     polys[piece.job][piece.slab] =
@@ -398,13 +407,13 @@ void initializeVtkForThreads() {
 
 TriangleMesh extractLabelSurface(const LabelVolume& label, const LabelSurfaceOptions& options,
                                  LabelSurfaceStats* stats) {
-  return std::move(extractSurfaces({{&label, options}}, 1, stats).front());
+  return std::move(extractSurfaces({{&label, options}}, 1, stats, {}).front());
 }
 
 std::vector<TriangleMesh> extractLabelSurfaces(const std::vector<LabelSurfaceJob>& jobs,
-                                               int threads) {
+                                               int threads, const std::function<void()>& poll) {
   initializeVtkForThreads();
-  return extractSurfaces(jobs, threads, nullptr);
+  return extractSurfaces(jobs, threads, nullptr, poll);
 }
 
 }  // namespace bullseye::pipeline

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "env/voxel_grid.hpp"
@@ -36,6 +38,9 @@ struct LabelSurfaceOptions {
   // For view meshes; the airway wall is meshed whole (1). The result depends on
   // this number, never on the thread count.
   int slabs = 1;
+  // The voxels inside the label: those with any of these bits set (a map that holds
+  // several structures as bits, as the slice view's labels do).
+  std::uint8_t label_bits = 0xFF;
 };
 
 struct LabelSurfaceStats {
@@ -44,7 +49,7 @@ struct LabelSurfaceStats {
   double reduction = 0.0;              // fraction removed by decimation
 };
 
-// Throws bullseye::InputError when the label map has no non-zero voxel.
+// Throws bullseye::InputError when the label map has no voxel inside the label.
 TriangleMesh extractLabelSurface(const LabelVolume& label, const LabelSurfaceOptions& options = {},
                                  LabelSurfaceStats* stats = nullptr);
 
@@ -52,12 +57,14 @@ TriangleMesh extractLabelSurface(const LabelVolume& label, const LabelSurfaceOpt
 // each exactly what extractLabelSurface gives it. VTK filters run concurrently only
 // on their own data; what VTK initializes lazily and shares (its object factory,
 // its output window) is set up on the calling thread first. Errors as
-// parallelFor: the first job's error, once all have finished.
+// parallelFor: the first job's error, once all have finished. `poll`, when given, is
+// called before each job's mask and each slab is built: what it throws stops the
+// rest (a slab is a second or two on a Med-RAD lung) and is rethrown.
 struct LabelSurfaceJob {
   const LabelVolume* label = nullptr;
   LabelSurfaceOptions options;
 };
 std::vector<TriangleMesh> extractLabelSurfaces(const std::vector<LabelSurfaceJob>& jobs,
-                                               int threads);
+                                               int threads, const std::function<void()>& poll = {});
 
 }  // namespace bullseye::pipeline

@@ -199,6 +199,13 @@ std::vector<LabelJob> readLabelMaps(std::vector<LabelJob> jobs,
   for (LabelJob& job : jobs) {
     job.volume =
         reader.conform(std::move(job.volume), *job.source, job.role, job.required, job.seconds);
+    // A target map is held until the targets are resolved, which need only its
+    // voxels: its bounding box is a few thousand voxels where the map is a CT's
+    // (about 100 MB on Med-RAD, under the ingest's peak otherwise).
+    if (job.role.rfind("targets", 0) == 0) {
+      if (const auto bounds = nonZeroBounds(job.volume))
+        job.volume = cropVolume(job.volume, bounds->first, bounds->second);
+    }
   }
   return jobs;
 }

@@ -29,8 +29,8 @@ namespace {
 constexpr std::size_t kMagicLength = 16;
 constexpr const char* kAnatomyMagic = "BULLSEYE-ANATOMY";
 constexpr const char* kViewsMagic = "BULLSEYE-VIEWS--";
-constexpr std::uint32_t kFormatVersion = 3;  // 2: the bronchoscope's reach; 3: structures
-constexpr std::uint32_t kViewsFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 3;       // 2: the bronchoscope's reach; 3: structures
+constexpr std::uint32_t kViewsFormatVersion = 2;  // 2: one slice label map
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 constexpr const char* kAnatomySuffix = ".bullseye-anatomy";
 constexpr const char* kViewsSuffix = ".bullseye-views";
@@ -195,9 +195,7 @@ std::string payloadOf(const CachedViewAnatomy& v) {
   ByteWriter w;
   putMesh(w, v.lung_mesh);
   putMesh(w, v.vessel_mesh);
-  putLabels(w, v.lung);
-  putLabels(w, v.vessels);
-  putLabels(w, v.airways);
+  putLabels(w, v.slice_labels);
   return std::move(w.bytes());
 }
 
@@ -205,9 +203,7 @@ CachedViewAnatomy viewsFrom(ByteReader& r) {
   CachedViewAnatomy v;
   v.lung_mesh = getMesh(r);
   v.vessel_mesh = getMesh(r);
-  v.lung = getLabels(r);
-  v.vessels = getLabels(r);
-  v.airways = getLabels(r);
+  v.slice_labels = getLabels(r);
   if (!r.atEnd())
     throw std::runtime_error("bytes follow the last field");
   return v;

@@ -34,14 +34,13 @@ struct CachedAnatomy {
 
 // What the planning views take from the anatomy besides the insertion surface (which
 // CachedAnatomy holds): the overview's lung and vessel meshes and the slice view's
-// label maps, each on the grid it was read on. `bullseye render` and the render step
-// of `plan` read this instead of reading and meshing the label maps again.
+// labels (render::slice_label bits on the lung map's grid). `bullseye render` and
+// the render step of `plan` read this instead of reading and meshing the label maps
+// again.
 struct CachedViewAnatomy {
   TriangleMesh lung_mesh;
   TriangleMesh vessel_mesh;
-  LabelVolume lung;
-  LabelVolume vessels;
-  LabelVolume airways;
+  LabelVolume slice_labels;
 };
 
 // SHA-256 over every byte of every anatomy input (the CT, every segmentation except

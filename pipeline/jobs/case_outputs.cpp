@@ -44,9 +44,25 @@ std::shared_ptr<ViewAnatomyPrefetch> startViewAnatomy(const CaseFile& case_file,
   return std::make_shared<ViewAnatomyPrefetch>(case_file, std::move(inputs));
 }
 
+BuiltEnvironment buildCaseEnvironment(const CaseFile& case_file, EnvironmentBuildOptions build,
+                                      CaseOutputOptions& outputs) {
+  outputs.views = startViewAnatomy(case_file, outputs);
+  if (outputs.views) {
+    build.on_labels_read = [views = outputs.views.get(), chained = build.on_labels_read] {
+      views->start();
+      if (chained)
+        chained();
+    };
+  }
+  BuiltEnvironment environment = buildEnvironment(case_file, build);
+  // Should a build not call the hook, the views begin now.
+  if (outputs.views)
+    outputs.views->start();
+  return environment;
+}
+
 CaseOutputSummary writeCaseOutputs(const std::filesystem::path& folder, const CaseFile& case_file,
-                                   const BuiltEnvironment& environment,
-                                   const PlanJobOptions& options,
+                                   BuiltEnvironment environment, const PlanJobOptions& options,
                                    const std::vector<TargetOutcome>& outcomes,
                                    const CaseOutputOptions& output_options) {
   const auto step = [&](const std::string& name) {
@@ -61,6 +77,8 @@ CaseOutputSummary writeCaseOutputs(const std::filesystem::path& folder, const Ca
                   output_options.final_dir.string());
   }
   writeFileAtomically(folder / "results.json", summary.results.dump(1) + "\n");
+  environment.environment.clearance.reset();
+  environment.structures.reset();
 
   if (output_options.render) {
     step("rendering");

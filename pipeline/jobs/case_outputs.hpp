@@ -42,6 +42,13 @@ struct CaseOutputOptions {
 std::shared_ptr<ViewAnatomyPrefetch> startViewAnatomy(const CaseFile& case_file,
                                                       const CaseOutputOptions& options);
 
+// buildEnvironment for a case whose outputs writeCaseOutputs will write, with the
+// views' anatomy started in the background (startViewAnatomy, into `outputs.views`)
+// once the ingest has read its own label maps (`build.on_labels_read`, which it
+// chains): `plan` and `demo` alike.
+BuiltEnvironment buildCaseEnvironment(const CaseFile& case_file, EnvironmentBuildOptions build,
+                                      CaseOutputOptions& outputs);
+
 struct CaseOutputSummary {
   nlohmann::json results;  // as written to FOLDER/results.json
   int unplanned = 0;       // targets without a plan
@@ -53,9 +60,12 @@ struct CaseOutputSummary {
 // StagedOutput's dir()), for `plan` and `demo` alike: FOLDER/plans/, results.json,
 // renders/, report.html and exports/. A missing OpenGL context is a warning, every
 // other failure throws (InputError, OutputError) and leaves FOLDER to be discarded.
+// It takes the environment: once results.json is written, the distance field and
+// the structure masks are released (when nothing else holds them) before the views
+// are rendered, which need only the insertion surface: about 0.5 GB on a Med-RAD
+// lung, that would otherwise sit under the render's own peak.
 CaseOutputSummary writeCaseOutputs(const std::filesystem::path& folder, const CaseFile& case_file,
-                                   const BuiltEnvironment& environment,
-                                   const PlanJobOptions& options,
+                                   BuiltEnvironment environment, const PlanJobOptions& options,
                                    const std::vector<TargetOutcome>& outcomes,
                                    const CaseOutputOptions& output_options = {});
 

@@ -157,9 +157,7 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
       inputs.anatomy.vessels = share(std::move(views.vessel_mesh));
     }
     if (options.load_volumes) {
-      inputs.anatomy.lung_labels = share(std::move(views.lung));
-      inputs.anatomy.vessel_labels = share(std::move(views.vessels));
-      inputs.anatomy.airway_labels = share(std::move(views.airways));
+      inputs.anatomy.slice_labels = share(std::move(views.slice_labels));
       if (case_file.ct) {
         ImageReadOptions ct_read;
         ct_read.max_voxels = case_file.limits.max_voxels;

@@ -17,6 +17,7 @@
 #include "errors.hpp"
 #include "ingest/airway_surface.hpp"
 #include "ingest/image_io.hpp"
+#include "ingest/resample.hpp"
 #include "parallel_for.hpp"
 
 namespace bullseye::pipeline {
@@ -34,13 +35,27 @@ LabelVolume readLabel(const LabelSource& source, const ImageReadOptions& options
 constexpr int kVesselSlabs = 4;
 constexpr int kLungSlabs = 2;
 
-// The view anatomy from the case: its lung, vessel and airway maps read, and the
-// lung and vessels meshed. `everything` also builds what the options do not ask for
-// (to fill the cache). In the background (`stop` set) the maps are read one at a
-// time and the airways, which only the slices need, after the meshes: that keeps
-// its memory low while the ingest's is high.
+// The vessel or airway map folded into the slice labels as `bit`, and freed. A map on
+// another grid (a case with `resample: nearest`) is resampled onto the lung's first,
+// as the slice view would sample it by its nearest voxel anyway.
+void foldIntoSliceLabels(LabelVolume& map, std::uint8_t bit, LabelVolume& slice_labels,
+                         double grid_tolerance_mm) {
+  if (!map.grid.matches(slice_labels.grid, grid_tolerance_mm))
+    map = resampleNearest(map, slice_labels.grid);
+  for (std::size_t i = 0; i < slice_labels.data.size(); ++i)
+    if (map.data[i] != 0)
+      slice_labels.data[i] |= bit;
+  map = LabelVolume();
+}
+
+// The view anatomy from the case: its lung, vessel and airway maps read into the
+// slice labels, and the lung and vessels meshed. `everything` also builds what the
+// options do not ask for (to fill the cache). In the background (`stop` set) the
+// maps are read one at a time and the airways, which only the slices need, after
+// the meshes: that keeps its memory low while the ingest's is high.
 CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputOptions& options,
                                    bool everything, const std::atomic<bool>* stop) {
+  namespace bit = render::slice_label;
   const auto poll = [stop] {
     if (stop && stop->load())
       throw ViewAnatomyStopped();
@@ -50,10 +65,14 @@ CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputO
   CachedViewAnatomy views;
   const bool volumes = everything || options.load_volumes;
   const bool meshes = everything || options.build_meshes;
+  // The lung map becomes the slice labels, its voxels turned into the lung's bit in
+  // place; the vessel and airway maps are folded into it as they are read, and both
+  // meshes are made from it: one map held, not three.
+  LabelVolume& lung = views.slice_labels;
+  LabelVolume vessels;
+  LabelVolume airways;
   const std::vector<std::pair<const LabelSource*, LabelVolume*>> maps = {
-      {&case_file.lung, &views.lung},
-      {&case_file.vessels, &views.vessels},
-      {&case_file.airways, &views.airways}};
+      {&case_file.lung, &lung}, {&case_file.vessels, &vessels}, {&case_file.airways, &airways}};
   const bool background = stop != nullptr;
   const auto readMaps = [&](std::size_t first, std::size_t last) {
     poll();
@@ -63,6 +82,12 @@ CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputO
   };
   // The lung and vessel maps always (the meshes need them), the airways for slices.
   readMaps(0, volumes && !background ? 3 : 2);
+  for (std::uint8_t& voxel : lung.data)
+    voxel = voxel != 0 ? bit::kLung : 0;
+  const double tolerance = options.environment.grid_tolerance_mm;
+  foldIntoSliceLabels(vessels, bit::kVessel, lung, tolerance);
+  if (!airways.data.empty())
+    foldIntoSliceLabels(airways, bit::kAirway, lung, tolerance);
   if (meshes) {
     poll();
     // A translucent context surface at ~2 mm edges: contour blocks whose mean width
@@ -71,20 +96,28 @@ CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputO
     LabelSurfaceOptions lung_mesh;
     lung_mesh.target_edge_mm = options.lung_edge_mm;
     lung_mesh.max_reduction = 0.97;
-    const Eigen::Vector3d& spacing = views.lung.grid.spacing;
+    const Eigen::Vector3d& spacing = lung.grid.spacing;
     lung_mesh.sample_step = std::clamp(
         static_cast<int>(std::floor(options.lung_edge_mm / std::cbrt(spacing.prod()))), 1, 32);
     lung_mesh.slabs = kLungSlabs;
+    lung_mesh.label_bits = bit::kLung;
     LabelSurfaceOptions vessel_mesh;
     vessel_mesh.target_edge_mm = options.vessel_edge_mm;
     vessel_mesh.slabs = kVesselSlabs;
+    vessel_mesh.label_bits = bit::kVessel;
     std::vector<TriangleMesh> surfaces = extractLabelSurfaces(
-        {{&views.vessels, vessel_mesh}, {&views.lung, lung_mesh}}, options.environment.threads);
+        {{&lung, vessel_mesh}, {&lung, lung_mesh}}, options.environment.threads, poll);
     views.vessel_mesh = std::move(surfaces[0]);
     views.lung_mesh = std::move(surfaces[1]);
   }
-  if (volumes && background)
+  if (!volumes) {
+    views.slice_labels = LabelVolume();
+    return views;
+  }
+  if (background) {
     readMaps(2, 3);
+    foldIntoSliceLabels(airways, bit::kAirway, lung, tolerance);
+  }
   return views;
 }
 

@@ -50,14 +50,16 @@ Volume<T> cropVolume(const Volume<T>& volume, const Eigen::Vector3i& lo,
   return cropped;
 }
 
-template <typename T>
-std::optional<std::pair<Eigen::Vector3i, Eigen::Vector3i>> nonZeroBounds(const Volume<T>& volume) {
+namespace {
+
+template <typename T, typename IsSet>
+std::optional<std::pair<Eigen::Vector3i, Eigen::Vector3i>> boundsWhere(const Volume<T>& volume,
+                                                                       IsSet isSet) {
   validateVolume(volume, "volume");
   const Eigen::Vector3i& size = volume.grid.size;
   Eigen::Vector3i lo = size;
   Eigen::Vector3i hi = Eigen::Vector3i::Constant(-1);  // inclusive while scanning
   const auto row = static_cast<std::size_t>(size.x());
-  const auto isSet = [](const T& value) { return value != T{}; };
   for (int k = 0; k < size.z(); ++k) {
     for (int j = 0; j < size.y(); ++j) {
       const T* begin = &volume.at(0, j, k);
@@ -76,6 +78,18 @@ std::optional<std::pair<Eigen::Vector3i, Eigen::Vector3i>> nonZeroBounds(const V
   if (hi.x() < 0)
     return std::nullopt;
   return std::make_pair(lo, Eigen::Vector3i(hi + Eigen::Vector3i::Ones()));
+}
+
+}  // namespace
+
+template <typename T>
+std::optional<std::pair<Eigen::Vector3i, Eigen::Vector3i>> nonZeroBounds(const Volume<T>& volume) {
+  return boundsWhere(volume, [](const T& value) { return value != T{}; });
+}
+
+std::optional<std::pair<Eigen::Vector3i, Eigen::Vector3i>> labelBounds(const LabelVolume& volume,
+                                                                       std::uint8_t bits) {
+  return boundsWhere(volume, [bits](std::uint8_t value) { return (value & bits) != 0; });
 }
 
 template void validateVolume(const LabelVolume&, const std::string&);

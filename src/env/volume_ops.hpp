@@ -30,6 +30,10 @@ Volume<T> cropVolume(const Volume<T>& volume, const Eigen::Vector3i& lo, const E
 template <typename T>
 std::optional<std::pair<Eigen::Vector3i, Eigen::Vector3i>> nonZeroBounds(const Volume<T>& volume);
 
+// The same for the voxels with any of `bits` set.
+std::optional<std::pair<Eigen::Vector3i, Eigen::Vector3i>> labelBounds(const LabelVolume& volume,
+                                                                       std::uint8_t bits);
+
 extern template void validateVolume(const LabelVolume&, const std::string&);
 extern template void validateVolume(const ScalarVolume&, const std::string&);
 extern template LabelVolume cropVolume(const LabelVolume&, const Eigen::Vector3i&,

@@ -65,6 +65,13 @@ TEST(NonZeroBounds, IsTheTightestBoxAroundNonZeroVoxels) {
   const LabelVolume cropped = cropVolume(mask, bounds->first, bounds->second);
   EXPECT_EQ(cropped.at(0, 3, 0), 1);
   EXPECT_EQ(cropped.at(4, 0, 3), 2);
+  // By bits: only the voxels with one of them set.
+  const auto bit_two = labelBounds(mask, 2);
+  ASSERT_TRUE(bit_two.has_value());
+  EXPECT_EQ(bit_two->first, Eigen::Vector3i(7, 2, 4));
+  EXPECT_EQ(bit_two->second, Eigen::Vector3i(8, 3, 5));
+  EXPECT_EQ(labelBounds(mask, 3)->first, bounds->first);
+  EXPECT_FALSE(labelBounds(mask, 4).has_value());
 
   ScalarVolume scalar(anisotropicGrid({3, 3, 3}, false));
   scalar.at(2, 0, 1) = -4.0F;

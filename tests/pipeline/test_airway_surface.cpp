@@ -216,6 +216,57 @@ TEST(LabelSurface, SlabsMeetWithoutACrack) {
   EXPECT_THROW(extractLabelSurface(sheet, many), std::invalid_argument);
 }
 
+// A map that holds two structures as bits meshes each as if it were alone; a poll
+// that throws stops the meshing before the next slab.
+TEST(LabelSurface, BitsSelectAStructureAndAPollStopsTheRest) {
+  GridGeometry grid;
+  grid.size = {24, 24, 60};
+  grid.spacing = {0.6, 0.6, 0.7};
+  LabelVolume ball(grid, 0);
+  LabelVolume rod(grid, 0);
+  LabelVolume both(grid, 0);
+  const Eigen::Vector3d centre(7.0, 7.0, 20.0);
+  for (int k = 0; k < grid.size.z(); ++k)
+    for (int j = 0; j < grid.size.y(); ++j)
+      for (int i = 0; i < grid.size.x(); ++i) {
+        const Eigen::Vector3d p = grid.rasFromIndex(Eigen::Vector3d(i, j, k));
+        const bool in_ball = (p - centre).norm() <= 5.0;
+        const bool in_rod = std::hypot(p.x() - 7.0, p.y() - 7.0) <= 2.0 && p.z() > 3.0;
+        ball.at(i, j, k) = in_ball ? 1 : 0;
+        rod.at(i, j, k) = in_rod ? 9 : 0;
+        both.at(i, j, k) = static_cast<std::uint8_t>((in_ball ? 1 : 0) | (in_rod ? 4 : 0));
+      }
+  LabelSurfaceOptions options;
+  options.target_edge_mm = 0.8;
+  options.slabs = 2;
+  for (const auto& [alone, bits] : {std::pair{&ball, std::uint8_t{1}}, {&rod, std::uint8_t{4}}}) {
+    LabelSurfaceOptions selected = options;
+    selected.label_bits = bits;
+    const TriangleMesh expected = extractLabelSurface(*alone, options);
+    const TriangleMesh mesh = extractLabelSurface(both, selected);
+    EXPECT_EQ(mesh.vertices, expected.vertices) << int(bits);
+    EXPECT_EQ(mesh.triangles, expected.triangles) << int(bits);
+  }
+  LabelSurfaceOptions none = options;
+  none.label_bits = 2;
+  EXPECT_THROW(extractLabelSurface(both, none), InputError);
+
+  struct Stop {};
+  int polls = 0;
+  const auto poll = [&polls] {
+    if (++polls == 3)
+      throw Stop();
+  };
+  LabelSurfaceOptions rod_bits = options;
+  rod_bits.label_bits = 4;
+  // Two masks, then the first slab: the third poll stops it.
+  EXPECT_THROW(extractLabelSurfaces({{&both, options}, {&both, rod_bits}}, 1, poll), Stop);
+  EXPECT_EQ(polls, 3);
+  polls = -100;
+  EXPECT_EQ(extractLabelSurfaces({{&both, rod_bits}}, 2, poll).front().vertices,
+            extractLabelSurface(rod, options).vertices);
+}
+
 // R must not depend on the tessellation, with bullseye's own mesh too: the wall of a
 // 100 x 100 mm airway block (0.5 mm voxels) through flying edges, smoothing,
 // decimation, orientation and the builder's edge cap, crossed perpendicularly by a

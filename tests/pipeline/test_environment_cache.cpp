@@ -229,11 +229,9 @@ TEST_F(EnvironmentCacheTest, ViewAnatomyEntriesRoundTripAndDamageIsRefused) {
   g.size = {7, 5, 3};
   g.spacing = {0.5, 0.75, 1.25};
   g.origin = {-3.0, 2.0, 10.0};
-  views.lung = LabelVolume(g, 0);
-  for (std::size_t i = 0; i < views.lung.data.size(); ++i)
-    views.lung.data[i] = static_cast<std::uint8_t>((i * 13) % 7 < 3 ? 0 : i % 250);
-  views.vessels = LabelVolume(g, 2);
-  views.airways = LabelVolume(fresh_->reference_grid, 0);
+  views.slice_labels = LabelVolume(g, 0);
+  for (std::size_t i = 0; i < views.slice_labels.data.size(); ++i)
+    views.slice_labels.data[i] = static_cast<std::uint8_t>((i * 13) % 7 < 3 ? 0 : i % 250);
   const std::string anatomy_key = anatomyCacheKey(*case_, o);
   const std::string key = viewAnatomyCacheKey(anatomy_key, 2.0, 1.0);
   EXPECT_NE(key, anatomy_key);
@@ -252,12 +250,8 @@ TEST_F(EnvironmentCacheTest, ViewAnatomyEntriesRoundTripAndDamageIsRefused) {
   EXPECT_EQ(back->lung_mesh.triangles, views.lung_mesh.triangles);
   EXPECT_EQ(back->vessel_mesh.vertices, views.vessel_mesh.vertices);
   EXPECT_EQ(back->vessel_mesh.triangles, views.vessel_mesh.triangles);
-  for (const auto& [a, b] : {std::pair{&back->lung, &views.lung},
-                             {&back->vessels, &views.vessels},
-                             {&back->airways, &views.airways}}) {
-    EXPECT_TRUE(a->grid.matches(b->grid, 0.0));
-    EXPECT_EQ(a->data, b->data);
-  }
+  EXPECT_TRUE(back->slice_labels.grid.matches(views.slice_labels.grid, 0.0));
+  EXPECT_EQ(back->slice_labels.data, views.slice_labels.data);
   const std::string whole = testing::readBytes(entry);
   std::string flipped = whole;
   flipped[whole.size() - 7] = static_cast<char>(flipped[whole.size() - 7] ^ 0x01);

@@ -378,7 +378,15 @@ TEST_F(PhantomPlanning, CaseOutputsAreWrittenOnceWithTheFinalFoldersPaths) {
   o.staging_dir = fs::absolute(dir_->path());
   o.final_dir = "/final/place";
   std::vector<std::string> steps;
-  o.on_step = [&](const std::string& step) { steps.push_back(step); };
+  // The copy of the environment it takes lets go of the distance field and the
+  // structure masks before the views and the report.
+  const long clearance_holders = env_->environment.clearance.use_count();
+  const long structure_holders = env_->structures.use_count();
+  o.on_step = [&](const std::string& step) {
+    steps.push_back(step);
+    EXPECT_EQ(env_->environment.clearance.use_count(), clearance_holders) << step;
+    EXPECT_EQ(env_->structures.use_count(), structure_holders) << step;
+  };
   const CaseOutputSummary written = writeCaseOutputs(
       folder, *case_, *env_, options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800), outcomes, o);
   EXPECT_EQ(steps, std::vector<std::string>{"report"});

@@ -15,6 +15,7 @@
 #include "image.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
+#include "ingest/image_io.hpp"
 #include "ingest/phantom.hpp"
 #include "jobs/planning_job.hpp"
 #include "pipeline/pipeline_test_support.hpp"
@@ -118,13 +119,9 @@ void expectSameAnatomy(const RenderInputs& direct, const RenderInputs& cached) {
     EXPECT_EQ(x->vertices, y->vertices);
     EXPECT_EQ(x->triangles, y->triangles);
   }
-  for (const auto& [x, y] : {std::pair{a.lung_labels, b.lung_labels},
-                             {a.vessel_labels, b.vessel_labels},
-                             {a.airway_labels, b.airway_labels}}) {
-    ASSERT_TRUE(x && y);
-    EXPECT_TRUE(x->grid.matches(y->grid, 0.0));
-    EXPECT_EQ(x->data, y->data);
-  }
+  ASSERT_TRUE(a.slice_labels && b.slice_labels);
+  EXPECT_TRUE(a.slice_labels->grid.matches(b.slice_labels->grid, 0.0));
+  EXPECT_EQ(a.slice_labels->data, b.slice_labels->data);
   ASSERT_TRUE(a.ct && b.ct);
   EXPECT_EQ(a.ct->data, b.ct->data);
 }
@@ -199,6 +196,33 @@ TEST(RenderResults, AViewAnatomyStartedInTheBackgroundIsTheSame) {
   EXPECT_THROW(loadRenderInputs(plannedResults(), other), std::logic_error);
   // Never taken: stopped at its next step, then joined.
   { const ViewAnatomyPrefetch unused(case_file, RenderInputOptions{}); }
+}
+
+// The slice labels hold each of the case's maps as its bit, voxel for voxel.
+TEST(RenderResults, TheSliceLabelsHoldTheLungAirwayAndVesselMapsAsBits) {
+  const RenderInputs inputs = loadRenderInputs(plannedResults());
+  ASSERT_TRUE(inputs.anatomy.slice_labels);
+  const LabelVolume& labels = *inputs.anatomy.slice_labels;
+  const CaseFile case_file = loadCaseFile(plannedResults()["case_file"].get<std::string>());
+  const LabelVolume lung = readLabelVolume(case_file.lung.file);
+  const LabelVolume airways = readLabelVolume(case_file.airways.file);
+  const LabelVolume vessels = readLabelVolume(case_file.vessels.file);
+  ASSERT_TRUE(labels.grid.matches(lung.grid, 0.0));
+  ASSERT_EQ(labels.data.size(), airways.data.size());
+  ASSERT_EQ(labels.data.size(), vessels.data.size());
+  std::size_t mismatches = 0;
+  std::size_t with_bits[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < labels.data.size(); ++i) {
+    const int expected = (lung.data[i] != 0 ? render::slice_label::kLung : 0) |
+                         (airways.data[i] != 0 ? render::slice_label::kAirway : 0) |
+                         (vessels.data[i] != 0 ? render::slice_label::kVessel : 0);
+    mismatches += labels.data[i] != expected;
+    for (int b = 0; b < 3; ++b)
+      with_bits[b] += (labels.data[i] >> b) & 1;
+  }
+  EXPECT_EQ(mismatches, 0U);
+  for (int b = 0; b < 3; ++b)
+    EXPECT_GT(with_bits[b], 0U) << "bit " << b;
 }
 
 TEST(RenderResults, ATargetWithoutAPlanStillRenders) {
