@@ -17,6 +17,7 @@
 #include "ingest/environment_builder.hpp"
 #include "ingest/image_io.hpp"
 #include "ingest/phantom.hpp"
+#include "ingest/resample.hpp"
 #include "jobs/planning_job.hpp"
 #include "pipeline/pipeline_test_support.hpp"
 #include "report/render_inputs.hpp"
@@ -223,6 +224,37 @@ TEST(RenderResults, TheSliceLabelsHoldTheLungAirwayAndVesselMapsAsBits) {
   EXPECT_EQ(mismatches, 0U);
   for (int b = 0; b < 3; ++b)
     EXPECT_GT(with_bits[b], 0U) << "bit " << b;
+}
+
+// A vessel map on another grid (a case with `resample: nearest`) goes into the slice
+// labels as the slice view would sample it: by its nearest voxel on the lung's grid.
+TEST(RenderResults, AMapOnAnotherGridIsResampledIntoTheSliceLabels) {
+  CaseFile changed = loadCaseFile(plannedResults()["case_file"].get<std::string>());
+  const LabelVolume vessels = readLabelVolume(changed.vessels.file);
+  GridGeometry shifted = vessels.grid;
+  shifted.origin += 0.6 * shifted.direction * shifted.spacing;
+  const LabelVolume moved = resampleNearest(vessels, shifted);
+  const testing::TempDir dir("view-anatomy-resampled");
+  const fs::path moved_file = dir.path() / "vessels-shifted.nii.gz";
+  writeLabelVolume(moved, moved_file);
+  changed.vessels.file = moved_file;
+  changed.resample = ResampleMode::Nearest;
+  RenderInputOptions options;
+  options.build_meshes = false;
+  std::vector<std::string> problems;
+  const CachedViewAnatomy views = loadViewAnatomy(changed, options, problems);
+  ASSERT_FALSE(views.slice_labels.grid.matches(moved.grid, 1e-3));
+  const LabelVolume expected = resampleNearest(moved, views.slice_labels.grid);
+  std::size_t mismatches = 0;
+  std::size_t vessel_voxels = 0;
+  for (std::size_t i = 0; i < expected.data.size(); ++i) {
+    const bool vessel = (views.slice_labels.data[i] & render::slice_label::kVessel) != 0;
+    mismatches += vessel != (expected.data[i] != 0);
+    vessel_voxels += vessel;
+  }
+  EXPECT_EQ(mismatches, 0U);
+  EXPECT_GT(vessel_voxels, 0U);
+  EXPECT_TRUE(views.lung_mesh.triangles.empty()) << "no meshes asked for";
 }
 
 TEST(RenderResults, ATargetWithoutAPlanStillRenders) {
