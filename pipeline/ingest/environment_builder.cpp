@@ -141,6 +141,9 @@ struct LabelJob {
   double seconds = 0.0;
   std::exception_ptr error;
 };
+bool isTargetJob(const LabelJob& job) {
+  return job.role.rfind("targets", 0) == 0;
+}
 // The first two jobs are always these two.
 constexpr std::size_t kAirwaysJob = 0;
 constexpr std::size_t kLungJob = 1;
@@ -202,7 +205,7 @@ std::vector<LabelJob> readLabelMaps(std::vector<LabelJob> jobs,
     // A target map is held until the targets are resolved, which need only its
     // voxels: its bounding box is a few thousand voxels where the map is a CT's
     // (about 100 MB on Med-RAD, under the ingest's peak otherwise).
-    if (job.role.rfind("targets", 0) == 0) {
+    if (isTargetJob(job)) {
       if (const auto bounds = nonZeroBounds(job.volume))
         job.volume = cropVolume(job.volume, bounds->first, bounds->second);
     }
@@ -275,7 +278,7 @@ Domain cropAndMarkObstacles(const CaseFile& c, const EnvironmentBuildOptions& op
                                   (d.airways.data[i] != 0 ? structure::kAirway : 0));
   }
   for (std::size_t j = kLungJob + 1; j < jobs.size(); ++j) {
-    if (jobs[j].role.rfind("targets", 0) == 0)
+    if (isTargetJob(jobs[j]))
       continue;
     LabelVolume cropped = cropVolume(jobs[j].volume, d.lo, d.hi);
     if (countNonZero(jobs[j].volume) != 0)  // an empty optional map is not misplaced
@@ -508,6 +511,62 @@ std::vector<LabelJob> readTargetLabelMaps(const CaseFile& c, const EnvironmentBu
   return readLabelMaps(jobs, options, reader);
 }
 
+// Each target map the jobs hold, with its summary, into the cache; a map that cannot be
+// stored is a note, as for the anatomy entry.
+void storeTargetMaps(const EnvironmentCache& cache, const std::string& anatomy_key,
+                     const std::vector<LabelJob>& jobs, BuiltEnvironment& out) {
+  for (const LabelJob& job : jobs) {
+    if (!isTargetJob(job))
+      continue;
+    const auto image = std::find_if(out.images.begin(), out.images.end(),
+                                    [&](const ImageSummary& i) { return i.role == job.role; });
+    if (image == out.images.end())
+      continue;
+    try {
+      cache.storeTargetMap(targetMapCacheKey(anatomy_key, job.role, *job.source),
+                           {*image, job.volume});
+    } catch (const OutputError& e) {
+      out.cache.note += std::string(out.cache.note.empty() ? "" : "; ") + "not stored: " + e.what();
+    }
+  }
+}
+
+// On an anatomy hit: the target maps from their entries when the cache holds every one
+// (their summaries in case order, as reading them gives), else read and stored. A
+// damaged entry is a note and is read again.
+std::vector<LabelJob> targetMapsThroughCache(const CaseFile& c,
+                                             const EnvironmentBuildOptions& options,
+                                             LabelReader& reader, const EnvironmentCache& cache,
+                                             const std::string& anatomy_key,
+                                             BuiltEnvironment& out) {
+  std::vector<LabelJob> jobs;
+  std::vector<ImageSummary> images;
+  for (const TargetSpec& spec : c.targets) {
+    if (spec.kind != TargetSpec::Kind::FromLabel)
+      continue;
+    std::string problem;
+    std::optional<CachedTargetMap> cached =
+        cache.loadTargetMap(targetMapCacheKey(anatomy_key, spec.key, spec.label), &problem);
+    if (!problem.empty())
+      out.cache.note += std::string(out.cache.note.empty() ? "" : "; ") + problem;
+    if (!cached)
+      break;
+    images.push_back(std::move(cached->image));
+    jobs.push_back({&spec.label, spec.key, true, std::move(cached->voxels), 0.0, nullptr});
+  }
+  if (jobs.size() == images.size() &&
+      jobs.size() == static_cast<std::size_t>(std::count_if(
+                         c.targets.begin(), c.targets.end(), [](const TargetSpec& spec) {
+                           return spec.kind == TargetSpec::Kind::FromLabel;
+                         }))) {
+    out.images.insert(out.images.end(), images.begin(), images.end());
+    return jobs;
+  }
+  jobs = readTargetLabelMaps(c, options, reader);
+  storeTargetMaps(cache, anatomy_key, jobs, out);
+  return jobs;
+}
+
 }  // namespace
 
 std::string toString(EnvironmentCacheUse::Outcome outcome) {
@@ -567,8 +626,9 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
       out.cache.outcome = EnvironmentCacheUse::Outcome::Hit;
       reader.setReference(anatomy->reference_grid, c.ct ? c.ct->string() : c.airways.describe());
       Domain domain = useCachedAnatomy(std::move(*anatomy), c, options, out);
-      std::vector<LabelJob> jobs =
-          timeStage(stages, "read labels", [&] { return readTargetLabelMaps(c, options, reader); });
+      std::vector<LabelJob> jobs = timeStage(stages, "read labels", [&] {
+        return targetMapsThroughCache(c, options, reader, *cache, key, out);
+      });
       if (options.on_labels_read)
         options.on_labels_read();
       finish(jobs, domain);
@@ -608,6 +668,9 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
   if (cache) {
     // The cache only saves time: a full disk there costs the next run, not this one.
     timeStage(stages, "cache write", [&] {
+      // The target maps first: the anatomy, written last, is the newest entry, which
+      // eviction keeps whatever the size limit.
+      storeTargetMaps(*cache, key, jobs, out);
       CachedAnatomy anatomy = anatomyOf(out, domain);
       try {
         cache->store(key, anatomy);

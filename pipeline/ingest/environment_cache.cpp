@@ -24,16 +24,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Both kinds of entry share one header: 16 magic bytes naming the kind, the format,
+// Every kind of entry shares one header: 16 magic bytes naming the kind, the format,
 // a byte-order mark, the key, the payload's size and its CRC-32.
 constexpr std::size_t kMagicLength = 16;
 constexpr const char* kAnatomyMagic = "BULLSEYE-ANATOMY";
 constexpr const char* kViewsMagic = "BULLSEYE-VIEWS--";
+constexpr const char* kTargetMapMagic = "BULLSEYE-TARGET-";
 constexpr std::uint32_t kFormatVersion = 3;       // 2: the bronchoscope's reach; 3: structures
 constexpr std::uint32_t kViewsFormatVersion = 2;  // 2: one slice label map
+constexpr std::uint32_t kTargetMapFormatVersion = 1;
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 constexpr const char* kAnatomySuffix = ".bullseye-anatomy";
 constexpr const char* kViewsSuffix = ".bullseye-views";
+constexpr const char* kTargetMapSuffix = ".bullseye-target";
 constexpr std::size_t kKeyLength = 64;  // SHA-256, hex
 constexpr std::size_t kHeaderSize = kMagicLength + 4 + 4 + kKeyLength + 8 + 4;
 
@@ -91,18 +94,32 @@ std::string exact(double value) {
   return s.str();
 }
 
+void putImage(ByteWriter& w, const ImageSummary& image) {
+  w.text(image.role);
+  w.text(image.source);
+  w.grid(image.grid);
+  w.put<std::uint64_t>(image.nonzero);
+  w.put<std::uint8_t>(image.resampled ? 1 : 0);
+  w.put(image.read_seconds);
+}
+
+ImageSummary getImage(ByteReader& r) {
+  ImageSummary image;
+  image.role = r.text();
+  image.source = r.text();
+  image.grid = r.grid();
+  image.nonzero = static_cast<std::size_t>(r.get<std::uint64_t>());
+  image.resampled = r.get<std::uint8_t>() != 0;
+  image.read_seconds = r.get<double>();
+  return image;
+}
+
 std::string payloadOf(const CachedAnatomy& a) {
   ByteWriter w;
   w.grid(a.reference_grid);
   w.put<std::uint64_t>(a.images.size());
-  for (const ImageSummary& image : a.images) {
-    w.text(image.role);
-    w.text(image.source);
-    w.grid(image.grid);
-    w.put<std::uint64_t>(image.nonzero);
-    w.put<std::uint8_t>(image.resampled ? 1 : 0);
-    w.put(image.read_seconds);
-  }
+  for (const ImageSummary& image : a.images)
+    putImage(w, image);
   putLabels(w, a.lung);
   putLabels(w, a.structures);
   putMesh(w, a.surface);
@@ -132,16 +149,8 @@ CachedAnatomy anatomyFrom(ByteReader& r) {
   const auto images = r.get<std::uint64_t>();
   if (images > 10000)
     throw std::runtime_error("implausible image count");
-  for (std::uint64_t i = 0; i < images; ++i) {
-    ImageSummary image;
-    image.role = r.text();
-    image.source = r.text();
-    image.grid = r.grid();
-    image.nonzero = static_cast<std::size_t>(r.get<std::uint64_t>());
-    image.resampled = r.get<std::uint8_t>() != 0;
-    image.read_seconds = r.get<double>();
-    a.images.push_back(std::move(image));
-  }
+  for (std::uint64_t i = 0; i < images; ++i)
+    a.images.push_back(getImage(r));
   a.lung = getLabels(r);
   a.structures = getLabels(r);
   if (!a.structures.grid.matches(a.lung.grid, 0.0))
@@ -185,10 +194,28 @@ bool isEntryName(const std::string& name) {
     const std::size_t n = std::strlen(suffix);
     return name.size() == kKeyLength + n && name.compare(kKeyLength, n, suffix) == 0;
   };
-  if (!hasSuffix(kAnatomySuffix) && !hasSuffix(kViewsSuffix))
+  if (!hasSuffix(kAnatomySuffix) && !hasSuffix(kViewsSuffix) && !hasSuffix(kTargetMapSuffix))
     return false;
   return std::all_of(name.begin(), name.begin() + kKeyLength,
                      [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
+std::string payloadOf(const CachedTargetMap& t) {
+  ByteWriter w;
+  putImage(w, t.image);
+  putLabels(w, t.voxels);
+  return std::move(w.bytes());
+}
+
+CachedTargetMap targetMapFrom(ByteReader& r) {
+  CachedTargetMap t;
+  t.image = getImage(r);
+  t.voxels = getLabels(r);
+  if (t.voxels.data.empty())
+    throw std::runtime_error("a target map without voxels");
+  if (!r.atEnd())
+    throw std::runtime_error("bytes follow the last field");
+  return t;
 }
 
 std::string payloadOf(const CachedViewAnatomy& v) {
@@ -253,6 +280,19 @@ std::string viewAnatomyCacheKey(const std::string& anatomy_key, double lung_edge
   return h.hexDigest();
 }
 
+std::string targetMapCacheKey(const std::string& anatomy_key, const std::string& role,
+                              const LabelSource& label) {
+  std::ostringstream k;
+  k << "bullseye-target/" << kTargetMapFormatVersion << "\n";
+  // The anatomy key holds the reference grid's inputs, `resample` and bullseye's
+  // version: what the map is conformed to and cropped by.
+  k << "anatomy " << anatomy_key << "\n";
+  k << role << " " << labelKey(label) << "\n";
+  Sha256 h;
+  h.update(k.str());
+  return h.hexDigest();
+}
+
 fs::path defaultEnvironmentCacheDir() {
   const char* xdg = std::getenv("XDG_CACHE_HOME");
   if (xdg != nullptr && *xdg == '/')
@@ -266,8 +306,20 @@ fs::path defaultEnvironmentCacheDir() {
 EnvironmentCache::EnvironmentCache(fs::path dir, std::uint64_t max_bytes)
     : dir_(std::move(dir)), max_bytes_(max_bytes) {}
 
+EnvironmentCache::KindFormat EnvironmentCache::formatOf(Kind kind) {
+  switch (kind) {
+    case Kind::Anatomy:
+      return {kAnatomyMagic, kFormatVersion, kAnatomySuffix, "anatomy"};
+    case Kind::Views:
+      return {kViewsMagic, kViewsFormatVersion, kViewsSuffix, "views"};
+    case Kind::TargetMap:
+      break;
+  }
+  return {kTargetMapMagic, kTargetMapFormatVersion, kTargetMapSuffix, "target map"};
+}
+
 fs::path EnvironmentCache::pathOf(Kind kind, const std::string& key) const {
-  return dir_ / (key + (kind == Kind::Anatomy ? kAnatomySuffix : kViewsSuffix));
+  return dir_ / (key + formatOf(kind).suffix);
 }
 
 fs::path EnvironmentCache::entryPath(const std::string& key) const {
@@ -278,12 +330,16 @@ fs::path EnvironmentCache::viewsEntryPath(const std::string& key) const {
   return pathOf(Kind::Views, key);
 }
 
+fs::path EnvironmentCache::targetMapEntryPath(const std::string& key) const {
+  return pathOf(Kind::TargetMap, key);
+}
+
 template <typename T, typename Decode>
 std::optional<T> EnvironmentCache::loadEntry(Kind kind, const std::string& key,
                                              std::string* problem, Decode decode) const {
   const fs::path path = pathOf(kind, key);
-  const char* magic = kind == Kind::Anatomy ? kAnatomyMagic : kViewsMagic;
-  const std::uint32_t format = kind == Kind::Anatomy ? kFormatVersion : kViewsFormatVersion;
+  const char* magic = formatOf(kind).magic;
+  const std::uint32_t format = formatOf(kind).version;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     return std::nullopt;
@@ -300,8 +356,8 @@ std::optional<T> EnvironmentCache::loadEntry(Kind kind, const std::string& key,
   std::string wrong;
   std::optional<T> value;
   if (bytes.size() < kHeaderSize || std::memcmp(bytes.data(), magic, kMagicLength) != 0) {
-    wrong = std::string("not a bullseye ") + (kind == Kind::Anatomy ? "anatomy" : "views") +
-            " entry, or cut short in its header";
+    wrong =
+        std::string("not a bullseye ") + formatOf(kind).name + " entry, or cut short in its header";
   } else {
     ByteReader header(bytes.data() + kMagicLength, kHeaderSize - kMagicLength);
     const auto version = header.get<std::uint32_t>();
@@ -361,8 +417,8 @@ void EnvironmentCache::storeEntry(Kind kind, const std::string& key,
   if (ec)
     throw OutputError("cannot create the cache folder " + dir_.string() + ": " + ec.message());
   ByteWriter header;
-  header.bytes().append(kind == Kind::Anatomy ? kAnatomyMagic : kViewsMagic, kMagicLength);
-  header.put(kind == Kind::Anatomy ? kFormatVersion : kViewsFormatVersion);
+  header.bytes().append(formatOf(kind).magic, kMagicLength);
+  header.put(formatOf(kind).version);
   header.put(kByteOrderMark);
   header.bytes() += key;
   header.put<std::uint64_t>(payload.size());
@@ -380,6 +436,16 @@ void EnvironmentCache::store(const std::string& key, const CachedAnatomy& anatom
 
 void EnvironmentCache::storeViews(const std::string& key, const CachedViewAnatomy& views) const {
   storeEntry(Kind::Views, key, payloadOf(views));
+}
+
+std::optional<CachedTargetMap> EnvironmentCache::loadTargetMap(const std::string& key,
+                                                               std::string* problem) const {
+  return loadEntry<CachedTargetMap>(Kind::TargetMap, key, problem,
+                                    [](ByteReader& r) { return targetMapFrom(r); });
+}
+
+void EnvironmentCache::storeTargetMap(const std::string& key, const CachedTargetMap& map) const {
+  storeEntry(Kind::TargetMap, key, payloadOf(map));
 }
 
 void EnvironmentCache::evict(const fs::path& keep) const {

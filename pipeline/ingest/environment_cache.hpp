@@ -43,6 +43,14 @@ struct CachedViewAnatomy {
   LabelVolume slice_labels;
 };
 
+// A target label map (from_label) as the ingest keeps it: its summary, and its voxels
+// cropped to their bounding box. A few KB, where reading the map is about 0.5 s on
+// Med-RAD; keyed apart from the anatomy so that another target misses only this.
+struct CachedTargetMap {
+  ImageSummary image;
+  LabelVolume voxels;
+};
+
 // SHA-256 over every byte of every anatomy input (the CT, every segmentation except
 // the targets', the insertion surface mesh, detached data files, a DICOM folder's
 // files), every case key and build option that shapes the anatomy, and bullseye's
@@ -54,11 +62,17 @@ std::string anatomyCacheKey(const CaseFile& case_file, const EnvironmentBuildOpt
 std::string viewAnatomyCacheKey(const std::string& anatomy_key, double lung_edge_mm,
                                 double vessel_edge_mm);
 
+// The key of a target map: the anatomy key (the reference grid it is conformed to,
+// the version), the target's role ("targets[0]") and every byte of its file.
+std::string targetMapCacheKey(const std::string& anatomy_key, const std::string& role,
+                              const LabelSource& label);
+
 // $XDG_CACHE_HOME/bullseye/environments, else $HOME/.cache/bullseye/environments;
 // empty when neither is set.
 std::filesystem::path defaultEnvironmentCacheDir();
 
-// Entries are KEY.bullseye-anatomy and KEY.bullseye-views files in one folder;
+// Entries are KEY.bullseye-anatomy, KEY.bullseye-views and KEY.bullseye-target files
+// in one folder;
 // nothing else there is ever touched. Safe to share between processes: an entry is written whole
 // beside its place and renamed.
 class EnvironmentCache {
@@ -81,10 +95,22 @@ class EnvironmentCache {
 
   std::filesystem::path entryPath(const std::string& key) const;
   std::filesystem::path viewsEntryPath(const std::string& key) const;
+
+  // The same for a target map (KEY from targetMapCacheKey).
+  std::optional<CachedTargetMap> loadTargetMap(const std::string& key, std::string* problem) const;
+  void storeTargetMap(const std::string& key, const CachedTargetMap& map) const;
+  std::filesystem::path targetMapEntryPath(const std::string& key) const;
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
-  enum class Kind { Anatomy, Views };
+  enum class Kind { Anatomy, Views, TargetMap };
+  struct KindFormat {
+    const char* magic;  // 16 bytes
+    std::uint32_t version;
+    const char* suffix;
+    const char* name;
+  };
+  static KindFormat formatOf(Kind kind);
   std::filesystem::path pathOf(Kind kind, const std::string& key) const;
   // The payload of an entry whose header, key, size and CRC-32 all check, decoded
   // by `decode`; a damaged entry is removed and described in `problem`.

@@ -48,6 +48,7 @@ class EnvironmentCacheTest : public ::testing::Test {
       EXPECT_EQ(a.targets[i].name, b.targets[i].name);
       EXPECT_EQ(a.targets[i].ras, b.targets[i].ras);
       EXPECT_EQ(a.targets[i].source, b.targets[i].source);
+      EXPECT_EQ(a.targets[i].voxels, b.targets[i].voxels);
     }
     EXPECT_TRUE(a.reference_grid.matches(b.reference_grid, 0.0));
     EXPECT_TRUE(a.domain_grid.matches(b.domain_grid, 0.0));
@@ -214,6 +215,70 @@ TEST_F(EnvironmentCacheTest, TruncatedOrDamagedEntriesAreRebuiltNeverTrusted) {
   EXPECT_FALSE(cache.load(anatomyCacheKey(*case_, {}), &problem));
   EXPECT_NE(problem.find("truncated"), std::string::npos) << problem;
   EXPECT_FALSE(fs::exists(entry)) << "a damaged entry is removed";
+}
+
+// The target maps are entries of their own, written with the anatomy's: a hit takes
+// the targets from them (what an entry says is what the targets are), a damaged one
+// is read again and replaced, and the key follows the map's bytes and its role.
+TEST_F(EnvironmentCacheTest, TargetMapsAreEntriesOfTheirOwn) {
+  const EnvironmentBuildOptions o = cached("targets");
+  buildEnvironment(*case_, o);
+  const std::string anatomy_key = anatomyCacheKey(*case_, o);
+  const EnvironmentCache cache(o.cache_dir, 1ULL << 40);
+  const TargetSpec* spec = nullptr;
+  for (const TargetSpec& t : case_->targets)
+    if (t.kind == TargetSpec::Kind::FromLabel && spec == nullptr)
+      spec = &t;
+  ASSERT_NE(spec, nullptr) << "the phantom has a from_label target";
+  const std::string key = targetMapCacheKey(anatomy_key, spec->key, spec->label);
+  const fs::path entry = cache.targetMapEntryPath(key);
+  std::string problem;
+  std::optional<CachedTargetMap> stored = cache.loadTargetMap(key, &problem);
+  ASSERT_TRUE(stored) << problem;
+  EXPECT_EQ(stored->image.role, spec->key);
+  EXPECT_LT(stored->voxels.data.size(), fresh_->reference_grid.voxelCount() / 100)
+      << "the entry holds the map's bounding box, not the map";
+  const BuiltEnvironment hit = buildEnvironment(*case_, o);
+  EXPECT_EQ(hit.cache.outcome, Outcome::Hit);
+  EXPECT_TRUE(hit.cache.note.empty()) << hit.cache.note;
+  expectSameEnvironment(*fresh_, hit);
+
+  // An entry whose voxels sit one voxel over: the hit's label targets move with it.
+  CachedTargetMap moved = *stored;
+  moved.voxels.grid.origin += moved.voxels.grid.direction.col(0) * moved.voxels.grid.spacing.x();
+  cache.storeTargetMap(key, moved);
+  const BuiltEnvironment shifted = buildEnvironment(*case_, o);
+  ASSERT_EQ(shifted.targets.size(), fresh_->targets.size());
+  int moved_targets = 0;
+  for (std::size_t i = 0; i < shifted.targets.size(); ++i) {
+    if (fresh_->targets[i].source.rfind("label", 0) != 0)
+      continue;
+    ++moved_targets;
+    EXPECT_NEAR((shifted.targets[i].ras - fresh_->targets[i].ras).norm(),
+                moved.voxels.grid.spacing.x(), 1e-9);
+  }
+  EXPECT_GT(moved_targets, 0);
+
+  // Damaged: read again from the map, said in the note, and written anew.
+  cache.storeTargetMap(key, *stored);
+  std::string bytes = testing::readBytes(entry);
+  bytes[bytes.size() - 5] = static_cast<char>(bytes[bytes.size() - 5] ^ 0x10);
+  testing::writeFile(entry, bytes);
+  const BuiltEnvironment repaired = buildEnvironment(*case_, o);
+  EXPECT_EQ(repaired.cache.outcome, Outcome::Hit) << "the anatomy entry is whole";
+  EXPECT_NE(repaired.cache.note.find(entry.string()), std::string::npos) << repaired.cache.note;
+  expectSameEnvironment(*fresh_, repaired);
+  EXPECT_TRUE(cache.loadTargetMap(key, &problem)) << "written anew: " << problem;
+
+  // The key: the same bytes elsewhere share it; one byte more, or another role, not.
+  LabelSource copy = spec->label;
+  copy.file = dir_->path() / "copy-of-target-map.nii.gz";
+  fs::copy_file(spec->label.file, copy.file, fs::copy_options::overwrite_existing);
+  EXPECT_EQ(targetMapCacheKey(anatomy_key, spec->key, copy), key);
+  EXPECT_NE(targetMapCacheKey(anatomy_key, "targets[9]", copy), key);
+  EXPECT_NE(targetMapCacheKey(anatomyCacheKey(*case_, {}) + "x", spec->key, copy), key);
+  std::ofstream(copy.file, std::ios::binary | std::ios::app) << '\0';
+  EXPECT_NE(targetMapCacheKey(anatomy_key, spec->key, copy), key);
 }
 
 // The view anatomy (meshes and label maps for the views) round-trips bit for bit,
