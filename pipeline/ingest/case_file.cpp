@@ -493,10 +493,16 @@ CaseFile parseCaseFile(const std::string& yaml_text, const fs::path& base_dir,
   }
   requireUniqueKeys(root, display_name, "");
   try {
-    return CaseReader(display_name, base_dir).read(root);
+    CaseFile c = CaseReader(display_name, base_dir).read(root);
+    c.display_name = display_name;
+    return c;
   } catch (const YAML::Exception& e) {
     throw InputError(display_name + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
+}
+
+std::string caseName(const CaseFile& c) {
+  return c.source.empty() ? c.display_name : c.source.string();
 }
 
 CaseFile loadCaseFile(const fs::path& file) {

@@ -77,6 +77,9 @@ struct ReportSettings {
 
 struct CaseFile {
   std::filesystem::path source;  // the case file itself ("" when parsed from text)
+  // What messages call the case: the file as it was named, or parseCaseFile's
+  // display_name for a case parsed from text.
+  std::string display_name;
   std::string case_id;
   std::optional<std::filesystem::path> ct;  // a file or a DICOM folder
   std::string ct_series_uid;                // which DICOM series, when a folder holds several
@@ -99,6 +102,9 @@ struct CaseFile {
 };
 
 CaseFile loadCaseFile(const std::filesystem::path& file);
+
+// What a message calls the case: its file, else its display_name.
+std::string caseName(const CaseFile& c);
 // `display_name` prefixes messages; `base_dir` resolves relative paths.
 CaseFile parseCaseFile(const std::string& yaml_text, const std::filesystem::path& base_dir,
                        const std::string& display_name = "case.yaml");

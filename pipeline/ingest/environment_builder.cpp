@@ -322,7 +322,7 @@ TriangleMesh keepWallTheScopeReaches(TriangleMesh wall, const CaseFile& c,
   std::ostringstream diameter;
   diameter << c.bronchoscope.outer_diameter_mm;
   const std::string key =
-      c.source.string() + ": bronchoscope.outer_diameter_mm: a " + diameter.str() + " mm scope ";
+      caseName(c) + ": bronchoscope.outer_diameter_mm: a " + diameter.str() + " mm scope ";
   if (reach.seed_voxels == 0)
     throw InputError(key + "does not fit the airway lumen at its superior end (the trachea)");
   TriangleMesh kept = keepTriangles(wall, reach.reached);
@@ -401,7 +401,7 @@ std::vector<Target> targetsOf(const TargetSpec& spec, const CaseFile& c,
     }
   } else {
     const auto points = sampleFreePoints(d.lung, clearance, spec.count, spec.seed, min_clearance,
-                                         c.source.string() + ": " + spec.key);
+                                         caseName(c) + ": " + spec.key);
     for (std::size_t i = 0; i < points.size(); ++i) {
       resolved.push_back({spec.name_prefix + "-" + std::to_string(i + 1), points[i], 0.0,
                           "random seed " + std::to_string(spec.seed), 0});
@@ -414,9 +414,8 @@ void requireUniqueTargetNames(const CaseFile& c, const std::vector<Target>& targ
   for (std::size_t i = 0; i < targets.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (targets[i].name == targets[j].name) {
-        throw InputError(c.source.string() + ": two targets are named '" + targets[i].name +
-                         "' (at " + formatPoint(targets[j].ras) + " and " +
-                         formatPoint(targets[i].ras) + ")");
+        throw InputError(caseName(c) + ": two targets are named '" + targets[i].name + "' (at " +
+                         formatPoint(targets[j].ras) + " and " + formatPoint(targets[i].ras) + ")");
       }
     }
   }
@@ -436,7 +435,7 @@ std::vector<Target> resolveTargets(const CaseFile& c, const std::vector<LabelJob
       try {
         checkTarget(t, out.reference_grid, d.lung, &d.obstacles, clearance, min_clearance);
       } catch (const InputError& e) {
-        throw InputError(c.source.string() + ": " + spec.key + ": " + e.what());
+        throw InputError(caseName(c) + ": " + spec.key + ": " + e.what());
       }
       targets.push_back(t);
     }
@@ -600,7 +599,7 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
   try {
     validateNeedleParameters(c.needle);
   } catch (const std::invalid_argument& e) {
-    throw InputError(c.source.string() + ": needle: " + e.what());
+    throw InputError(caseName(c) + ": needle: " + e.what());
   }
   BuiltEnvironment out;
   LabelReader reader(c, options, out);

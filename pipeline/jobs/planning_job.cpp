@@ -23,7 +23,7 @@ using nlohmann::json;
 PlanJobOptions planJobOptionsFromCase(const CaseFile& c) {
   PlanJobOptions o;
   for (const auto& [key, value] : c.planner)
-    setPlanOption(o, key, value, c.source.string() + ": planner.");
+    setPlanOption(o, key, value, caseName(c) + ": planner.");
   return o;
 }
 

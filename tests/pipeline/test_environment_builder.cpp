@@ -370,7 +370,7 @@ TEST_F(PhantomCase, ABronchoscopeKeepsOnlyTheWallItReaches) {
   EXPECT_NE(inspectText(scoped_case, scoped).find("bronchoscope: a 7.00 mm scope reaches"),
             std::string::npos);
   expectInputError([&] { build(caseText("", "bronchoscope: {outer_diameter_mm: 16}\n")); },
-                   {"bronchoscope.outer_diameter_mm", "16 mm scope", "trachea"});
+                   {"case.yaml: bronchoscope.outer_diameter_mm", "16 mm scope", "trachea"});
 }
 
 }  // namespace
