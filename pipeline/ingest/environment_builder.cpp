@@ -141,9 +141,11 @@ struct LabelJob {
   double seconds = 0.0;
   std::exception_ptr error;
 };
+
 bool isTargetJob(const LabelJob& job) {
   return job.role.rfind("targets", 0) == 0;
 }
+
 // The first two jobs are always these two.
 constexpr std::size_t kAirwaysJob = 0;
 constexpr std::size_t kLungJob = 1;
@@ -538,6 +540,9 @@ std::vector<LabelJob> targetMapsThroughCache(const CaseFile& c,
                                              LabelReader& reader, const EnvironmentCache& cache,
                                              const std::string& anatomy_key,
                                              BuiltEnvironment& out) {
+  const auto label_targets = static_cast<std::size_t>(std::count_if(
+      c.targets.begin(), c.targets.end(),
+      [](const TargetSpec& spec) { return spec.kind == TargetSpec::Kind::FromLabel; }));
   std::vector<LabelJob> jobs;
   std::vector<ImageSummary> images;
   for (const TargetSpec& spec : c.targets) {
@@ -553,11 +558,7 @@ std::vector<LabelJob> targetMapsThroughCache(const CaseFile& c,
     images.push_back(std::move(cached->image));
     jobs.push_back({&spec.label, spec.key, true, std::move(cached->voxels), 0.0, nullptr});
   }
-  if (jobs.size() == images.size() &&
-      jobs.size() == static_cast<std::size_t>(std::count_if(
-                         c.targets.begin(), c.targets.end(), [](const TargetSpec& spec) {
-                           return spec.kind == TargetSpec::Kind::FromLabel;
-                         }))) {
+  if (jobs.size() == label_targets) {
     out.images.insert(out.images.end(), images.begin(), images.end());
     return jobs;
   }
