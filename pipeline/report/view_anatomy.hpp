@@ -15,10 +15,11 @@
 
 namespace bullseye::pipeline {
 
-// The anatomy the views show beside the plan: the lung, vessel and airway maps and
-// the lung and vessel meshes, from the environment cache when it holds this case's
-// (KEY.bullseye-views), else read and meshed (and stored there). `stop`, when set,
-// is polled between the steps: a stopped build throws ViewAnatomyStopped.
+// The anatomy the views show beside the plan: the slice labels (the lung, vessel and
+// airway maps as bits of one map) and the lung and vessel meshes, from the
+// environment cache when it holds this case's (KEY.bullseye-views), else read and
+// meshed (and stored there). `stop`, when set, is polled between the steps and
+// before each slab of the meshes: a stopped build throws ViewAnatomyStopped.
 struct ViewAnatomyStopped : std::exception {
   const char* what() const noexcept override { return "view anatomy build stopped"; }
 };
@@ -32,7 +33,7 @@ CachedViewAnatomy loadViewAnatomy(const CaseFile& case_file, const RenderInputOp
 // Linux's idle scheduling class (SCHED_IDLE; else at nice 19), and so do the threads
 // it starts, so it takes a core only while the ingest and the search leave it
 // unused: the search keeps its whole budget. What is left when the views are
-// rendered runs on the cores then free. Memory: the maps it holds (about 250 MB on
+// rendered runs on the cores then free. Memory: the slice labels (about 100 MB on
 // Med-RAD) are held from the start, not from rendering.
 // It waits for start() before it reads anything: `plan` calls that once the ingest
 // has read its own label maps (EnvironmentBuildOptions::on_labels_read), so the two
