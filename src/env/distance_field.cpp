@@ -34,15 +34,16 @@ struct LineScratch {
   std::vector<double> result;    // the transformed group, line-major
 };
 
-// The 1-D transform of one line: result[q] = min_p values[p] + ((q - p) * spacing)^2,
-// the lower envelope of the parabolas rooted at the samples. Infinite samples (no
-// obstacle seen yet) root no parabola; a line that is all infinite stays so.
-void transformLine(const double* values, double* result, int length, double spacing,
-                   LineScratch& scratch) {
+// The 1-D transform of samples [lo, hi] of a line, written for [from, to] only:
+// result[q] = min_p values[p] + ((q - p) * spacing)^2 over p in [lo, hi], the lower
+// envelope of the parabolas rooted at the samples. Infinite samples (no obstacle
+// seen yet) root no parabola; a piece that is all infinite stays so.
+void transformPiece(const double* values, double* result, int lo, int hi, int from, int to,
+                    double spacing, LineScratch& scratch) {
   int* apex = scratch.apex.data();
   double* boundary = scratch.boundary.data();
   int top = -1;  // index of the last parabola on the envelope
-  for (int q = 0; q < length; ++q) {
+  for (int q = lo; q <= hi; ++q) {
     const double fq = values[q];
     if (fq == kInfinity)
       continue;
@@ -63,17 +64,38 @@ void transformLine(const double* values, double* result, int length, double spac
     boundary[top] = start;
   }
   if (top < 0) {
-    std::fill(result, result + length, kInfinity);
+    std::fill(result + from, result + to + 1, kInfinity);
     return;
   }
   boundary[top + 1] = kInfinity;
   int piece = 0;
-  for (int q = 0; q < length; ++q) {
+  for (int q = from; q <= to; ++q) {
     const double xq = q * spacing;
     while (boundary[piece + 1] < xq)
       ++piece;
     const double offset = xq - apex[piece] * spacing;
     result[q] = offset * offset + values[apex[piece]];
+  }
+}
+
+// The 1-D transform of one line: result[q] = min_p values[p] + ((q - p) * spacing)^2.
+// For q on one side of a zero sample p (an obstacle voxel), every sample beyond p is
+// higher at q than p's parabola, since values are >= 0: so each run of non-zero
+// samples needs only itself and the zeros bounding it, and zeros stay zero. On a lung, where most
+// voxels are obstacles, this skips most of the envelope work; the minimum is the same.
+void transformLine(const double* values, double* result, int length, double spacing,
+                   LineScratch& scratch) {
+  int q = 0;
+  while (q < length) {
+    if (values[q] == 0.0) {
+      result[q++] = 0.0;
+      continue;
+    }
+    const int first = q;
+    while (q < length && values[q] != 0.0)
+      ++q;
+    transformPiece(values, result, std::max(0, first - 1), std::min(length - 1, q), first, q - 1,
+                   spacing, scratch);
   }
 }
 

@@ -46,11 +46,29 @@ void expectEdtMatchesBruteForce(const LabelVolume& mask) {
 
 TEST(EuclideanDistanceTransform, MatchesBruteForceOnRandomMasksWithRotatedAnisotropicGrid) {
   const GridGeometry grid = anisotropicGrid({17, 13, 11}, /*rotated=*/true);
-  for (const double density : {0.002, 0.02, 0.2}) {
+  // Dense masks too: most of a lung's domain is obstacle, and each run of free
+  // voxels between obstacle voxels is transformed on its own.
+  for (const double density : {0.002, 0.02, 0.2, 0.6, 0.9}) {
     SCOPED_TRACE(density);
     expectEdtMatchesBruteForce(randomMask(grid, density, 7));
   }
   expectEdtMatchesBruteForce(blobMask(grid, 3, 11));
+}
+
+// Like a lung's domain: obstacle all around a free ellipsoid that holds a few vessels.
+TEST(EuclideanDistanceTransform, MatchesBruteForceWhereMostOfTheGridIsObstacle) {
+  const GridGeometry grid = anisotropicGrid({26, 21, 17}, /*rotated=*/true);
+  LabelVolume mask = blobMask(grid, 4, 5);
+  const Eigen::Vector3d centre = 0.5 * (grid.size.cast<double>() - Eigen::Vector3d::Ones());
+  const Eigen::Vector3d axes(9.0, 6.5, 5.0);
+  for (int k = 0; k < grid.size.z(); ++k)
+    for (int j = 0; j < grid.size.y(); ++j)
+      for (int i = 0; i < grid.size.x(); ++i) {
+        const Eigen::Vector3d u = (Eigen::Vector3d(i, j, k) - centre).cwiseQuotient(axes);
+        if (u.squaredNorm() > 1.0)
+          mask.at(i, j, k) = 1;
+      }
+  expectEdtMatchesBruteForce(mask);
 }
 
 TEST(EuclideanDistanceTransform, MatchesBruteForceOnThinAndFlatGrids) {
