@@ -1,6 +1,9 @@
 #include "large_buffer.hpp"
 
+#include <algorithm>
 #include <cstdint>
+#include <thread>
+#include <vector>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -9,17 +12,64 @@
 
 namespace bullseye {
 
+namespace {
+
+struct PageRange {
+  std::uintptr_t first = 0;
+  std::uintptr_t last = 0;  // one past the last whole page
+};
+
+// The whole pages of `page` bytes inside [data, data + bytes).
+PageRange wholePages(const void* data, std::size_t bytes, std::uintptr_t page) {
+  const auto begin = reinterpret_cast<std::uintptr_t>(data);
+  PageRange r;
+  r.first = (begin + page - 1) / page * page;
+  r.last = (begin + bytes) / page * page;
+  return r;
+}
+
+}  // namespace
+
 void adviseHugePages(const void* data, std::size_t bytes) {
 #if defined(MADV_HUGEPAGE)
   constexpr std::size_t kWorthIt = std::size_t{8} << 20;  // several huge pages
   if (data == nullptr || bytes < kWorthIt)
     return;
-  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
-  const auto begin = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t first = (begin + page - 1) / page * page;
-  const std::uintptr_t last = (begin + bytes) / page * page;
-  if (last > first)
-    madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // advice only
+  const PageRange r = wholePages(data, bytes, static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE)));
+  if (r.last > r.first)
+    madvise(reinterpret_cast<void*>(r.first), r.last - r.first, MADV_HUGEPAGE);  // advice only
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+void prefaultInParallel(const void* data, std::size_t bytes) {
+#if defined(__linux__)
+#ifndef MADV_POPULATE_WRITE
+  constexpr int MADV_POPULATE_WRITE = 23;  // Linux 5.14; older headers lack the name
+#endif
+  // Below this, starting threads costs more than the faults they share.
+  constexpr std::size_t kWorthIt = std::size_t{32} << 20;
+  constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+  const unsigned cores = std::min(8U, std::max(1U, std::thread::hardware_concurrency()));
+  if (data == nullptr || bytes < kWorthIt || cores < 2)
+    return;
+  const PageRange r = wholePages(data, bytes, static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE)));
+  // Pieces of whole huge pages, so no huge page is faulted by two threads.
+  const std::uintptr_t piece = ((r.last - r.first) / cores + kHugePage - 1) / kHugePage * kHugePage;
+  auto populate = [](std::uintptr_t from, std::uintptr_t to) {
+    if (to > from)
+      madvise(reinterpret_cast<void*>(from), to - from, MADV_POPULATE_WRITE);  // speed only
+  };
+  std::vector<std::thread> helpers;
+  for (unsigned c = 1; c < cores; ++c) {
+    const std::uintptr_t from = std::min(r.last, r.first + c * piece);
+    helpers.emplace_back(populate, from, std::min(r.last, from + piece));
+  }
+  populate(r.first, std::min(r.last, r.first + piece));
+  for (std::thread& t : helpers)
+    t.join();
 #else
   (void)data;
   (void)bytes;

@@ -15,12 +15,22 @@ namespace bullseye {
 // buffers under a few MB, on other systems, and when the kernel declines.
 void adviseHugePages(const void* data, std::size_t bytes);
 
-// A vector of n copies of `fill` whose memory was advised before it was written.
+// Even as huge pages, the first touch of fresh memory costs about 1 s per 400 MB on
+// those machines (the host backs each page as the guest first writes it), and one
+// thread writing a new buffer pays all of it. Faulting the pages of
+// [data, data + bytes) in from every core first (Linux >= 5.14,
+// MADV_POPULATE_WRITE) halves that on two cores; the contents are unchanged. A no-op
+// for buffers under tens of MB, on other systems, and when the kernel declines.
+void prefaultInParallel(const void* data, std::size_t bytes);
+
+// A vector of n copies of `fill` whose memory was advised and faulted in (from every
+// core) before it was written.
 template <typename T>
 std::vector<T> largeVector(std::size_t n, const T& fill = T{}) {
   std::vector<T> v;
   v.reserve(n);
   adviseHugePages(v.data(), n * sizeof(T));
+  prefaultInParallel(v.data(), n * sizeof(T));
   v.resize(n, fill);
   return v;
 }

@@ -29,6 +29,7 @@ std::vector<std::uint8_t> getRuns(ByteReader& r, std::size_t expected) {
   std::vector<std::uint8_t> data;
   data.reserve(expected);
   adviseHugePages(data.data(), expected);
+  prefaultInParallel(data.data(), expected);
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (data.size() + runs[i] > expected)
       throw std::runtime_error("label runs overflow their grid");
