@@ -99,6 +99,9 @@ int runPlan(const PlanCommandOptions& o) {
   log->info("environment ready in {:.2f} s (cache {}): {} surface triangles, {} targets",
             env.total_seconds, pipeline::toString(env.cache.outcome), env.surface.triangles,
             env.targets.size());
+  for (const pipeline::StageRecord& stage : env.stages)
+    log->info("  stage {}: {:.2f} s, peak {:.0f} MiB", stage.name, stage.seconds,
+              stage.peak_rss_mb);
   if (!o.quiet) {
     std::cerr << "Environment ready in " << std::fixed << std::setprecision(1) << env.total_seconds
               << " s: " << env.surface.triangles << " surface triangles, " << env.targets.size()
