@@ -90,15 +90,19 @@ CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputO
     foldIntoSliceLabels(airways, bit::kAirway, lung, tolerance);
   if (meshes) {
     poll();
-    // A translucent context surface at ~2 mm edges: contour blocks whose mean width
-    // is no wider than that edge (3 x 3 x 3 on Med-RAD, single voxels on the small
-    // phantom), which leaves the decimation a third of the work of finer blocks.
+    // A translucent context surface at ~2 mm edges. Contour blocks of 1.4 edges
+    // (4 x 4 x 4 voxels on Med-RAD) already give triangles that coarse, so there is
+    // nothing to decimate: decimation was 3.5 of the lung's 4 CPU seconds on a
+    // Med-RAD lung, and parts thinner than half a block (1.4 mm) are not context.
+    // Blocks finer than the edge (single voxels on the small phantom) are still
+    // decimated toward it.
     LabelSurfaceOptions lung_mesh;
-    lung_mesh.target_edge_mm = options.lung_edge_mm;
     lung_mesh.max_reduction = 0.97;
-    const Eigen::Vector3d& spacing = lung.grid.spacing;
-    lung_mesh.sample_step = std::clamp(
-        static_cast<int>(std::floor(options.lung_edge_mm / std::cbrt(spacing.prod()))), 1, 32);
+    const double voxel_mm = std::cbrt(lung.grid.spacing.prod());
+    lung_mesh.sample_step =
+        std::clamp(static_cast<int>(std::floor(1.4 * options.lung_edge_mm / voxel_mm)), 1, 32);
+    lung_mesh.target_edge_mm =
+        lung_mesh.sample_step * voxel_mm < options.lung_edge_mm ? options.lung_edge_mm : 0.0;
     lung_mesh.slabs = kLungSlabs;
     lung_mesh.label_bits = bit::kLung;
     LabelSurfaceOptions vessel_mesh;
