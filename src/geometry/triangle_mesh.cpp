@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <sstream>
 #include <stdexcept>
-#include <unordered_map>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -65,30 +65,46 @@ std::uint64_t edgeKey(int a, int b) {
 MeshAdjacency::MeshAdjacency(const TriangleMesh& mesh) {
   const std::size_t n = mesh.triangles.size();
   neighbours_.assign(n, {kNoNeighbour, kNoNeighbour, kNoNeighbour});
-  // Each edge key maps to the (triangle, edge slot) pairs that use it.
-  std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> users;
-  users.reserve(n * 2);
+  // Every (edge, triangle, slot) use, sorted so that the uses of an edge are
+  // neighbours in triangle order: one array and one sort, where a hash map of
+  // per-edge lists made a heap allocation per edge (0.25 s on a 280k-triangle wall).
+  struct EdgeUse {
+    std::uint64_t key;
+    int triangle;
+    int slot;
+  };
+  std::vector<EdgeUse> uses;
+  uses.reserve(3 * n);
   for (std::size_t t = 0; t < n; ++t) {
     const auto& tri = mesh.triangles[t];
     for (int k = 0; k < 3; ++k) {
       const int a = tri[static_cast<std::size_t>(k)];
       const int b = tri[static_cast<std::size_t>((k + 1) % 3)];
-      if (a == b)
-        continue;
-      users[edgeKey(a, b)].emplace_back(static_cast<int>(t), k);
+      if (a != b)
+        uses.push_back({edgeKey(a, b), static_cast<int>(t), k});
     }
   }
-  for (const auto& [key, uses] : users) {
-    if (uses.size() == 1) {
+  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
+    return x.key != y.key ? x.key < y.key
+                          : (x.triangle != y.triangle ? x.triangle < y.triangle : x.slot < y.slot);
+  });
+  for (std::size_t first = 0; first < uses.size();) {
+    std::size_t last = first + 1;
+    while (last < uses.size() && uses[last].key == uses[first].key)
+      ++last;
+    if (last - first == 1) {
       ++open_edges_;
-    } else if (uses.size() == 2) {
-      const auto [t0, k0] = uses[0];
-      const auto [t1, k1] = uses[1];
-      neighbours_[static_cast<std::size_t>(t0)][static_cast<std::size_t>(k0)] = t1;
-      neighbours_[static_cast<std::size_t>(t1)][static_cast<std::size_t>(k1)] = t0;
+    } else if (last - first == 2) {
+      const EdgeUse& u0 = uses[first];
+      const EdgeUse& u1 = uses[first + 1];
+      neighbours_[static_cast<std::size_t>(u0.triangle)][static_cast<std::size_t>(u0.slot)] =
+          u1.triangle;
+      neighbours_[static_cast<std::size_t>(u1.triangle)][static_cast<std::size_t>(u1.slot)] =
+          u0.triangle;
     } else {
       ++non_manifold_edges_;
     }
+    first = last;
   }
 }
 
