@@ -157,8 +157,10 @@ ScalarVolume euclideanDistanceTransform(const LabelVolume& obstacles, int thread
 
   ScalarVolume result(grid);
   const std::size_t count = grid.voxelCount();
-  for (std::size_t v = 0; v < count; ++v)
-    result.data[v] = obstacles.data[v] != 0 ? 0.0F : std::numeric_limits<float>::infinity();
+  parallelForBlocks(count, workers, [&](std::size_t begin, std::size_t end, int) {
+    for (std::size_t v = begin; v < end; ++v)
+      result.data[v] = obstacles.data[v] != 0 ? 0.0F : std::numeric_limits<float>::infinity();
+  });
 
   std::vector<LineScratch> scratch(static_cast<std::size_t>(workers),
                                    LineScratch(grid.size.maxCoeff()));
