@@ -88,8 +88,12 @@ json airwayWidthAtStartOrNull(const Environment& environment, const TargetSearch
 json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
                  const PlanJobOptions& options, const std::vector<TargetOutcome>& outcomes) {
   const NeedleParameters& needle = built.environment.needle;
-  json targets = json::array();
-  for (const TargetOutcome& o : outcomes) {
+  // Each target's record on its own thread, as the targets are planned: the path
+  // risks (a distance query per structure around the plan) are 0.1-0.2 s a target
+  // on a Med-RAD lung. The records are put in target order whatever the threads.
+  std::vector<json> records(outcomes.size());
+  parallelFor(outcomes.size(), options.threads, [&](std::size_t index) {
+    const TargetOutcome& o = outcomes[index];
     json t = searchToJson(o.search, needle, o.target.ras);
     t["name"] = o.target.name;
     t["target_ras"] = toJson(o.target.ras);
@@ -108,8 +112,11 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
     t["radius_over_ceiling"] = o.search.best_plan && ceiling.ceiling_mm > 0.0
                                    ? json(o.search.best_radius_mm / ceiling.ceiling_mm)
                                    : json(nullptr);
+    records[index] = std::move(t);
+  });
+  json targets = json::array();
+  for (json& t : records)
     targets.push_back(std::move(t));
-  }
   const std::time_t now = std::time(nullptr);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
