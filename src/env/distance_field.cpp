@@ -99,8 +99,9 @@ void transformLine(const double* values, double* result, int length, double spac
   }
 }
 
-// One pass of the transform along index axis `axis` of the whole volume.
-void transformAxis(std::vector<float>& data, const GridGeometry& grid, int axis,
+// One pass of the transform along index axis `axis` of the whole volume; the last
+// pass (`take_roots`) stores the square roots, the distances.
+void transformAxis(std::vector<float>& data, const GridGeometry& grid, int axis, bool take_roots,
                    std::vector<LineScratch>& scratch) {
   const std::size_t strides[3] = {
       1, static_cast<std::size_t>(grid.size.x()),
@@ -128,21 +129,31 @@ void transformAxis(std::vector<float>& data, const GridGeometry& grid, int axis,
           float* corner = base + static_cast<std::size_t>(first) * strides[across] +
                           (g / static_cast<std::size_t>(groups_per_row)) * strides[outer];
           const std::size_t step = strides[across];
+          bool any_free = false;
           for (int q = 0; q < length; ++q) {
             const float* sample = corner + static_cast<std::size_t>(q) * stride;
-            for (int l = 0; l < count; ++l)
-              s.group[static_cast<std::size_t>(l * length + q)] =
-                  static_cast<double>(sample[static_cast<std::size_t>(l) * step]);
+            for (int l = 0; l < count; ++l) {
+              const float value = sample[static_cast<std::size_t>(l) * step];
+              any_free |= value != 0.0F;
+              s.group[static_cast<std::size_t>(l * length + q)] = static_cast<double>(value);
+            }
           }
+          // Lines of obstacle voxels only (most of a lung's box outside the lung)
+          // stay 0: nothing to transform or write back.
+          if (!any_free)
+            continue;
           for (int l = 0; l < count; ++l) {
             const auto offset = static_cast<std::size_t>(l * length);
             transformLine(&s.group[offset], &s.result[offset], length, spacing, s);
           }
           for (int q = 0; q < length; ++q) {
             float* sample = corner + static_cast<std::size_t>(q) * stride;
-            for (int l = 0; l < count; ++l)
-              sample[static_cast<std::size_t>(l) * step] =
+            for (int l = 0; l < count; ++l) {
+              const auto squared =
                   static_cast<float>(s.result[static_cast<std::size_t>(l * length + q)]);
+              sample[static_cast<std::size_t>(l) * step] =
+                  take_roots ? std::sqrt(squared) : squared;
+            }
           }
         }
       });
@@ -165,27 +176,35 @@ ScalarVolume euclideanDistanceTransform(const LabelVolume& obstacles, int thread
   std::vector<LineScratch> scratch(static_cast<std::size_t>(workers),
                                    LineScratch(grid.size.maxCoeff()));
   for (int axis = 0; axis < 3; ++axis)
-    transformAxis(result.data, grid, axis, scratch);
-
-  parallelForBlocks(count, workers, [&](std::size_t begin, std::size_t end, int) {
-    for (std::size_t v = begin; v < end; ++v)
-      result.data[v] = std::sqrt(result.data[v]);
-  });
+    transformAxis(result.data, grid, axis, axis == 2, scratch);
   return result;
 }
 
-DistanceFieldClearance::DistanceFieldClearance(ScalarVolume distances)
+DistanceFieldClearance::DistanceFieldClearance(ScalarVolume distances, int threads)
     : distances_(std::move(distances)) {
   validateVolume(distances_, "distance volume");
-  for (std::size_t v = 0; v < distances_.data.size(); ++v) {
-    float& d = distances_.data[v];
-    if (std::isnan(d) || d < 0.0F) {
-      std::ostringstream msg;
-      msg << "distance volume value " << d << " at voxel " << v << " is not a distance (>= 0)";
-      throw std::invalid_argument(msg.str());
-    }
-    if (std::isinf(d))
-      d = static_cast<float>(kUnboundedMm);
+  // Checked on every core; the error names the first bad voxel whatever the threads.
+  const int workers = resolveThreadCount(threads);
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> first_bad(static_cast<std::size_t>(workers), kNone);
+  parallelForBlocks(distances_.data.size(), workers,
+                    [&](std::size_t begin, std::size_t end, int block) {
+                      for (std::size_t v = begin; v < end; ++v) {
+                        float& d = distances_.data[v];
+                        if (std::isnan(d) || d < 0.0F) {
+                          first_bad[static_cast<std::size_t>(block)] = v;
+                          return;
+                        }
+                        if (std::isinf(d))
+                          d = static_cast<float>(kUnboundedMm);
+                      }
+                    });
+  const std::size_t bad = *std::min_element(first_bad.begin(), first_bad.end());
+  if (bad != kNone) {
+    std::ostringstream msg;
+    msg << "distance volume value " << distances_.data[bad] << " at voxel " << bad
+        << " is not a distance (>= 0)";
+    throw std::invalid_argument(msg.str());
   }
   const GridGeometry& grid = distances_.grid;
   index_map_ = GridIndexMap(grid);
@@ -357,7 +376,8 @@ double DistanceFieldClearance::exactWithin(const Eigen::Vector3d& ras, double se
 
 std::unique_ptr<ClearanceField> makeDistanceFieldClearance(const LabelVolume& obstacles,
                                                            int threads) {
-  return std::make_unique<DistanceFieldClearance>(euclideanDistanceTransform(obstacles, threads));
+  return std::make_unique<DistanceFieldClearance>(euclideanDistanceTransform(obstacles, threads),
+                                                  threads);
 }
 
 }  // namespace bullseye

@@ -55,10 +55,11 @@ ScalarVolume euclideanDistanceTransform(const LabelVolume& obstacles, int thread
 // Immutable; clearance() allocates nothing and is safe from many threads at once.
 class DistanceFieldClearance : public ClearanceField {
  public:
-  // Throws std::invalid_argument for an invalid volume or a negative or NaN
-  // distance. Infinite distances (an obstacle-free mask) are stored as
-  // kUnboundedMm so that interpolation stays finite.
-  explicit DistanceFieldClearance(ScalarVolume distances);
+  // Throws std::invalid_argument for an invalid volume, a negative or NaN distance
+  // (naming the first such voxel) or a negative thread count. Infinite distances (an
+  // obstacle-free mask) are stored as kUnboundedMm so that interpolation stays
+  // finite. The values are checked on `threads` threads (0 = all cores).
+  explicit DistanceFieldClearance(ScalarVolume distances, int threads = 0);
 
   static constexpr double kUnboundedMm = 1e30;
   static constexpr double kExactRefinementErrorMm = 0.02;

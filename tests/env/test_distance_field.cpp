@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <string>
 
 #include "env/brute_force_clearance.hpp"
 #include "env_fixtures.hpp"
@@ -292,6 +293,19 @@ TEST(DistanceFieldClearance, PropertiesAndInputChecks) {
   EXPECT_THROW(DistanceFieldClearance{distances}, std::invalid_argument);
   distances.data[4] = std::numeric_limits<float>::quiet_NaN();
   EXPECT_THROW(DistanceFieldClearance{distances}, std::invalid_argument);
+  // Two bad voxels: the first is named, whatever the thread count.
+  distances.data[4] = 1.0F;
+  distances.data[7] = -1.0F;
+  distances.data[25] = -2.0F;
+  for (const int threads : {1, 2, 3}) {
+    try {
+      const DistanceFieldClearance bad(distances, threads);
+      ADD_FAILURE() << "accepted negative distances";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("value -1 at voxel 7 "), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(DistanceFieldClearance(distances, -1), std::invalid_argument);
   distances.data.resize(5);
   EXPECT_THROW(DistanceFieldClearance{distances}, std::invalid_argument);
 }
