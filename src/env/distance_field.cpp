@@ -81,8 +81,9 @@ void transformPiece(const double* values, double* result, int lo, int hi, int fr
 // The 1-D transform of one line: result[q] = min_p values[p] + ((q - p) * spacing)^2.
 // For q on one side of a zero sample p (an obstacle voxel), every sample beyond p is
 // higher at q than p's parabola, since values are >= 0: so each run of non-zero
-// samples needs only itself and the zeros bounding it, and zeros stay zero. On a lung, where most
-// voxels are obstacles, this skips most of the envelope work; the minimum is the same.
+// samples needs only itself and the zeros bounding it, and zeros stay zero. On a
+// lung, where most voxels are obstacles, this skips most of the envelope work; the
+// minimum is the same.
 void transformLine(const double* values, double* result, int length, double spacing,
                    LineScratch& scratch) {
   int q = 0;
