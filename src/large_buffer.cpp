@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -56,16 +57,22 @@ void prefaultInParallel(const void* data, std::size_t bytes) {
   if (data == nullptr || bytes < kWorthIt || cores < 2)
     return;
   const PageRange r = wholePages(data, bytes, static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE)));
-  // Pieces of whole huge pages, so no huge page is faulted by two threads.
+  // Pieces a multiple of a huge page long: at most the huge pages at their seams are
+  // faulted by two threads.
   const std::uintptr_t piece = ((r.last - r.first) / cores + kHugePage - 1) / kHugePage * kHugePage;
   auto populate = [](std::uintptr_t from, std::uintptr_t to) {
     if (to > from)
       madvise(reinterpret_cast<void*>(from), to - from, MADV_POPULATE_WRITE);  // speed only
   };
   std::vector<std::thread> helpers;
-  for (unsigned c = 1; c < cores; ++c) {
-    const std::uintptr_t from = std::min(r.last, r.first + c * piece);
-    helpers.emplace_back(populate, from, std::min(r.last, from + piece));
+  helpers.reserve(cores - 1);  // no reallocation once threads run
+  try {
+    for (unsigned c = 1; c < cores; ++c) {
+      const std::uintptr_t from = std::min(r.last, r.first + c * piece);
+      helpers.emplace_back(populate, from, std::min(r.last, from + piece));
+    }
+  } catch (const std::system_error&) {
+    // No thread to spare: the pieces not handed out fault in on their first write.
   }
   populate(r.first, std::min(r.last, r.first + piece));
   for (std::thread& t : helpers)
