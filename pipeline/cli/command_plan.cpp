@@ -161,6 +161,7 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   o->planning.add(*cmd, "--seed", "seed", "default: case, else 1");
   o->planning.add(*cmd, "--threads", "threads", "default: case, else 0");
   o->planning.add(*cmd, "--goal-sampling", "goal_sampling", "default: case, else uniform");
+  o->planning.add(*cmd, "--direct-connections", "direct_connections", "default: case, else on");
   o->cache.add(*cmd);
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--force", o->force,

@@ -116,6 +116,17 @@ std::vector<PlanOption> declare() {
         o.planner_options.goal_sampling = parseGoalSampling(c);
       },
       [](const PlanJobOptions& o) { return json(toString(o.planner_options.goal_sampling)); }));
+  all.push_back(choice(
+      "direct_connections", {"on", "off"},
+      "on: each goal sample on the airway wall is also tried as a straight plan from the "
+      "target, along which the funnel grows fastest; off: only the trees connect to the "
+      "wall (the paper's)",
+      [](PlanJobOptions& o, const std::string& c) {
+        o.planner_options.direct_connections = c == "on";
+      },
+      [](const PlanJobOptions& o) {
+        return json(o.planner_options.direct_connections ? "on" : "off");
+      }));
   all.push_back(numeric(
       Kind::Number, "new_tree_probability", 0.0, 1.0, false,
       "chance per iteration of starting a new tree at the target with a random heading",

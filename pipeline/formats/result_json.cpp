@@ -97,7 +97,9 @@ json searchToJson(const TargetSearchResult& r, const NeedleParameters& needle,
                 {"connections", r.statistics.plans},
                 {"collision_rejections", r.statistics.collision_rejections},
                 {"pruned", r.statistics.pruned},
-                {"skipped_plans", r.statistics.skipped_plans}}}};
+                {"skipped_plans", r.statistics.skipped_plans},
+                {"direct_attempts", r.statistics.direct_attempts},
+                {"direct_plans", r.statistics.direct_plans}}}};
   out["plan"] = r.best_plan ? planToJson(*r.best_plan, needle, target) : json(nullptr);
   out["evaluation"] = r.best_evaluation ? evaluationToJson(*r.best_evaluation) : json(nullptr);
   return out;

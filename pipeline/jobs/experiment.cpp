@@ -44,17 +44,27 @@ std::vector<ExperimentVariant> parseExperimentVariants(const std::string& list) 
       parts[1] = "aorrt";
       parts.erase(parts.begin());
     }
-    if (parts.size() < 2 || parts.size() > 3) {
-      throw InputError("--variants: '" + name +
-                       "' is not <planner>-<evaluator>[-<goal sampling>] (e.g. rrt-funnel or "
-                       "rrt-funnel-potential)");
-    }
+    const auto malformed = [&] {
+      return InputError("--variants: '" + name +
+                        "' is not <planner>-<evaluator>[-<goal sampling>][-<connections>] (e.g. "
+                        "rrt-funnel, rrt-funnel-potential or rrt-funnel-uniform-tree)");
+    };
+    if (parts.size() < 2 || parts.size() > 4)
+      throw malformed();
     ExperimentVariant v;
     v.name = name;
     try {
       v.planner = parsePlannerKind(parts[0]);
-      if (parts.size() == 3)
-        v.goal_sampling = parseGoalSampling(parts[2]);
+      for (std::size_t k = 2; k < parts.size(); ++k) {
+        // Connections: "direct" adds the straight plans from the target, "tree" is the
+        // paper's (only the trees connect to the wall).
+        if ((parts[k] == "direct" || parts[k] == "tree") && !v.direct_connections)
+          v.direct_connections = parts[k] == "direct";
+        else if (k == 2)
+          v.goal_sampling = parseGoalSampling(parts[k]);
+        else
+          throw malformed();
+      }
     } catch (const std::invalid_argument& e) {
       throw InputError("--variants: " + std::string(e.what()));
     }
@@ -378,6 +388,8 @@ PlanJobOptions variantOptions(const PlanJobOptions& case_options,
   o.evaluator = variant.evaluator;
   if (variant.goal_sampling)
     o.planner_options.goal_sampling = *variant.goal_sampling;
+  if (variant.direct_connections)
+    o.planner_options.direct_connections = *variant.direct_connections;
   return o;
 }
 
@@ -398,6 +410,10 @@ TargetSearchResult searchOnce(const std::shared_ptr<const Environment>& env, con
                                                : Termination::after(options.budget_s));
 }
 
+bool isOneStraightSection(const Plan& plan) {
+  return plan.sections().size() == 1 && plan.sections().front().isStraight();
+}
+
 json bestStartClearanceOrNull(const Environment& env, const TargetSearchResult& result) {
   if (!result.best_plan)
     return json(nullptr);
@@ -413,6 +429,7 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
     history.push_back({h.seconds, h.best_radius_mm, h.iteration});
   return {{"variant", variant.name},
           {"goal_sampling", toString(variant_options.planner_options.goal_sampling)},
+          {"direct_connections", variant_options.planner_options.direct_connections},
           {"target", target.name},
           {"target_ras", toJson(target.ras)},
           {"run", j.run},
@@ -423,6 +440,9 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
           {"status", toString(result.status)},
           {"plans_found", result.plans_found},
           {"skipped_plans", result.statistics.skipped_plans},
+          {"direct_plans", result.statistics.direct_plans},
+          // A direct connection: one straight section from the wall to the target.
+          {"best_plan_straight", result.best_plan && isOneStraightSection(*result.best_plan)},
           {"iterations", result.statistics.iterations},
           {"first_plan_seconds",
            result.first_plan_seconds < 0.0 ? json(nullptr) : json(result.first_plan_seconds)},

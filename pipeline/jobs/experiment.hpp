@@ -13,15 +13,18 @@
 namespace bullseye::pipeline {
 
 // One planner + evaluator combination of the paper's Fig. 7, optionally with the
-// goal sampling (issue 15) that overrides the case's planner.goal_sampling.
+// goal sampling and connections (issue 15) that override the case's
+// planner.goal_sampling and planner.direct_connections.
 struct ExperimentVariant {
   std::string name;  // "rrt-funnel", "rrt-sampling", "aorrt-funnel", "rrt-funnel-potential"...
   PlannerKind planner = PlannerKind::Rrt;
   EvaluatorKind evaluator = EvaluatorKind::Funnel;
   std::optional<GoalSampling> goal_sampling;  // unset: the case's
+  std::optional<bool> direct_connections;     // unset: the case's
 };
-// "rrt-funnel,aorrt-sampling,rrt-funnel-potential" -> variants
-// (<planner>-<evaluator>[-<goal sampling>]); throws InputError naming a bad one.
+// "rrt-funnel,aorrt-sampling,rrt-funnel-potential,rrt-funnel-uniform-tree" -> variants
+// (<planner>-<evaluator>[-<goal sampling>][-<connections>], connections "direct" or
+// "tree"); throws InputError naming a bad one.
 std::vector<ExperimentVariant> parseExperimentVariants(const std::string& list);
 
 // The K-th of N disjoint parts of the (variant, target, run) grid (issue 17): job j

@@ -196,8 +196,32 @@ std::optional<BackwardForest::Candidate> BackwardForest::nearest(const Eigen::Ve
 }
 
 std::optional<FoundPlan> BackwardForest::extend(const Candidate& candidate, double length) {
+  return extendFrom(nodes_[static_cast<std::size_t>(candidate.node)], candidate.node, candidate.arc,
+                    length);
+}
+
+std::optional<FoundPlan> BackwardForest::connectStraightFromTarget(const Eigen::Vector3d& point) {
+  const Eigen::Vector3d direction = point - problem_.target;
+  const double distance = direction.norm();
+  if (distance <= 1e-9 || distance > maxLength())
+    return std::nullopt;
+  ++statistics_.direct_attempts;
+  Node root;  // a root that joins no tree: it is not added to the forest
+  root.pose = Pose(frameWithHeading(direction), problem_.target);
+  root.tree = -1;
+  SteeringArc straight;
+  straight.length = distance;
+  straight.ahead = true;
+  auto found = extendFrom(root, -1, straight, distance + 0.5);
+  if (found)
+    ++statistics_.direct_plans;
+  return found;
+}
+
+std::optional<FoundPlan> BackwardForest::extendFrom(const Node& from, int from_id,
+                                                    const SteeringArc& steering, double length) {
   const Environment& env = environment();
-  const Node& from = nodes_[static_cast<std::size_t>(candidate.node)];
+  const Candidate candidate{from_id, steering};
   const double remaining = maxLength() - from.cost;
   length = std::min(length, remaining);
   if (length <= 1e-9)
@@ -230,7 +254,8 @@ std::optional<FoundPlan> BackwardForest::extend(const Candidate& candidate, doub
         return std::nullopt;
       }
       FoundPlan found;
-      found.plan = planTo(candidate.node, candidate.arc, s_hit);
+      found.plan = from_id >= 0 ? planTo(candidate.node, candidate.arc, s_hit)
+                                : Plan({Arc{from.pose, kStraight, s_hit, 0.0}}).reversed();
       found.surface_triangle = hit->triangle;
       found.tree = from.tree;
       ++statistics_.plans;
@@ -243,6 +268,8 @@ std::optional<FoundPlan> BackwardForest::extend(const Candidate& candidate, doub
     previous = p;
     previous_s = s;
   }
+  if (from_id < 0)
+    return std::nullopt;
   Node node;
   node.pose = arc.poseAt(length);
   node.parent = candidate.node;
@@ -275,24 +302,28 @@ PlannerStatus BackwardForest::grow(const Termination& termination,
     if (trees_ == 0 || random_.chance(options_.new_tree_probability))
       addRoot();
     const Sample sample = drawSample();
+    const auto report = [&](std::optional<FoundPlan> found) {
+      if (!found)
+        return;
+      if (!mayBeatFloor(found->surface_triangle)) {
+        ++statistics_.skipped_plans;
+        return;
+      }
+      if (!accept(*found))
+        return;
+      found->iteration = iteration;
+      found->seconds = termination.elapsedSeconds();
+      ++reported;
+      on_plan(*found);
+    };
+    if (sample.on_surface && options_.direct_connections)
+      report(connectStraightFromTarget(sample.point));
     const auto candidate = nearest(sample.point, make_metric());
     if (!candidate)
       continue;
     // A surface sample is connected in one go: the arc ends on the wall.
     const double length = sample.on_surface ? candidate->arc.length + 0.5 : options_.max_step_mm;
-    auto found = extend(*candidate, length);
-    if (!found)
-      continue;
-    if (!mayBeatFloor(found->surface_triangle)) {
-      ++statistics_.skipped_plans;
-      continue;
-    }
-    if (!accept(*found))
-      continue;
-    found->iteration = iteration;
-    found->seconds = termination.elapsedSeconds();
-    ++reported;
-    on_plan(*found);
+    report(extend(*candidate, length));
   }
   statistics = statistics_;
   statistics.iterations = iteration;

@@ -68,9 +68,10 @@ class BackwardForest {
 
   // The search loop both planners share, from iteration `statistics.iterations`
   // until `termination`: with probability p (or when there is none) a new tree,
-  // a sample, the nearest node under the metric `make_metric()` returns (called
-  // after the sample is drawn), an extension (all the way for a surface sample,
-  // max_step_mm otherwise), and each plan that `accept` keeps reported to
+  // a sample, with direct connections the straight plan from the target to a
+  // surface sample, the nearest node under the metric `make_metric()` returns
+  // (called after the sample is drawn), an extension (all the way for a surface
+  // sample, max_step_mm otherwise), and each plan that `accept` keeps reported to
   // `on_plan`. Updates `statistics`; Found once any plan was reported.
   using Acceptance = std::function<bool(const FoundPlan&)>;
   PlannerStatus grow(const Termination& termination, const std::function<Metric()>& make_metric,
@@ -90,6 +91,14 @@ class BackwardForest {
 
  private:
   Plan planTo(int node, const SteeringArc& arc, double length) const;
+  // extend() from `from`; from_id -1 is a root outside the forest, whose arc is
+  // never added as a node.
+  std::optional<FoundPlan> extendFrom(const Node& from, int from_id, const SteeringArc& arc,
+                                      double length);
+  // Direct connections: the straight plan from the target (whose heading is free)
+  // to a goal sample, through the same checks as a tree's connection. Its FoundPlan
+  // has tree -1.
+  std::optional<FoundPlan> connectStraightFromTarget(const Eigen::Vector3d& point);
   void addNode(const Node& node);
   void aimGoalSamples();
 

@@ -37,6 +37,8 @@ PlannerStatus NeedleAoRrt::solve(const Termination& termination, const PlanCallb
     };
   };
   const auto shorter = [this](const FoundPlan& found) {
+    if (found.tree < 0)  // a direct connection: no plan to its wall point is shorter
+      return true;
     const double cost = found.plan.totalLength();
     if (cost >= costBound(found.tree))
       return false;

@@ -77,6 +77,10 @@ struct PlannerStatistics {
   // Plans not scored because the wall they start on cannot beat the best R
   // (potential goal sampling only).
   long skipped_plans = 0;
+  // Direct connections: straight plans from the target tried, and those that met
+  // the wall admissibly (counted in `plans` too).
+  long direct_attempts = 0;
+  long direct_plans = 0;
 };
 
 // Where goal samples on the airway wall are drawn. Uniform: by area, as in the
@@ -93,6 +97,12 @@ struct PlannerOptions {
   double max_step_mm = 10.0;           // longest extension toward an ordinary sample
   double cost_weight = 1.0;            // AO-RRT: weight of the cost term in its metric
   GoalSampling goal_sampling = GoalSampling::Uniform;
+  // Each goal sample on the wall is also tried as a straight plan from the target.
+  // The target's heading is free, and a funnel grows fastest along a straight plan
+  // (docs/funnel.md section 1), so where a straight corridor to the wall exists it
+  // is worth more than the trees' curved connections (BENCHMARKS.md, issue 15).
+  // Off: only the trees connect to the wall, as in the paper.
+  bool direct_connections = true;
 };
 
 // How a plan is solved: one interface, the steerable-needle RRT and AO-RRT behind it.

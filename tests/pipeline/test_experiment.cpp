@@ -188,6 +188,24 @@ TEST(Experiment, AVariantMayNameItsGoalSampling) {
   EXPECT_EQ(variants[1].name, "ao-rrt-funnel-potential");
   EXPECT_EQ(variants[2].evaluator, EvaluatorKind::Sampling);
   EXPECT_EQ(variants[2].goal_sampling, GoalSampling::Uniform);
+  EXPECT_FALSE(variants[0].direct_connections.has_value()) << "unset: the case's";
+}
+
+TEST(Experiment, AVariantMayNameItsConnections) {
+  const auto variants = parseExperimentVariants(
+      "rrt-funnel-uniform-tree,rrt-funnel-direct,aorrt-funnel-potential-direct");
+  ASSERT_EQ(variants.size(), 3U);
+  EXPECT_EQ(variants[0].goal_sampling, GoalSampling::Uniform);
+  EXPECT_EQ(variants[0].direct_connections, false);
+  EXPECT_FALSE(variants[1].goal_sampling.has_value());
+  EXPECT_EQ(variants[1].direct_connections, true);
+  EXPECT_EQ(variants[2].planner, PlannerKind::AoRrt);
+  EXPECT_EQ(variants[2].goal_sampling, GoalSampling::Potential);
+  EXPECT_EQ(variants[2].direct_connections, true);
+  // Connections come last, once.
+  for (const char* bad :
+       {"rrt-funnel-tree-uniform", "rrt-funnel-tree-direct", "rrt-funnel-uniform-potential"})
+    testing::expectInputError([&] { parseExperimentVariants(bad); }, {"--variants", bad});
 }
 
 // Issue 17: the K-th of N parts of the grid, each in its own folder, merged, are the

@@ -45,7 +45,7 @@ TEST(PlanOptions, ACaseFileSetsEveryOption) {
       "case_id: t\nsegmentations: {airways: a.nii.gz, vessels: v.nii.gz, lung: l.nii.gz}\n"
       "planner:\n  algorithm: aorrt\n  evaluator: sampling\n  budget_s: 2.5\n"
       "  iterations: 123456\n  seed: 18446744073709551615\n  threads: 3\n  goal_bias: 0.3\n"
-      "  goal_sampling: potential\n"
+      "  goal_sampling: potential\n  direct_connections: off\n"
       "  new_tree_probability: 0.1\n  max_step_mm: 4.5\n  max_insertion_angle_deg: 60\n"
       "  extension_mm: 7\n  funnel_step_mm: 0.25\n";
   const CaseFile c = parseCaseFile(yaml, ".", "case.yaml");
@@ -59,6 +59,7 @@ TEST(PlanOptions, ACaseFileSetsEveryOption) {
   EXPECT_EQ(o.threads, 3);
   EXPECT_EQ(o.planner_options.goal_bias, 0.3);
   EXPECT_EQ(o.planner_options.goal_sampling, GoalSampling::Potential);
+  EXPECT_FALSE(o.planner_options.direct_connections);
   EXPECT_EQ(o.planner_options.new_tree_probability, 0.1);
   EXPECT_EQ(o.planner_options.max_step_mm, 4.5);
   EXPECT_EQ(o.evaluation.surface.max_insertion_angle_deg, 60.0);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <set>
@@ -169,10 +170,15 @@ TEST(AoRrt, PlansGetShorterWithinEachTree) {
   auto planner = makePlanner(PlannerKind::AoRrt, PlanningProblem{env, kTarget, 90.0, {}, nullptr},
                              PlannerOptions{});
   std::map<int, std::vector<double>> lengths;
+  long direct = 0;
   planner->solve(Termination::iterations(5000), [&](const FoundPlan& p) {
-    ASSERT_GE(p.tree, 0);
-    lengths[p.tree].push_back(p.plan.totalLength());
+    ASSERT_GE(p.tree, -1);
+    if (p.tree < 0)  // a direct connection, outside every tree
+      ++direct;
+    else
+      lengths[p.tree].push_back(p.plan.totalLength());
   });
+  EXPECT_EQ(direct, planner->statistics().direct_plans);
   ASSERT_GE(lengths.size(), 2U) << "plans from one tree only";
   EXPECT_LT(lengths.rbegin()->first, planner->statistics().trees);
   std::size_t improved = 0;
@@ -182,6 +188,76 @@ TEST(AoRrt, PlansGetShorterWithinEachTree) {
     improved += in_tree.size() - 1;
   }
   EXPECT_GE(improved, 1U) << "no tree ever found a shorter plan";
+}
+
+// Direct connections (issue 15): each goal sample is also tried as the straight plan
+// from the target. In free space, aimed at the wall's foot below a target 45 mm
+// above it, that plan's R is the flat-wall oracle d(45) = 100 - sqrt(100^2 - 45^2)
+// = 10.70 mm (docs/funnel.md section 3, less at most 0.5 mm); curved tree plans to
+// the same wall cannot grow their funnel faster.
+TEST(DirectConnections, FindTheStraightPlanWhoseFunnelGrowsFastest) {
+  auto env = std::make_shared<Environment>();
+  env->clearance = std::make_shared<SphereClearance>(
+      std::vector<SphereClearance::Sphere>{{{0.0, 0.0, 500.0}, 1.0}});
+  env->surface = std::make_shared<InsertionSurface>(testing::flatWall(60.0, 1.0));
+  const Eigen::Vector3d target(0.0, 0.0, 45.0);
+  const std::vector<int> foot = env->surface->trianglesWithin(Eigen::Vector3d::Zero(), 0.8);
+  ASSERT_FALSE(foot.empty());
+  const auto search = [&](bool direct) {
+    PlannerOptions options;
+    options.seed = 3;
+    options.direct_connections = direct;
+    auto planner =
+        makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, 90.0, foot, nullptr}, options);
+    FunnelEvaluator evaluator(env, EvaluationOptions{});
+    return runAnytimeSearch(*planner, evaluator, Termination::iterations(3000));
+  };
+  const double oracle = 100.0 - std::sqrt(100.0 * 100.0 - 45.0 * 45.0);
+  const TargetSearchResult with = search(true);
+  ASSERT_TRUE(with.best_plan);
+  EXPECT_GT(with.statistics.direct_plans, 0);
+  EXPECT_LE(with.statistics.direct_plans, with.statistics.direct_attempts);
+  ASSERT_EQ(with.best_plan->sections().size(), 1U) << "the best plan is a direct connection";
+  EXPECT_TRUE(with.best_plan->sections().front().isStraight());
+  EXPECT_NEAR(with.best_plan->target().x(), target.x(), 1e-9);
+  EXPECT_NEAR(with.best_plan->target().z(), target.z(), 1e-9);
+  EXPECT_GE(with.best_radius_mm, oracle - 0.5);
+  EXPECT_LE(with.best_radius_mm, oracle + 0.05);
+
+  const TargetSearchResult without = search(false);
+  ASSERT_TRUE(without.best_plan);
+  EXPECT_EQ(without.statistics.direct_attempts, 0);
+  EXPECT_EQ(without.statistics.direct_plans, 0);
+  EXPECT_LT(without.best_radius_mm, with.best_radius_mm);
+}
+
+// A straight plan through a vessel is not a plan: the direct connection is checked
+// like the trees' arcs. Here a vessel covers the line from the target to the wall
+// below it, so every direct plan found goes round it, clear by the needle.
+TEST(DirectConnections, AreCheckedForCollisionsLikeTheTrees) {
+  auto env = std::make_shared<Environment>();
+  auto vessel = std::make_shared<SphereClearance>(
+      std::vector<SphereClearance::Sphere>{{{0.0, 0.0, 20.0}, 8.0}});
+  env->clearance = vessel;
+  env->surface = std::make_shared<InsertionSurface>(testing::flatWall(60.0, 1.0));
+  const Eigen::Vector3d target(0.0, 0.0, 40.0);
+  PlannerOptions options;
+  options.seed = 5;
+  options.goal_bias = 1.0;  // every sample a goal sample, so every one is tried directly
+  auto planner =
+      makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, 90.0, {}, nullptr}, options);
+  long direct = 0;
+  planner->solve(Termination::iterations(400), [&](const FoundPlan& found) {
+    if (found.tree >= 0)
+      return;
+    ++direct;
+    ASSERT_EQ(found.plan.sections().size(), 1U);
+    EXPECT_GE(minClearanceAlong(found.plan, *vessel), env->collisionDistance() - 1e-6);
+  });
+  EXPECT_GT(direct, 0);
+  EXPECT_EQ(direct, planner->statistics().direct_plans);
+  EXPECT_GT(planner->statistics().collision_rejections, 0) << "some lines cross the vessel";
+  EXPECT_EQ(planner->statistics().direct_attempts, 400);
 }
 
 // Potential goal sampling (issue 15): goal samples only from wall whose potential,
