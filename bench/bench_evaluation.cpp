@@ -39,6 +39,7 @@ const MedRad& medrad() {
     const std::shared_ptr<const Environment> env(&m.env->environment, [](const Environment*) {});
     PlannerOptions options;
     options.seed = 3;
+    options.direct_connections = false;  // the trees' plans, as this benchmark has always scored
     auto planner =
         makePlanner(PlannerKind::Rrt,
                     PlanningProblem{env, m.env->targets.front().ras, 90.0, {}, nullptr}, options);

@@ -23,7 +23,9 @@ struct ExperimentCommandOptions {
   int targets = 0;
   int runs = 3;
   double budget_s = 10.0;
-  std::string variants = "rrt-funnel,rrt-sampling,aorrt-funnel,aorrt-sampling";
+  std::string variants =
+      "rrt-funnel-uniform-tree,rrt-sampling-uniform-tree,aorrt-funnel-uniform-tree,aorrt-sampling-"
+      "uniform-tree";
   long long seed = 1;
   int threads = 0;
   long long iterations = 0;
@@ -165,8 +167,10 @@ void addExperimentCommand(CLI::App& app) {
       ->check(CLI::Range(0.01, 86400.0))
       ->capture_default_str();
   cmd->add_option("--variants", o->variants,
-                  "Comma-separated <planner>-<evaluator>[-<goal sampling>], e.g. "
-                  "rrt-funnel-potential")
+                  "Comma-separated <planner>-<evaluator>[-<goal sampling>][-<connections>], "
+                  "e.g. rrt-funnel-potential or rrt-funnel-uniform-tree (goal sampling uniform "
+                  "or potential, connections direct or tree; unset: the case's). The default "
+                  "is the paper's search, trees only")
       ->capture_default_str();
   cmd->add_option("--iterations", o->iterations,
                   "Iterations per run instead of --budget: every funnel run, and runs.csv, is "

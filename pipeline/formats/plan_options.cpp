@@ -119,8 +119,8 @@ std::vector<PlanOption> declare() {
   all.push_back(choice(
       "direct_connections", {"on", "off"},
       "on: each goal sample on the airway wall is also tried as a straight plan from the "
-      "target, along which the funnel grows fastest; off: only the trees connect to the "
-      "wall (the paper's)",
+      "target, along which the funnel grows fastest, and so is a wall point near the best "
+      "start so far; off: only the trees connect to the wall (the paper's)",
       [](PlanJobOptions& o, const std::string& c) {
         o.planner_options.direct_connections = c == "on";
       },

@@ -60,8 +60,12 @@ std::vector<ExperimentVariant> parseExperimentVariants(const std::string& list) 
         // paper's (only the trees connect to the wall).
         if ((parts[k] == "direct" || parts[k] == "tree") && !v.direct_connections)
           v.direct_connections = parts[k] == "direct";
-        else if (k == 2)
+        else if (k == 2 && (parts[k] == "uniform" || parts[k] == "potential"))
           v.goal_sampling = parseGoalSampling(parts[k]);
+        else if (k == 2)
+          throw InputError("--variants: '" + name + "': '" + parts[k] +
+                           "' is neither a goal sampling (uniform or potential) nor "
+                           "connections (direct or tree)");
         else
           throw malformed();
       }
@@ -294,6 +298,8 @@ std::string recordProblem(const fs::path& file, const ExpectedRecord& expected) 
     return damaged("first_plan_seconds", "missing or neither a number nor null");
   if (r.contains("ceiling_mm") && !r["ceiling_mm"].is_number())
     return damaged("ceiling_mm", "not a number");
+  if (r.contains("best_plan_straight") && !r["best_plan_straight"].is_boolean())
+    return damaged("best_plan_straight", "not true or false");
   if (!r.contains("history") || !r["history"].is_array())
     return damaged("history", "missing or not an array");
   for (const json& point : r["history"]) {
@@ -546,10 +552,14 @@ struct VariantStats {
   int total = 0;
   int reaching_tolerance = 0;        // runs whose best R at the budget reaches the tolerance
   std::vector<double> over_ceiling;  // best R / the target's ceiling, per run with a ceiling
+  int straight_best = 0;             // runs whose best plan is one straight section
 
   double successRate() const { return total > 0 ? static_cast<double>(successes) / total : 0.0; }
   double toleranceShare() const {
     return total > 0 ? static_cast<double>(reaching_tolerance) / total : 0.0;
+  }
+  double straightShare() const {
+    return total > 0 ? static_cast<double>(straight_best) / total : 0.0;
   }
 };
 
@@ -570,6 +580,8 @@ void addRunStats(VariantStats& stats, const json& record) {
   const json lumen = record.value("best_start_lumen_mm", json(nullptr));
   if (lumen.is_number())
     stats.start_lumens.push_back(lumen.get<double>());
+  if (record.value("best_plan_straight", false))
+    ++stats.straight_best;
 }
 
 // Reads every record of variant `v` (new and resumed), adding its curves to runs.csv.
@@ -596,7 +608,7 @@ VariantStats summarizeVariant(std::size_t v, std::size_t target_count,
 constexpr const char* kSummaryCsvHeader =
     "variant,targets,runs,mean_best_r_mm,sd_best_r_mm,mean_run_sd_mm,success_rate,"
     "median_first_plan_s,plans_per_second,mean_start_clearance_mm,median_start_lumen_mm,"
-    "share_reaching_tolerance,mean_r_over_ceiling\n";
+    "share_reaching_tolerance,mean_r_over_ceiling,share_best_plan_straight\n";
 
 void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t target_count,
                          int runs, const VariantStats& s) {
@@ -605,7 +617,7 @@ void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t
       << fixed(s.successRate(), 3) << ',' << fixed(median(s.first_plans), 4) << ','
       << fixed(mean(s.rates), 2) << ',' << fixed(mean(s.start_clearances), 4) << ','
       << fixed(median(s.start_lumens), 4) << ',' << fixed(s.toleranceShare(), 3) << ','
-      << fixed(mean(s.over_ceiling), 4) << '\n';
+      << fixed(mean(s.over_ceiling), 4) << ',' << fixed(s.straightShare(), 3) << '\n';
 }
 
 std::string summaryTableHeader(const ExperimentOptions& options, double tolerance_mm) {
@@ -614,8 +626,8 @@ std::string summaryTableHeader(const ExperimentOptions& options, double toleranc
         << " (mm) | sd over targets (mm) | mean sd over runs (mm) | success | median first plan "
            "(s) | plans/s | clearance at the best start (mm) | airway width there (median, mm) | "
            "R >= "
-        << fixed(tolerance_mm, 1) << " mm | mean R / ceiling |\n"
-        << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        << fixed(tolerance_mm, 1) << " mm | mean R / ceiling | best plan straight |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   return table.str();
 }
 
@@ -626,48 +638,76 @@ void appendSummaryTableRow(std::ostream& table, const std::string& name, std::si
         << fixed(mean(s.per_target_sd)) << " | " << fixed(100.0 * s.successRate(), 0) << "% | "
         << fixed(median(s.first_plans), 3) << " | " << fixed(mean(s.rates), 1) << " | "
         << fixed(mean(s.start_clearances)) << " | " << fixed(median(s.start_lumens)) << " | "
-        << fixed(100.0 * s.toleranceShare(), 0) << "% | " << fixed(mean(s.over_ceiling)) << " |\n";
+        << fixed(100.0 * s.toleranceShare(), 0) << "% | " << fixed(mean(s.over_ceiling)) << " | "
+        << fixed(100.0 * s.straightShare(), 0) << "% |\n";
 }
 
-// " rrt 3.20x; aorrt n/a (sampling R = 0);" for the planners run with both evaluators.
-std::string funnelSamplingRatios(const std::map<std::string, double>& mean_by_variant) {
-  std::ostringstream ratios;
-  for (const char* planner : {"rrt", "aorrt"}) {
-    const auto funnel = mean_by_variant.find(std::string(planner) + "-funnel");
-    const auto sampling = mean_by_variant.find(std::string(planner) + "-sampling");
-    if (funnel != mean_by_variant.end() && sampling != mean_by_variant.end()) {
-      ratios << ' ' << planner << ' '
-             << (sampling->second > 0.0 ? fixed(funnel->second / sampling->second) + "x"
-                                        : std::string("n/a (sampling R = 0)"))
-             << ';';
-    }
-  }
-  return ratios.str();
+// " A / B 1.23x;", or n/a when B's mean R is 0.
+std::string ratioTerm(const std::string& a, const std::string& b,
+                      const std::map<std::string, double>& mean_by_variant) {
+  const double below = mean_by_variant.at(b);
+  return " " + a + " / " + b + " " +
+         (below > 0.0 ? fixed(mean_by_variant.at(a) / below) + "x"
+                      : std::string("n/a (" + b + " R = 0)")) +
+         ";";
 }
 
-// " rrt-funnel 1.12x;" for each variant run with potential goal sampling beside
-// the same variant without (uniform, or the case's default).
-std::string potentialUniformRatios(const std::map<std::string, double>& mean_by_variant) {
-  std::ostringstream ratios;
-  constexpr const char* kSuffix = "-potential";
-  for (const auto& [name, mean_r] : mean_by_variant) {
-    const std::size_t at = name.size() >= std::strlen(kSuffix) ? name.size() - std::strlen(kSuffix)
-                                                               : std::string::npos;
-    if (at == std::string::npos || name.compare(at, std::string::npos, kSuffix) != 0)
+// Each funnel variant against the sampling variant of the same planner, goal
+// sampling and connections.
+std::string funnelSamplingRatios(const std::vector<ExperimentVariant>& variants,
+                                 const std::map<std::string, double>& mean_by_variant) {
+  std::string ratios;
+  for (const ExperimentVariant& f : variants) {
+    if (f.evaluator != EvaluatorKind::Funnel)
       continue;
-    const std::string base = name.substr(0, at);
-    for (const std::string& other : {base + "-uniform", base}) {
-      const auto found = mean_by_variant.find(other);
-      if (found != mean_by_variant.end()) {
-        ratios << ' ' << base << ' '
-               << (found->second > 0.0 ? fixed(mean_r / found->second) + "x"
-                                       : std::string("n/a (uniform R = 0)"))
-               << ';';
+    for (const ExperimentVariant& s : variants) {
+      if (s.evaluator == EvaluatorKind::Sampling && s.planner == f.planner &&
+          s.goal_sampling == f.goal_sampling && s.direct_connections == f.direct_connections) {
+        ratios += ratioTerm(f.name, s.name, mean_by_variant);
         break;
       }
     }
   }
-  return ratios.str();
+  return ratios;
+}
+
+// Each variant with potential goal sampling against the same variant with uniform
+// sampling, or else with none named (the case's default).
+std::string potentialUniformRatios(const std::vector<ExperimentVariant>& variants,
+                                   const std::map<std::string, double>& mean_by_variant) {
+  std::string ratios;
+  for (const ExperimentVariant& p : variants) {
+    if (p.goal_sampling != GoalSampling::Potential)
+      continue;
+    const ExperimentVariant* base = nullptr;
+    for (const ExperimentVariant& u : variants) {
+      if (u.planner != p.planner || u.evaluator != p.evaluator ||
+          u.direct_connections != p.direct_connections || u.goal_sampling == p.goal_sampling)
+        continue;
+      if (u.goal_sampling == GoalSampling::Uniform || (!base && !u.goal_sampling))
+        base = &u;
+    }
+    if (base)
+      ratios += ratioTerm(p.name, base->name, mean_by_variant);
+  }
+  return ratios;
+}
+
+// Each variant against the paper's search with its planner and evaluator: a variant
+// that names uniform goal sampling and tree connections (e.g. rrt-funnel-uniform-tree).
+std::string paperSearchRatios(const std::vector<ExperimentVariant>& variants,
+                              const std::map<std::string, double>& mean_by_variant) {
+  std::string ratios;
+  for (const ExperimentVariant& v : variants) {
+    for (const ExperimentVariant& paper : variants) {
+      if (&paper != &v && paper.planner == v.planner && paper.evaluator == v.evaluator &&
+          paper.goal_sampling == GoalSampling::Uniform && paper.direct_connections == false) {
+        ratios += ratioTerm(v.name, paper.name, mean_by_variant);
+        break;
+      }
+    }
+  }
+  return ratios;
 }
 
 std::string summaryMarkdown(const std::string& case_id, std::size_t target_count,
@@ -682,10 +722,17 @@ std::string summaryMarkdown(const std::string& case_id, std::size_t target_count
      << options.seed << ".\n\n"
      << table;
   // Each ratio where both of its variants ran.
-  if (const std::string ratios = funnelSamplingRatios(mean_by_variant); !ratios.empty())
+  if (const std::string ratios = funnelSamplingRatios(options.variants, mean_by_variant);
+      !ratios.empty())
     md << "\nFunnel / sampling ratio of the mean best R:" << ratios << '\n';
-  if (const std::string ratios = potentialUniformRatios(mean_by_variant); !ratios.empty())
+  if (const std::string ratios = potentialUniformRatios(options.variants, mean_by_variant);
+      !ratios.empty())
     md << "\nPotential / uniform goal sampling, ratio of the mean best R:" << ratios << '\n';
+  if (const std::string ratios = paperSearchRatios(options.variants, mean_by_variant);
+      !ratios.empty())
+    md << "\nAgainst the paper's search (uniform goal sampling, tree connections only), ratio of "
+          "the mean best R:"
+       << ratios << '\n';
   md << "\nThe paper (Fig. 7, 50 targets, 10 runs of 90 s, 20 threads): rrt-funnel 7.4 mm, "
         "aorrt-funnel 4.6 mm, "
         "rrt-sampling 2.3 mm, aorrt-sampling 0.6 mm.\n";

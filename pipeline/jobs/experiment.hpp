@@ -44,8 +44,10 @@ struct ExperimentOptions {
   // > 0: each run stops after that many iterations instead of budget_s, so every run,
   // and runs.csv (whose grid is then in iterations), is the same on every machine.
   long max_iterations = 0;
-  std::vector<ExperimentVariant> variants =
-      parseExperimentVariants("rrt-funnel,rrt-sampling,aorrt-funnel,aorrt-sampling");
+  // The paper's four: uniform goal sampling, the trees' connections only.
+  std::vector<ExperimentVariant> variants = parseExperimentVariants(
+      "rrt-funnel-uniform-tree,rrt-sampling-uniform-tree,aorrt-funnel-uniform-tree,aorrt-sampling-"
+      "uniform-tree");
   std::uint64_t seed = 1;
   int threads = 0;                      // runs at once; 0 = all cores
   int time_points = 21;                 // the common grid of runs.csv, 0 .. budget
@@ -63,8 +65,9 @@ struct ExperimentOptions {
 //                 (variant,target,run,iteration,best_r_mm with max_iterations)
 //   summary.csv   per variant: mean and sd over targets of the per-target mean best R
 //                 at the budget, success rate, median time to first plan, plans per second
-//   summary.md    the same as a table, with the funnel/sampling ratio per planner and the
-//                 paper's numbers beside it
+//   summary.md    the same as a table, with the ratios of the mean best R (funnel /
+//                 sampling, potential / uniform, each variant / the paper's search
+//                 when those variants ran) and the paper's numbers beside it
 // A shard (count > 1) writes experiment.json and its own runs only; mergeExperiments
 // makes the rest. Returns the number of runs it had to do (0 when everything was
 // there already).

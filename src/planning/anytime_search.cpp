@@ -29,6 +29,7 @@ TargetSearchResult runAnytimeSearch(NeedlePlanner& planner, RobustnessEvaluator&
       result.best_radius_mm = score.radius_mm;
       result.best_evaluation = std::move(score.funnel);
       planner.raiseRobustnessFloor(result.best_radius_mm);
+      planner.aimNearBest(found.plan.insertionPose().position, result.best_radius_mm);
       // Stamped when the score is known: the sampling evaluation takes a while.
       result.history.push_back(
           {termination.elapsedSeconds(), found.iteration, result.best_radius_mm});

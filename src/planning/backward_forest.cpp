@@ -148,6 +148,20 @@ void BackwardForest::raiseRobustnessFloor(double radius_mm) {
   aimGoalSamples();
 }
 
+void BackwardForest::aimNearBest(const Eigen::Vector3d& start, double radius_mm) {
+  if (!options_.direct_connections)
+    return;
+  const std::vector<int> around =
+      environment().surface->trianglesWithin(start, std::max(radius_mm, kNearBestMinMm));
+  std::vector<int> goals;  // both lists are sorted
+  std::set_intersection(around.begin(), around.end(), reachable_.begin(), reachable_.end(),
+                        std::back_inserter(goals));
+  if (goals.empty())
+    near_best_.reset();
+  else
+    near_best_.emplace(environment().surface->mesh(), std::move(goals));
+}
+
 void BackwardForest::addNode(const Node& node) {
   const int id = static_cast<int>(nodes_.size());
   nodes_.push_back(node);
@@ -212,10 +226,7 @@ std::optional<FoundPlan> BackwardForest::connectStraightFromTarget(const Eigen::
   SteeringArc straight;
   straight.length = distance;
   straight.ahead = true;
-  auto found = extendFrom(root, -1, straight, distance + 0.5);
-  if (found)
-    ++statistics_.direct_plans;
-  return found;
+  return extendFrom(root, -1, straight, distance + 0.5);
 }
 
 std::optional<FoundPlan> BackwardForest::extendFrom(const Node& from, int from_id,
@@ -314,10 +325,15 @@ PlannerStatus BackwardForest::grow(const Termination& termination,
       found->iteration = iteration;
       found->seconds = termination.elapsedSeconds();
       ++reported;
+      if (found->tree < 0)
+        ++statistics_.direct_plans;
       on_plan(*found);
     };
-    if (sample.on_surface && options_.direct_connections)
+    if (sample.on_surface && options_.direct_connections) {
       report(connectStraightFromTarget(sample.point));
+      if (near_best_)
+        report(connectStraightFromTarget(near_best_->draw(random_).point));
+    }
     const auto candidate = nearest(sample.point, make_metric());
     if (!candidate)
       continue;

@@ -84,6 +84,10 @@ class BackwardForest {
   // R when kPotentialOvershoot times its potential does.
   void raiseRobustnessFloor(double radius_mm);
   static constexpr double kPotentialOvershoot = 1.5;
+  // NeedlePlanner::aimNearBest: direct connections also aim at the wall within
+  // max(radius, kNearBestMinMm) of `start` (the reachable goal triangles there).
+  void aimNearBest(const Eigen::Vector3d& start, double radius_mm);
+  static constexpr double kNearBestMinMm = 1.0;
   // Whether a plan starting on `triangle` may beat the floor (always, before any R).
   bool mayBeatFloor(int triangle) const;
   // The triangles goal samples are drawn from now.
@@ -111,6 +115,7 @@ class BackwardForest {
   long trees_ = 0;
   PlannerStatistics statistics_;
   std::optional<SurfacePointSampler> reachable_surface_;  // where goal samples come from
+  std::optional<SurfacePointSampler> near_best_;          // the wall around the best start
   std::vector<int> reachable_;                            // every goal triangle within reach
   std::shared_ptr<const std::vector<double>> potential_;  // per surface triangle; guided only
   double robustness_floor_ = 0.0;

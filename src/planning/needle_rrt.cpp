@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace bullseye {
 
@@ -19,6 +20,8 @@ NeedleAoRrt::NeedleAoRrt(const PlanningProblem& problem, const PlannerOptions& o
     : forest_(problem, options), options_(options) {}
 
 double NeedleAoRrt::costBound(int tree) const {
+  if (tree < 0)
+    throw std::logic_error("AO-RRT: a direct connection has no tree cost bound");
   const auto t = static_cast<std::size_t>(tree);
   return t < best_cost_.size() ? best_cost_[t] : forest_.maxLength();
 }
@@ -37,7 +40,9 @@ PlannerStatus NeedleAoRrt::solve(const Termination& termination, const PlanCallb
     };
   };
   const auto shorter = [this](const FoundPlan& found) {
-    if (found.tree < 0)  // a direct connection: no plan to its wall point is shorter
+    // A direct connection is the shortest plan to its wall point, and belongs to no
+    // tree: always reported, so AO-RRT gains the same straight plans as the RRT.
+    if (found.tree < 0)
       return true;
     const double cost = found.plan.totalLength();
     if (cost >= costBound(found.tree))

@@ -18,6 +18,9 @@ class NeedleRrt : public NeedlePlanner {
   const PlannerStatistics& statistics() const override { return statistics_; }
   std::string name() const override { return "rrt"; }
   void raiseRobustnessFloor(double radius_mm) override { forest_.raiseRobustnessFloor(radius_mm); }
+  void aimNearBest(const Eigen::Vector3d& start, double radius_mm) override {
+    forest_.aimNearBest(start, radius_mm);
+  }
 
  private:
   BackwardForest forest_;
@@ -42,6 +45,9 @@ class NeedleAoRrt : public NeedlePlanner {
   const PlannerStatistics& statistics() const override { return statistics_; }
   std::string name() const override { return "aorrt"; }
   void raiseRobustnessFloor(double radius_mm) override { forest_.raiseRobustnessFloor(radius_mm); }
+  void aimNearBest(const Eigen::Vector3d& start, double radius_mm) override {
+    forest_.aimNearBest(start, radius_mm);
+  }
 
  private:
   BackwardForest forest_;

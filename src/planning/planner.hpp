@@ -62,7 +62,8 @@ class Termination {
 struct FoundPlan {
   Plan plan;  // insertion pose on the surface -> target
   int surface_triangle = -1;
-  int tree = -1;         // which tree of the backward forest (IV-D) found it, from 0
+  int tree = -1;         // which tree of the backward forest (IV-D) found it, from 0;
+                         // -1 for a direct connection (PlannerOptions::direct_connections)
   long iteration = 0;    // search iteration that found it
   double seconds = 0.0;  // since solve() started
 };
@@ -77,8 +78,8 @@ struct PlannerStatistics {
   // Plans not scored because the wall they start on cannot beat the best R
   // (potential goal sampling only).
   long skipped_plans = 0;
-  // Direct connections: straight plans from the target tried, and those that met
-  // the wall admissibly (counted in `plans` too).
+  // Direct connections: straight plans from the target tried, and those reported
+  // (they met the wall admissibly and were kept; counted in `plans` too).
   long direct_attempts = 0;
   long direct_plans = 0;
 };
@@ -97,11 +98,12 @@ struct PlannerOptions {
   double max_step_mm = 10.0;           // longest extension toward an ordinary sample
   double cost_weight = 1.0;            // AO-RRT: weight of the cost term in its metric
   GoalSampling goal_sampling = GoalSampling::Uniform;
-  // Each goal sample on the wall is also tried as a straight plan from the target.
-  // The target's heading is free, and a funnel grows fastest along a straight plan
+  // Each goal sample on the wall is also tried as a straight plan from the target,
+  // and so is a wall point near the best start (NeedlePlanner::aimNearBest). The
+  // target's heading is free, and a funnel grows fastest along a straight plan
   // (docs/funnel.md section 1), so where a straight corridor to the wall exists it
-  // is worth more than the trees' curved connections (BENCHMARKS.md, issue 15).
-  // Off: only the trees connect to the wall, as in the paper.
+  // is worth more than the trees' curved connections (BENCHMARKS.md, "Direct
+  // connections"). Off: only the trees connect to the wall, as in the paper.
   bool direct_connections = true;
 };
 
@@ -120,6 +122,12 @@ class NeedlePlanner {
   // The best R scored so far (mm). A planner with potential goal sampling stops
   // aiming at, and reporting plans from, wall that cannot beat it; others ignore it.
   virtual void raiseRobustnessFloor(double radius_mm) = 0;
+  // The start (on the wall) of the most robust plan so far and its R (mm). With
+  // direct connections, each goal sample is then followed by a straight plan to a
+  // wall point within max(R, 1 mm) of that start: the best plans are mostly
+  // straight, and R changes little between nearby starts, so the best start is
+  // refined locally while the trees keep exploring. Others ignore it.
+  virtual void aimNearBest(const Eigen::Vector3d& start, double radius_mm) = 0;
 };
 
 enum class PlannerKind { Rrt, AoRrt };

@@ -61,6 +61,9 @@ RobustnessEvaluator::Score SamplingEvaluator::score(const Plan& plan, double ela
   // The baseline re-plans to every eligible triangle alike, as the paper's does;
   // potential sampling would skip low wall and recompute the whole wall per plan.
   options.goal_sampling = GoalSampling::Uniform;
+  // And with the trees' connections only: the paper's re-planning, whatever the search
+  // that found the plan used.
+  options.direct_connections = false;
   options.seed = Random::derive(planner_options_.seed, ++evaluations_);
   const auto planner = makePlanner(kind_, problem, options);
 

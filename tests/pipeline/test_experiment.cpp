@@ -49,14 +49,17 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
   options.budget_s = 1.0;
   options.time_points = 5;
   options.variants = parseExperimentVariants(
-      "rrt-funnel,rrt-sampling,aorrt-funnel,aorrt-sampling,rrt-funnel-potential");
+      "rrt-funnel,rrt-sampling,aorrt-funnel,aorrt-sampling,rrt-funnel-potential,"
+      "rrt-funnel-uniform-tree");
   const fs::path out = dir / "experiment";
-  EXPECT_EQ(runExperiment(c, options, out), 5U * 3U * 2U);
+  EXPECT_EQ(runExperiment(c, options, out), 6U * 3U * 2U);
 
   // One run file per variant x target x run, each a finished search.
   std::size_t files = 0;
   std::map<std::string, double> best_by_variant;
   std::map<std::string, std::pair<double, int>> over_ceiling;  // variant -> (sum, count)
+  std::map<std::string, int> straight_best;                    // variant -> runs
+  long direct_plans = 0;  // reported by the funnel variants with direct connections
   for (const auto& entry : fs::directory_iterator(out / "runs")) {
     const nlohmann::json run = readJsonFile(entry.path());
     EXPECT_EQ(run["budget_s"].get<double>(), 1.0);
@@ -71,6 +74,15 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
         std::max(best_by_variant[run["variant"].get<std::string>()], r);
     const bool guided = run["variant"].get<std::string>() == "rrt-funnel-potential";
     EXPECT_EQ(run["goal_sampling"], guided ? "potential" : "uniform") << entry.path();
+    const bool tree_only = run["variant"].get<std::string>() == "rrt-funnel-uniform-tree";
+    EXPECT_EQ(run["direct_connections"], !tree_only) << entry.path();
+    if (tree_only) {
+      EXPECT_EQ(run["direct_plans"], 0) << entry.path();
+    } else if (run["variant"].get<std::string>().find("funnel") != std::string::npos) {
+      direct_plans += run["direct_plans"].get<long>();
+    }
+    if (run["best_plan_straight"].get<bool>())
+      ++straight_best[run["variant"].get<std::string>()];
     if (run["plans_found"].get<long>() > 0) {
       ASSERT_TRUE(run["best_start_potential_mm"].is_number()) << entry.path();
       ASSERT_TRUE(run["best_start_clearance_mm"].is_number()) << entry.path();
@@ -89,11 +101,13 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     }
     ++files;
   }
-  EXPECT_EQ(files, 30U);
+  EXPECT_EQ(files, 36U);
+  EXPECT_EQ(straight_best["rrt-funnel-uniform-tree"], 0) << "a tree's plan is never one line";
+  EXPECT_GT(direct_plans, 0) << "the planner ignored direct_connections";
   // Every funnel variant finds a start with a positive R on the phantom somewhere. The
   // sampling evaluation scores few plans a second: on a loaded machine its 1 s runs
   // may all end at R = 0 (the paper's AO-RRT with it averages 0.6 mm in 90 s).
-  ASSERT_EQ(best_by_variant.size(), 5U);
+  ASSERT_EQ(best_by_variant.size(), 6U);
   for (const auto& [variant, r] : best_by_variant) {
     if (variant.find("sampling") == std::string::npos) {
       EXPECT_GT(r, 0.0) << variant;
@@ -102,7 +116,7 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
 
   // runs.csv: every run on the common time grid, best R never decreasing in time.
   const auto runs = readCsv(out / "runs.csv");
-  ASSERT_EQ(runs.size(), 1U + 30U * 5U);
+  ASSERT_EQ(runs.size(), 1U + 36U * 5U);
   EXPECT_EQ(runs[0], (std::vector<std::string>{"variant", "target", "run", "time_s", "best_r_mm"}));
   std::set<std::string> variants;
   for (std::size_t i = 1; i < runs.size(); ++i) {
@@ -112,12 +126,13 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
       EXPECT_GE(std::stod(runs[i][4]), std::stod(runs[i - 1][4])) << i;
     }
   }
-  EXPECT_EQ(variants, (std::set<std::string>{"rrt-funnel", "rrt-sampling", "aorrt-funnel",
-                                             "aorrt-sampling", "rrt-funnel-potential"}));
+  EXPECT_EQ(variants,
+            (std::set<std::string>{"rrt-funnel", "rrt-sampling", "aorrt-funnel", "aorrt-sampling",
+                                   "rrt-funnel-potential", "rrt-funnel-uniform-tree"}));
 
   // summary.csv: one row per variant; its mean is the mean of the runs' final R.
   const auto summary = readCsv(out / "summary.csv");
-  ASSERT_EQ(summary.size(), 6U);
+  ASSERT_EQ(summary.size(), 7U);
   for (std::size_t i = 1; i < summary.size(); ++i) {
     double sum = 0.0;
     int n = 0;
@@ -133,7 +148,9 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     EXPECT_NEAR(std::stod(summary[i][3]), sum / n, 1e-3) << summary[i][0];
     EXPECT_GE(std::stod(summary[i][6]), 0.0);
     EXPECT_LE(std::stod(summary[i][6]), 1.0);
-    ASSERT_EQ(summary[i].size(), 13U);
+    ASSERT_EQ(summary[i].size(), 14U);
+    EXPECT_NEAR(std::stod(summary[i][13]), straight_best[summary[i][0]] / 6.0, 1e-3)
+        << "share of runs whose best plan is a direct connection";
     const auto& [ratio_sum, ratio_count] = over_ceiling.at(summary[i][0]);
     EXPECT_NEAR(std::stod(summary[i][12]), ratio_sum / ratio_count, 1e-3) << "mean R / ceiling";
     EXPECT_NEAR(std::stod(summary[i][11]), static_cast<double>(reaching) / n, 1e-3)
@@ -148,11 +165,18 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     std::map<std::string, double> mean_r;
     for (std::size_t i = 1; i < summary.size(); ++i)
       mean_r[summary[i][0]] = std::stod(summary[i][3]);
-    const std::string label = "goal sampling, ratio of the mean best R: rrt-funnel ";
+    const std::string label =
+        "goal sampling, ratio of the mean best R: rrt-funnel-potential / rrt-funnel ";
     const std::size_t at = text.find(label);
     ASSERT_NE(at, std::string::npos) << text;
     EXPECT_NEAR(std::stod(text.substr(at + label.size())),
                 mean_r.at("rrt-funnel-potential") / mean_r.at("rrt-funnel"), 0.011);
+    const std::string paper =
+        "tree connections only), ratio of the mean best R: rrt-funnel / rrt-funnel-uniform-tree ";
+    const std::size_t paper_at = text.find(paper);
+    ASSERT_NE(paper_at, std::string::npos) << text;
+    EXPECT_NEAR(std::stod(text.substr(paper_at + paper.size())),
+                mean_r.at("rrt-funnel") / mean_r.at("rrt-funnel-uniform-tree"), 0.011);
   }
   // summary.md shows what summary.csv holds: each variant's row, its mean R to 2 decimals.
   for (std::size_t i = 1; i < summary.size(); ++i) {
@@ -202,10 +226,21 @@ TEST(Experiment, AVariantMayNameItsConnections) {
   EXPECT_EQ(variants[2].planner, PlannerKind::AoRrt);
   EXPECT_EQ(variants[2].goal_sampling, GoalSampling::Potential);
   EXPECT_EQ(variants[2].direct_connections, true);
+  const auto ao = parseExperimentVariants("ao-rrt-funnel-tree,ao-rrt-funnel-potential-direct");
+  EXPECT_EQ(ao[0].planner, PlannerKind::AoRrt);
+  EXPECT_EQ(ao[0].direct_connections, false);
+  EXPECT_EQ(ao[1].goal_sampling, GoalSampling::Potential);
+  EXPECT_EQ(ao[1].direct_connections, true);
   // Connections come last, once.
-  for (const char* bad :
-       {"rrt-funnel-tree-uniform", "rrt-funnel-tree-direct", "rrt-funnel-uniform-potential"})
+  for (const char* bad : {"rrt-funnel-tree-uniform", "rrt-funnel-tree-direct",
+                          "rrt-funnel-direct-tree", "rrt-funnel-direct-uniform",
+                          "rrt-funnel-uniform-potential", "rrt-funnel-uniform-direct-tree"})
     testing::expectInputError([&] { parseExperimentVariants(bad); }, {"--variants", bad});
+  testing::expectInputError(
+      [] { parseExperimentVariants("rrt-funnel-drect"); },
+      {"--variants", "rrt-funnel-drect", "'drect'", "uniform or potential", "direct or tree"});
+  testing::expectInputError([] { parseExperimentVariants("rrt-funnel-bogus-direct"); },
+                            {"--variants", "'bogus'"});
 }
 
 // Issue 17: the K-th of N parts of the grid, each in its own folder, merged, are the

@@ -190,16 +190,22 @@ TEST(AoRrt, PlansGetShorterWithinEachTree) {
   EXPECT_GE(improved, 1U) << "no tree ever found a shorter plan";
 }
 
+// The wall z = 0 with nothing in the parenchyma above it (one sphere far away).
+std::shared_ptr<const Environment> wallInFreeSpace() {
+  auto env = std::make_shared<Environment>();
+  env->clearance = std::make_shared<SphereClearance>(
+      std::vector<SphereClearance::Sphere>{{{0.0, 0.0, 500.0}, 1.0}});
+  env->surface = std::make_shared<InsertionSurface>(testing::flatWall(60.0, 1.0));
+  return env;
+}
+
 // Direct connections (issue 15): each goal sample is also tried as the straight plan
 // from the target. In free space, aimed at the wall's foot below a target 45 mm
 // above it, that plan's R is the flat-wall oracle d(45) = 100 - sqrt(100^2 - 45^2)
 // = 10.70 mm (docs/funnel.md section 3, less at most 0.5 mm); curved tree plans to
 // the same wall cannot grow their funnel faster.
 TEST(DirectConnections, FindTheStraightPlanWhoseFunnelGrowsFastest) {
-  auto env = std::make_shared<Environment>();
-  env->clearance = std::make_shared<SphereClearance>(
-      std::vector<SphereClearance::Sphere>{{{0.0, 0.0, 500.0}, 1.0}});
-  env->surface = std::make_shared<InsertionSurface>(testing::flatWall(60.0, 1.0));
+  const auto env = wallInFreeSpace();
   const Eigen::Vector3d target(0.0, 0.0, 45.0);
   const std::vector<int> foot = env->surface->trianglesWithin(Eigen::Vector3d::Zero(), 0.8);
   ASSERT_FALSE(foot.empty());
@@ -256,8 +262,56 @@ TEST(DirectConnections, AreCheckedForCollisionsLikeTheTrees) {
   });
   EXPECT_GT(direct, 0);
   EXPECT_EQ(direct, planner->statistics().direct_plans);
-  EXPECT_GT(planner->statistics().collision_rejections, 0) << "some lines cross the vessel";
+  EXPECT_LT(planner->statistics().direct_plans, planner->statistics().direct_attempts)
+      << "some lines cross the vessel";
   EXPECT_EQ(planner->statistics().direct_attempts, 400);
+}
+
+// Once a best plan exists, each goal sample is followed by a straight plan to the wall
+// within max(R, 1 mm) of the best start; the anytime search says where that is.
+TEST(DirectConnections, AimNearTheBestStartOnceThereIsOne) {
+  const auto env = wallInFreeSpace();
+  const Eigen::Vector3d target(0.0, 0.0, 45.0);
+  const Eigen::Vector3d best_start(20.0, 20.0, 0.0);
+  constexpr long kIterations = 200;
+  const auto run = [&](bool aim, bool direct) {
+    PlannerOptions options;
+    options.seed = 9;
+    options.goal_bias = 1.0;
+    options.direct_connections = direct;
+    auto planner =
+        makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, 90.0, {}, nullptr}, options);
+    if (aim)
+      planner->aimNearBest(best_start, 2.0);
+    long near = 0;
+    planner->solve(Termination::iterations(kIterations), [&](const FoundPlan& found) {
+      // Within the radius, plus the enclosing size of a 1 mm grid triangle.
+      if (found.tree < 0 && (found.plan.insertionPose().position - best_start).norm() <= 3.5)
+        ++near;
+    });
+    return std::make_pair(near, planner->statistics());
+  };
+  const auto [near_unaimed, unaimed] = run(false, true);
+  EXPECT_EQ(unaimed.direct_attempts, kIterations);
+  EXPECT_LT(near_unaimed, 5);
+  const auto [near_aimed, aimed] = run(true, true);
+  EXPECT_EQ(aimed.direct_attempts, 2 * kIterations);
+  EXPECT_GE(near_aimed, kIterations - 5) << "free space: nearly every aimed line is a plan";
+  const auto [near_off, off] = run(true, false);
+  EXPECT_EQ(off.direct_attempts, 0);
+  EXPECT_EQ(near_off, 0);
+
+  // The anytime search aims there by itself once it has scored a plan.
+  PlannerOptions options;
+  options.seed = 9;
+  options.goal_bias = 1.0;
+  auto planner =
+      makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, 90.0, {}, nullptr}, options);
+  FunnelEvaluator evaluator(env, EvaluationOptions{});
+  const TargetSearchResult result =
+      runAnytimeSearch(*planner, evaluator, Termination::iterations(kIterations));
+  ASSERT_TRUE(result.best_plan);
+  EXPECT_GT(result.statistics.direct_attempts, kIterations + kIterations / 2);
 }
 
 // Potential goal sampling (issue 15): goal samples only from wall whose potential,
