@@ -38,6 +38,7 @@ set(BULLSEYE_CORE_ROBUSTNESS_SOURCES
   robustness/funnel_growth.cpp
   robustness/funnel.cpp
   robustness/landing_certificate.cpp
+  robustness/heading_certificate.cpp
   robustness/valid_insertion_surface.cpp
   robustness/robustness_metric.cpp
   robustness/plan_evaluation.cpp

@@ -162,6 +162,8 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   o->planning.add(*cmd, "--threads", "threads", "default: case, else 0");
   o->planning.add(*cmd, "--goal-sampling", "goal_sampling", "default: case, else uniform");
   o->planning.add(*cmd, "--direct-connections", "direct_connections", "default: case, else on");
+  o->planning.add(*cmd, "--heading-tolerance", "heading_tolerance_deg",
+                  "default: case, else 0 (degrees)");
   o->cache.add(*cmd);
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--force", o->force,

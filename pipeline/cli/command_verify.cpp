@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -10,9 +11,11 @@
 #include "errors.hpp"
 #include "formats/plan_json.hpp"
 #include "formats/plan_options.hpp"
+#include "geometry/angles.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
 #include "robustness/guarantee_check.hpp"
+#include "robustness/heading_certificate.hpp"
 #include "robustness/plan_evaluation.hpp"
 
 namespace bullseye::cli {
@@ -26,6 +29,70 @@ struct VerifyOptions {
   long long seed = 1;
   CacheFlags cache;
 };
+
+// U(alpha) and R(alpha) as the file claims them, recomputed; then witnesses from
+// sampled points of U(alpha) and headings within alpha of the certified one.
+bool verifyHeadingErrors(const std::string& name, const nlohmann::json& claimed,
+                         const PlanEvaluation& again, const Plan& plan,
+                         const pipeline::BuiltEnvironment& env, GuaranteeCheckOptions options) {
+  const auto entries = claimed.find("heading_robustness");
+  if (entries == claimed.end() || !entries->is_array())
+    return true;  // a result from before heading errors were evaluated
+  bool ok = true;
+  LandingCertificate landing(again.funnel);
+  for (const auto& entry : *entries) {
+    const double alpha = entry.at("heading_error_deg").get<double>();
+    const auto triangles = entry.at("valid_triangles").get<std::vector<int>>();
+    const double radius = entry.at("robustness_radius_mm").get<double>();
+    const auto recomputed =
+        std::find_if(again.heading.begin(), again.heading.end(),
+                     [&](const HeadingRobustness& h) { return h.heading_error_deg == alpha; });
+    const bool same = recomputed != again.heading.end() &&
+                      recomputed->surface.valid_triangles == triangles &&
+                      std::abs(recomputed->radius.radius_mm - radius) <= 1e-6;
+    if (!same) {
+      std::cout << name << ": U(" << alpha << " deg) or R(" << alpha
+                << " deg) differs from the file (" << radius << " mm in the file)\n";
+      ok = false;
+      continue;
+    }
+    if (triangles.empty())
+      continue;
+    HeadingCertificate heading(landing, degreesToRadians(alpha));
+    const Funnel& funnel = again.funnel;
+    std::size_t hint = 0;
+    options.heading_error_deg = alpha;
+    options.certified_heading = [&](const Eigen::Vector3d& point) {
+      hint = locateInFunnel(funnel, point, hint).sample;
+      // The disc the point lies in, or the nearest certified one beside it.
+      for (std::size_t step = 0; step < funnel.samples.size(); ++step) {
+        for (const std::size_t k : {hint + step, hint >= step ? hint - step : hint})
+          if (k < funnel.samples.size() && heading.disc(k).landing >= 0)
+            return heading.certifiedHeading(k, point);
+      }
+      return funnel.samples[hint].tangent;
+    };
+    ValidInsertionSurface valid;
+    valid.valid_triangles = triangles;
+    const GuaranteeReport report =
+        checkGuarantee(plan, valid, *env.environment.surface, *env.environment.clearance,
+                       env.environment.needle, options);
+    int headings = 0;
+    int witnessed = 0;
+    for (const WitnessSample& s : report.samples) {
+      headings += s.headings_checked;
+      witnessed += s.headings_witnessed;
+    }
+    std::cout << std::defaultfloat << name << ": R(" << alpha << " deg) " << std::fixed
+              << std::setprecision(3) << radius << " mm (recomputed: same U and R); "
+              << report.witnessed << " of " << report.sampled
+              << " sampled points of U(alpha) have a witness from every heading "
+              << "tried (" << witnessed << " of " << headings << " headings within alpha)\n";
+    if (report.witnessed != report.sampled)
+      ok = false;
+  }
+  return ok;
+}
 
 int runVerify(const VerifyOptions& o) {
   const nlohmann::json result = pipeline::readJsonFile(o.result);
@@ -52,8 +119,9 @@ int runVerify(const VerifyOptions& o) {
         std::to_string(env.environment.surface->triangleCount()) + " (the case changed)");
   }
   // The evaluation the file was scored with, read through the options' declarations.
-  const EvaluationOptions evaluation =
+  EvaluationOptions evaluation =
       pipeline::planOptionsFromJson(result.at("options"), o.result).evaluation;
+  evaluation.heading_errors_deg.push_back(evaluation.scored_heading_error_deg);
 
   int failures = 0;
   for (const auto& target : result.at("targets")) {
@@ -109,6 +177,8 @@ int runVerify(const VerifyOptions& o) {
       }
     }
     if (report.witnessed != report.sampled || !consistent)
+      ++failures;
+    if (!verifyHeadingErrors(name, claimed, again, plan.plan, env, options))
       ++failures;
   }
   if (failures > 0) {

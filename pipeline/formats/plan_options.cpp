@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 #include "errors.hpp"
 
@@ -141,6 +142,30 @@ std::vector<PlanOption> declare() {
       "largest angle between the needle and the airway wall's normal at the start, degrees",
       [](PlanJobOptions& o, double v) { o.evaluation.surface.max_insertion_angle_deg = v; },
       [](const PlanJobOptions& o) { return json(o.evaluation.surface.max_insertion_angle_deg); }));
+  all.push_back(numeric(
+      Kind::Number, "heading_tolerance_deg", 0.0, 20.0, false,
+      "heading error the search plans for: it keeps the plan with the largest R(alpha), the "
+      "radius of the start region from which every heading within alpha of the certified "
+      "one is safe, degrees; 0 for position error alone (the paper's); funnel evaluator only",
+      [](PlanJobOptions& o, double v) { o.evaluation.scored_heading_error_deg = v; },
+      [](const PlanJobOptions& o) { return json(o.evaluation.scored_heading_error_deg); }));
+  for (const auto& [key, index, which] :
+       {std::tuple{"heading_ring_inner_deg", std::size_t{0}, "inner"},
+        std::tuple{"heading_ring_outer_deg", std::size_t{1}, "outer"}}) {
+    all.push_back(numeric(
+        Kind::Number, key, 0.0, 20.0, false,
+        std::string("heading error of the ") + which +
+            " ring: U(alpha) and R(alpha) for it are reported with the plan kept, degrees; "
+            "0 for none",
+        [index = index](PlanJobOptions& o, double v) {
+          o.evaluation.heading_errors_deg.resize(2, 0.0);
+          o.evaluation.heading_errors_deg[index] = v;
+        },
+        [index = index](const PlanJobOptions& o) {
+          const auto& rings = o.evaluation.heading_errors_deg;
+          return json(index < rings.size() ? rings[index] : 0.0);
+        }));
+  }
   all.push_back(numeric(
       Kind::Number, "extension_mm", 0.0, 100.0, false,
       "straight extension of the funnel before the start pose (paper IV-C), mm",

@@ -27,7 +27,13 @@ struct PlanJobOptions {
   std::uint64_t seed = 1;
   int threads = 0;  // targets planned at once; 0 = hardware concurrency
   PlannerOptions planner_options;
-  EvaluationOptions evaluation;
+  // R(alpha) is reported for heading errors of 2 and 5 degrees (the rings of the
+  // bullseye view, planner.heading_ring_inner_deg and heading_ring_outer_deg).
+  EvaluationOptions evaluation = [] {
+    EvaluationOptions e;
+    e.heading_errors_deg = {2.0, 5.0};
+    return e;
+  }();
   SamplingEvaluationOptions sampling;
 };
 

@@ -49,6 +49,14 @@ json evaluationToJson(const PlanEvaluation& e) {
   json open_edges = json::array();
   for (const auto& edge : e.surface.open_edges)
     open_edges.push_back({edge[0], edge[1]});
+  json heading = json::array();
+  for (const HeadingRobustness& h : e.heading) {
+    heading.push_back({{"heading_error_deg", h.heading_error_deg},
+                       {"robustness_radius_mm", h.radius.radius_mm},
+                       {"radius_limited_by", toString(h.radius.limited_by)},
+                       {"valid_area_mm2", h.surface.valid_area_mm2},
+                       {"valid_triangles", h.surface.valid_triangles}});
+  }
   return {
       {"robustness_radius_mm", e.radius.radius_mm},
       {"radius_limited_by", toString(e.radius.limited_by)},
@@ -64,6 +72,7 @@ json evaluationToJson(const PlanEvaluation& e) {
       {"valid_boundary_distance_mm", e.surface.boundary_distance_mm},
       {"rejected_triangles", e.surface.rejected_triangles},
       {"open_edges", open_edges},
+      {"heading_robustness", heading},
       {"funnel",
        {{"extension_length_mm", e.funnel.extension_length},
         {"plan_collides", e.funnel.plan_collides},
@@ -71,7 +80,10 @@ json evaluationToJson(const PlanEvaluation& e) {
         {"split_sections", e.funnel.split_plan.sections().size()},
         {"discs", discs}}},
       {"timings_ms",
-       {{"funnel", e.funnel_ms}, {"surface_search", e.search_ms}, {"metric", e.metric_ms}}},
+       {{"funnel", e.funnel_ms},
+        {"surface_search", e.search_ms},
+        {"metric", e.metric_ms},
+        {"heading", e.heading_ms}}},
   };
 }
 

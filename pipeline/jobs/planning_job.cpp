@@ -51,6 +51,11 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
                                        const TargetProgress& progress) {
   // The planners share one immutable environment; it outlives every worker.
   const std::shared_ptr<const Environment> env(&built.environment, [](const Environment*) {});
+  if (options.evaluator == EvaluatorKind::Sampling &&
+      options.evaluation.scored_heading_error_deg > 0.0)
+    throw InputError("planner.heading_tolerance_deg: needs the funnel evaluator (got " +
+                     planOptionsJson(options)["heading_tolerance_deg"].dump() +
+                     " with evaluator sampling)");
   std::vector<TargetOutcome> outcomes(built.targets.size());
   const auto potential =
       wallPotentialFor(options.planner_options, built.environment, options.threads);
@@ -73,7 +78,11 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
         progress(i, seconds, plans, best);
       };
     }
-    outcomes[i] = {target, runAnytimeSearch(*planner, *evaluator, termination, report)};
+    TargetSearchResult search = runAnytimeSearch(*planner, *evaluator, termination, report);
+    if (search.best_evaluation)
+      addHeadingRobustness(*search.best_evaluation, built.environment,
+                           options.evaluation.heading_errors_deg, options.evaluation);
+    outcomes[i] = {target, std::move(search)};
   });
   return outcomes;
 }

@@ -24,4 +24,14 @@ Eigen::Vector3d anyPerpendicular(const Eigen::Vector3d& v) {
   return v.cross(helper).normalized();
 }
 
+Eigen::Matrix3d frameWithHeading(const Eigen::Vector3d& heading) {
+  const Eigen::Vector3d z = heading.normalized();
+  const Eigen::Vector3d x = anyPerpendicular(z);
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = z.cross(x);
+  r.col(2) = z;
+  return r;
+}
+
 }  // namespace bullseye

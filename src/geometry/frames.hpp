@@ -19,4 +19,9 @@ Eigen::Matrix3d rasLpsFlip();
 // perpendicular" (tube rings, camera up vectors, phantom branches) is this one.
 Eigen::Vector3d anyPerpendicular(const Eigen::Vector3d& v);
 
+// A rotation whose third column (a needle's heading) is `heading` normalised, its
+// first anyPerpendicular(heading): for tips whose roll does not matter, because every
+// arc from them chooses its own twist.
+Eigen::Matrix3d frameWithHeading(const Eigen::Vector3d& heading);
+
 }  // namespace bullseye

@@ -4,10 +4,19 @@
 
 namespace bullseye {
 
+FunnelEvaluator::FunnelEvaluator(std::shared_ptr<const Environment> environment,
+                                 EvaluationOptions options)
+    : environment_(std::move(environment)), options_(std::move(options)) {
+  options_.heading_errors_deg.clear();
+  if (options_.scored_heading_error_deg > 0.0)
+    options_.heading_errors_deg.push_back(options_.scored_heading_error_deg);
+}
+
 RobustnessEvaluator::Score FunnelEvaluator::score(const Plan& plan, double /*elapsed_s*/) {
   Score s;
   s.funnel = evaluatePlan(plan, *environment_, options_);
-  s.radius_mm = s.funnel->funnel.plan_collides ? 0.0 : s.funnel->radius.radius_mm;
+  s.radius_mm =
+      s.funnel->funnel.plan_collides ? 0.0 : s.funnel->radiusFor(options_.scored_heading_error_deg);
   return s;
 }
 

@@ -27,8 +27,9 @@ class RobustnessEvaluator {
 
 class FunnelEvaluator : public RobustnessEvaluator {
  public:
-  FunnelEvaluator(std::shared_ptr<const Environment> environment, EvaluationOptions options)
-      : environment_(std::move(environment)), options_(options) {}
+  // Each plan is scored by R(alpha*), alpha* = options.scored_heading_error_deg; the
+  // other heading errors of `options` are left to addHeadingRobustness on the plan kept.
+  FunnelEvaluator(std::shared_ptr<const Environment> environment, EvaluationOptions options);
   Score score(const Plan& plan, double elapsed_s) override;
   std::string name() const override { return "funnel"; }
 

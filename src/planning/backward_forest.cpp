@@ -19,18 +19,6 @@ namespace {
 // every query into a scan of all nodes.
 constexpr std::size_t kMaxNearestEvaluations = 96;
 
-// A rotation whose third column (the heading) is `heading`; the roll about it is
-// irrelevant because every arc chooses its own gamma.
-Eigen::Matrix3d frameWithHeading(const Eigen::Vector3d& heading) {
-  const Eigen::Vector3d z = heading.normalized();
-  const Eigen::Vector3d x = anyPerpendicular(z);
-  Eigen::Matrix3d r;
-  r.col(0) = x;
-  r.col(1) = z.cross(x);
-  r.col(2) = z;
-  return r;
-}
-
 }  // namespace
 
 BackwardForest::BackwardForest(const PlanningProblem& problem, const PlannerOptions& options)

@@ -8,6 +8,8 @@
 
 #include "env/surface_point_sampler.hpp"
 #include "geometry/angles.hpp"
+#include "geometry/frames.hpp"
+#include "geometry/random.hpp"
 #include "geometry/steering.hpp"
 
 namespace bullseye {
@@ -54,13 +56,13 @@ struct Pursuit {
   double step;
   double required;
 
-  std::optional<std::pair<Plan, double>> run(const Pose& start, double lookahead,
-                                             double segment) const {
+  // `used`: needle length spent before `start`.
+  std::optional<std::pair<Plan, double>> run(const Pose& start, double lookahead, double segment,
+                                             double used = 0.0) const {
     const Eigen::Vector3d target = nominal.target();
     const double length = nominal.totalLength();
     Pose tip = start;
     Plan path;
-    double used = 0.0;
     double worst = std::numeric_limits<double>::infinity();
     for (int iteration = 0; iteration < 600; ++iteration) {
       const SteeringArc finish = steerToPoint(tip, target);
@@ -146,7 +148,68 @@ class WitnessSearch {
       joinPlanTangentially(sample, normal);
   }
 
+  // With a heading error: a witness from each perturbed heading as well.
+  void findHeadingWitnesses(WitnessSample& sample, const GuaranteeCheckOptions& options,
+                            Random& random) const {
+    const Eigen::Vector3d normal = surface_.normal(sample.triangle);
+    const Eigen::Vector3d nominal = options.certified_heading(sample.point);
+    const Eigen::Matrix3d frame = frameWithHeading(nominal);
+    const double alpha = degreesToRadians(options.heading_error_deg);
+    bool all = true;
+    for (int i = 0; i < options.headings; ++i) {
+      const double error = alpha * (i % 2 == 0 ? 1.0 : std::sqrt(random.uniform()));
+      const double around = random.uniform(0.0, 2.0 * kPi);
+      const Eigen::Vector3d heading =
+          std::cos(error) * frame.col(2) +
+          std::sin(error) * (std::cos(around) * frame.col(0) + std::sin(around) * frame.col(1));
+      ++sample.headings_checked;
+      std::optional<std::pair<Plan, double>> found;
+      if (heading.dot(normal) >= min_cosine_)
+        found = fromHeading(Pose(frameWithHeading(heading), sample.point));
+      else
+        ++sample.rejected.insertion_angle;
+      if (!found) {
+        all = false;
+        continue;
+      }
+      ++sample.headings_witnessed;
+      sample.min_clearance_mm = std::min(sample.min_clearance_mm, found->second);
+    }
+    sample.found = sample.found && all;
+  }
+
  private:
+  // From a given start pose: steered toward the plan, or one arc to a plan point
+  // first and steered on from there.
+  std::optional<std::pair<Plan, double>> fromHeading(const Pose& start) const {
+    const Pursuit pursuit{nominal_, nominal_samples_, oracle_, needle_, step_, required_};
+    for (const double lookahead : {1e9, 40.0, 20.0, 10.0})
+      if (auto found = pursuit.run(start, lookahead, 2.0))
+        return found;
+    for (const double u : joins_) {
+      if (u < 0.0)
+        continue;
+      const SteeringArc to_plan = steerToPoint(start, nominal_.poseAt(u).position);
+      if (!to_plan.feasible(needle_.min_radius_mm) || to_plan.length > needle_.max_length_mm)
+        continue;
+      const Arc first = to_plan.fromPose(start);
+      const double clearance = minClearanceAlong(first, oracle_, step_, required_);
+      if (clearance < required_)
+        continue;
+      for (const double lookahead : {1e9, 20.0}) {
+        auto rest = pursuit.run(first.end(), lookahead, 2.0, first.length);
+        if (!rest)
+          continue;
+        Plan path;
+        path.append(first);
+        for (const Arc& arc : rest->first.sections())
+          path.append(arc);
+        return std::make_pair(path, std::min(clearance, rest->second));
+      }
+    }
+    return std::nullopt;
+  }
+
   // The needle entered parallel to the plan at the nearest plan point (the
   // orientation the funnel's surface test assumes), steered toward the plan.
   void steerFromPlanParallel(WitnessSample& sample, const Eigen::Vector3d& normal) const {
@@ -347,8 +410,13 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
     return GuaranteeReport{};
   const WitnessSearch search(nominal, surface, oracle, needle, options);
   std::vector<WitnessSample> samples = drawStartPoints(valid, surface, options);
-  for (WitnessSample& sample : samples)
+  const bool headings = options.heading_error_deg > 0.0 && options.certified_heading;
+  Random random(Random::derive(options.seed, 1));
+  for (WitnessSample& sample : samples) {
     search.findWitness(sample);
+    if (headings)
+      search.findHeadingWitnesses(sample, options, random);
+  }
   return summarise(std::move(samples));
 }
 

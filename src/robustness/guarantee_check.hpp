@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "env/clearance_field.hpp"
@@ -20,6 +21,13 @@ struct GuaranteeCheckOptions {
   double extension_mm = 10.0;
   double max_insertion_angle_deg = 90.0;
   double safety_margin_mm = 0.0;
+  // Heading errors (U(alpha)): with heading_error_deg > 0, each sampled point also
+  // needs a witness from each of `headings` headings within that angle of
+  // certified_heading(point) (half of them on the cone's boundary), and counts as
+  // witnessed only when every one has.
+  double heading_error_deg = 0.0;
+  int headings = 8;
+  std::function<Eigen::Vector3d(const Eigen::Vector3d& point)> certified_heading;
 };
 
 struct WitnessSample {
@@ -37,6 +45,8 @@ struct WitnessSample {
     int collision = 0;
     int pursuit_failed = 0;  // steering from the plan-parallel heading did not reach the target
   } rejected;
+  int headings_checked = 0;  // with a heading error: perturbed headings tried
+  int headings_witnessed = 0;
 };
 
 struct GuaranteeReport {
@@ -62,7 +72,9 @@ std::vector<int> rimTriangles(const ValidInsertionSurface& valid, const Insertio
 // entered parallel to the plan at the nearest plan point and steered toward points
 // ahead on the plan, finishing with one exact arc into the target; then single arcs
 // that join the plan tangentially and follow it to the target. `oracle` should be independent of
-// the field the funnel used (e.g. a brute-force or k-d tree field).
+// the field the funnel used (e.g. a brute-force or k-d tree field). With a heading
+// error, from each perturbed heading: the needle steered from it as above, then
+// single arcs from it to plan points every join step, steered on from there.
 GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface& valid,
                                const InsertionSurface& surface, const ClearanceField& oracle,
                                const NeedleParameters& needle,

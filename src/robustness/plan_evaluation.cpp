@@ -1,7 +1,10 @@
 #include "robustness/plan_evaluation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
+
+#include "geometry/angles.hpp"
 
 namespace bullseye {
 
@@ -31,7 +34,55 @@ PlanEvaluation evaluatePlan(const Plan& plan, const Environment& environment,
   evaluation.radius = computeRobustnessRadius(evaluation.surface, *environment.surface, certificate,
                                               options.surface, options.radius);
   evaluation.metric_ms = millisecondsSince(start);
+  addHeadingRobustness(evaluation, environment, options.heading_errors_deg, options);
   return evaluation;
+}
+
+void addHeadingRobustness(PlanEvaluation& evaluation, const Environment& environment,
+                          const std::vector<double>& heading_errors_deg,
+                          const EvaluationOptions& options) {
+  if (!environment.surface)
+    throw std::invalid_argument("environment has no insertion surface");
+  std::vector<double> wanted;
+  for (const double alpha : heading_errors_deg) {
+    const bool known =
+        std::any_of(evaluation.heading.begin(), evaluation.heading.end(),
+                    [&](const HeadingRobustness& h) { return h.heading_error_deg == alpha; });
+    if (alpha > 0.0 && !known && std::find(wanted.begin(), wanted.end(), alpha) == wanted.end())
+      wanted.push_back(alpha);
+  }
+  if (wanted.empty())
+    return;
+  const auto start = std::chrono::steady_clock::now();
+  LandingCertificate certificate(evaluation.funnel);
+  for (const double alpha : wanted) {
+    HeadingRobustness h;
+    h.heading_error_deg = alpha;
+    if (!evaluation.surface.valid_triangles.empty()) {
+      HeadingCertificate heading(certificate, degreesToRadians(alpha));
+      h.surface = findValidInsertionSurface(evaluation.funnel, *environment.surface,
+                                            options.surface, &certificate, &heading);
+      h.radius = computeRobustnessRadius(h.surface, *environment.surface, certificate,
+                                         options.surface, options.radius, &heading);
+    } else {
+      h.radius.limited_by = RadiusLimit::EmptySurface;
+    }
+    evaluation.heading.push_back(std::move(h));
+  }
+  std::sort(evaluation.heading.begin(), evaluation.heading.end(),
+            [](const HeadingRobustness& a, const HeadingRobustness& b) {
+              return a.heading_error_deg < b.heading_error_deg;
+            });
+  evaluation.heading_ms += millisecondsSince(start);
+}
+
+double PlanEvaluation::radiusFor(double heading_error_deg) const {
+  if (heading_error_deg <= 0.0)
+    return radius.radius_mm;
+  for (const HeadingRobustness& h : heading)
+    if (h.heading_error_deg == heading_error_deg)
+      return h.radius.radius_mm;
+  throw std::out_of_range("R(alpha) was not evaluated for this heading error");
 }
 
 }  // namespace bullseye

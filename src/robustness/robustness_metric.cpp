@@ -51,13 +51,14 @@ struct FrontierRefiner {
   Eigen::Vector3d normal;
   double triangle_area = 0.0;
   std::size_t hint = 0;
+  HeadingCertificate* heading = nullptr;
 
   void refine(const Piece& piece, int depth, double& best) {
     if (piece.bound >= best)
       return;
     const double area = triangle_area * std::pow(0.25, depth);
     const PatchTest test = classifyPatch(certificate, piece.centroid, piece.enclosing, normal, area,
-                                         hint, surface_options);
+                                         hint, surface_options, heading);
     hint = test.where.sample;
     if (test.valid())
       return;
@@ -85,7 +86,8 @@ RobustnessRadius computeRobustnessRadius(const ValidInsertionSurface& valid,
                                          const InsertionSurface& surface,
                                          LandingCertificate& certificate,
                                          const ValidSurfaceOptions& surface_options,
-                                         const RadiusOptions& options) {
+                                         const RadiusOptions& options,
+                                         HeadingCertificate* heading) {
   RobustnessRadius result;
   if (valid.valid_triangles.empty()) {
     result.limited_by = RadiusLimit::EmptySurface;
@@ -129,7 +131,8 @@ RobustnessRadius computeRobustnessRadius(const ValidInsertionSurface& valid,
                             n1,
                             surface.normal(triangle),
                             mesh.area(static_cast<std::size_t>(triangle)),
-                            start_disc};
+                            start_disc,
+                            heading};
     double best = radius;
     refiner.refine(piece, 0, best);
     if (best < radius) {

@@ -32,12 +32,14 @@ struct RadiusOptions {
 // that fails counts with ||g' - p_1|| - r_piece (projection is 1-Lipschitz, so every
 // bound is conservative). Edges count at their nearest projected point. When U has
 // no invalid neighbour at all, R is the extent of U in that plane. An empty U gives
-// R = 0.
+// R = 0. With `heading`, `valid` is U(alpha) and the pieces are tested for it too:
+// R(alpha).
 RobustnessRadius computeRobustnessRadius(const ValidInsertionSurface& valid,
                                          const InsertionSurface& surface,
                                          LandingCertificate& certificate,
                                          const ValidSurfaceOptions& surface_options = {},
-                                         const RadiusOptions& options = {});
+                                         const RadiusOptions& options = {},
+                                         HeadingCertificate* heading = nullptr);
 
 // The projection of eq. 2: g' = g - ((g - p_1) . n_1) n_1, n_1 a unit vector.
 Eigen::Vector3d projectOntoInsertionPlane(const Eigen::Vector3d& g, const Eigen::Vector3d& p1,

@@ -5,6 +5,7 @@
 #include <deque>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 
 #include "geometry/angles.hpp"
 
@@ -67,7 +68,8 @@ FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point
 
 PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& centroid,
                         double enclosing_radius, const Eigen::Vector3d& normal, double area,
-                        std::size_t hint, const ValidSurfaceOptions& options) {
+                        std::size_t hint, const ValidSurfaceOptions& options,
+                        HeadingCertificate* heading) {
   const Funnel& funnel = certificate.funnel();
   PatchTest test;
   test.where = locateInFunnel(funnel, centroid, hint);
@@ -94,14 +96,16 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
   test.inside = true;
   bool faces = area > 0.0;
   for (std::size_t k = first; k <= last; ++k) {
-    if (offset > certificate.disc(k).offset_mm) {
+    if (offset > certificate.disc(k).offset_mm ||
+        (heading != nullptr && offset > heading->disc(k).offset_mm)) {
       test.inside = false;
       return test;
     }
     if (faces) {
       const double to_tangent =
           std::acos(std::clamp(normal.dot(funnel.samples[k].tangent), -1.0, 1.0));
-      faces = to_tangent + certificate.tiltBound(k, offset) <= max_angle;
+      faces = to_tangent + certificate.tiltBound(k, offset) <= max_angle &&
+              (heading == nullptr || to_tangent + heading->headingSpread(k, offset) <= max_angle);
     }
   }
   test.faces = faces;
@@ -111,13 +115,17 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
 ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
                                                 const InsertionSurface& surface,
                                                 const ValidSurfaceOptions& options,
-                                                LandingCertificate* certificate) {
+                                                LandingCertificate* certificate,
+                                                HeadingCertificate* heading) {
   ValidInsertionSurface result;
   if (funnel.samples.empty())
     return result;
   std::optional<LandingCertificate> own;
-  if (certificate == nullptr)
+  if (certificate == nullptr) {
+    if (heading != nullptr)
+      throw std::invalid_argument("a heading certificate needs its landing certificate");
     certificate = &own.emplace(funnel);
+  }
   const TriangleMesh& mesh = surface.mesh();
   const FunnelSample& insertion = funnel.atInsertion();
   result.insertion_point = insertion.centre;
@@ -142,8 +150,9 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
     queue.pop_front();
     const auto t = static_cast<std::size_t>(triangle);
     const Eigen::Vector3d g = mesh.centroid(t);
-    const PatchTest test = classifyPatch(*certificate, g, mesh.enclosingRadius(t),
-                                         surface.normal(triangle), mesh.area(t), hint, options);
+    const PatchTest test =
+        classifyPatch(*certificate, g, mesh.enclosingRadius(t), surface.normal(triangle),
+                      mesh.area(t), hint, options, heading);
     const FunnelLocation& where = test.where;
     if (!test.valid()) {
       result.rejected_triangles.push_back(triangle);

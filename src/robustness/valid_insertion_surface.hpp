@@ -4,6 +4,7 @@
 
 #include "env/insertion_surface.hpp"
 #include "robustness/funnel.hpp"
+#include "robustness/heading_certificate.hpp"
 #include "robustness/landing_certificate.hpp"
 
 namespace bullseye {
@@ -34,11 +35,13 @@ struct ValidInsertionSurface {
 };
 
 // `certificate` (of the same funnel) may be shared with computeRobustnessRadius;
-// without one a fresh one is made.
+// without one a fresh one is made. With `heading` (built on `certificate`) the
+// surface is U(alpha): every point also robust to heading errors up to its tolerance.
 ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
                                                 const InsertionSurface& surface,
                                                 const ValidSurfaceOptions& options = {},
-                                                LandingCertificate* certificate = nullptr);
+                                                LandingCertificate* certificate = nullptr,
+                                                HeadingCertificate* heading = nullptr);
 
 // Where a point lies relative to the funnel: the closest disc and the offset from its
 // centre. inside_length is false when the point lies beyond either end of the funnel.
@@ -62,6 +65,9 @@ FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point
 //    tilt of that heading from the disc's tangent t (tiltBound), plus the largest
 //    angle between the normal and those tangents, is within the insertion angle. A
 //    patch of zero area has no normal and never faces the needle.
+// With `heading`, both also hold for its certificate: the heading-robust offset of
+// each disc, and every heading within the tolerance of the certified one
+// (headingSpread) within the insertion angle.
 struct PatchTest {
   FunnelLocation where;
   bool inside = false;
@@ -70,6 +76,7 @@ struct PatchTest {
 };
 PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& centroid,
                         double enclosing_radius, const Eigen::Vector3d& normal, double area,
-                        std::size_t hint, const ValidSurfaceOptions& options);
+                        std::size_t hint, const ValidSurfaceOptions& options,
+                        HeadingCertificate* heading = nullptr);
 
 }  // namespace bullseye

@@ -16,26 +16,14 @@
 #include "robustness/landing_certificate.hpp"
 #include "robustness/valid_insertion_surface.hpp"
 #include "support/analytic_clearance.hpp"
+#include "support/frames.hpp"
 
 namespace bullseye {
 namespace {
 
+using testing::across;
+using testing::poseWithHeading;
 using testing::SphereClearance;
-
-// Two unit vectors completing t to an orthonormal frame.
-std::pair<Eigen::Vector3d, Eigen::Vector3d> across(const Eigen::Vector3d& t) {
-  const Eigen::Vector3d helper =
-      std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d e1 = t.cross(helper).normalized();
-  return {e1, t.cross(e1)};
-}
-
-Pose poseWithHeading(const Eigen::Vector3d& position, const Eigen::Vector3d& heading) {
-  const auto [e1, e2] = across(heading);
-  Eigen::Matrix3d rotation;
-  rotation << e1, e2, heading;
-  return Pose(rotation, position);
-}
 
 Environment freeSpace(std::vector<SphereClearance::Sphere> spheres = {}) {
   Environment env;
