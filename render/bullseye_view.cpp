@@ -11,8 +11,8 @@
 #include <vtkRenderer.h>
 
 #include "detail/vtk_offscreen_window.hpp"
-#include "geometry/angles.hpp"
 #include "detail/vtk_scene_tools.hpp"
+#include "geometry/angles.hpp"
 #include "views.hpp"
 
 namespace bullseye::render {
@@ -132,10 +132,10 @@ vtkSmartPointer<vtkRenderer> makeOverlayRenderer(vtkRenderer& scene) {
   return overlay;
 }
 
-// The circle of radius R around p_1 in the tangent plane.
+// A circle of `radius` around p_1 in the tangent plane.
 vtkSmartPointer<vtkActor> robustnessCircleActor(const TargetScene& target,
-                                                const BullseyeFrame& frame, double line_radius,
-                                                const Rgb& colour) {
+                                                const BullseyeFrame& frame, double radius,
+                                                double line_radius, const Rgb& colour) {
   Eigen::Vector3d n = target.insertion_normal;
   if (n.norm() < 1e-9)
     n = frame.direction;
@@ -146,9 +146,9 @@ vtkSmartPointer<vtkActor> robustnessCircleActor(const TargetScene& target,
   constexpr int kSegments = 180;
   for (int k = 0; k < kSegments; ++k) {
     const double a = 2.0 * kPi * k / kSegments;
-    circle.push_back(frame.centre + frame.radius * (std::cos(a) * e1 + std::sin(a) * e2));
+    circle.push_back(frame.centre + radius * (std::cos(a) * e1 + std::sin(a) * e2));
   }
-  return tubeActor(circle, line_radius * 1.2, colour, true, true);
+  return tubeActor(circle, line_radius, colour, true, true);
 }
 
 // The cross at the view centre: white at p_1, orange where there is no plan.
@@ -195,11 +195,19 @@ void addCaptions(vtkRenderer& overlay, const TargetScene& target,
                          : "Airway wall nearest the target, seen from the lumen toward the target",
                 0.03, 0.97 - 1.5 * big / static_cast<double>(height), small, kLightGrey));
   if (has_plan) {
-    overlay.AddActor2D(
-        textActor("circle: radius R around p1 (+) in the tangent plane\n"
-                  "colour: distance to the funnel boundary, darker = more robust;"
-                  " grey: outside U",
-                  0.03, 0.015, small, kLightGrey, Anchor::BottomLeft));
+    std::string legend = "circle: radius R around p1 (+) in the tangent plane\n";
+    if (!target.heading_rings.empty()) {
+      legend += "thin rings, for heading errors:";
+      for (const TargetScene::HeadingRing& ring : target.heading_rings) {
+        const double degrees = ring.heading_error_deg;
+        legend += std::string(&ring == &target.heading_rings.front() ? " " : ", ") + "R(" +
+                  formatMm(degrees, degrees == std::round(degrees) ? 0 : 1) +
+                  " deg) = " + formatMm(ring.radius_mm) + " mm";
+      }
+      legend += "\n";
+    }
+    legend += "colour: distance to the funnel boundary, darker = more robust; grey: outside U";
+    overlay.AddActor2D(textActor(legend, 0.03, 0.015, small, kLightGrey, Anchor::BottomLeft));
     auto lut = bullseyeLookupTable(options.colours, max_distance);
     overlay.AddActor2D(bullseyeScalarBar(lut, height, kWhite));
     overlay.AddActor2D(
@@ -253,7 +261,14 @@ RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& ana
   const auto overlay = makeOverlayRenderer(*scene);
   const double line_radius = frame.half_extent * 0.006;
   if (has_plan && frame.radius > 0.0)
-    overlay->AddActor(robustnessCircleActor(target, frame, line_radius, options.circle_colour));
+    overlay->AddActor(robustnessCircleActor(target, frame, frame.radius, 1.2 * line_radius,
+                                            options.circle_colour));
+  if (has_plan) {
+    for (const TargetScene::HeadingRing& ring : target.heading_rings)
+      if (ring.radius_mm > 0.0)
+        overlay->AddActor(robustnessCircleActor(target, frame, ring.radius_mm, 0.7 * line_radius,
+                                                options.ring_colour));
+  }
   addCentreCross(*overlay, frame, has_plan, line_radius);
 
   placeCamera(*scene->GetActiveCamera(), frame);

@@ -58,7 +58,13 @@ struct TargetScene {
   std::string status;  // as in results.json, for the caption
   std::optional<Plan> plan;
 
-  double robustness_radius_mm = 0.0;                               // R
+  double robustness_radius_mm = 0.0;  // R
+  // R(alpha) for heading errors alpha (degrees), drawn as rings inside R's circle.
+  struct HeadingRing {
+    double heading_error_deg = 0.0;
+    double radius_mm = 0.0;
+  };
+  std::vector<HeadingRing> heading_rings;
   Eigen::Vector3d insertion_point = Eigen::Vector3d::Zero();       // p_1
   Eigen::Vector3d insertion_normal = Eigen::Vector3d::UnitZ();     // n_1
   Eigen::Vector3d insertion_direction = Eigen::Vector3d::UnitZ();  // needle heading at q_1

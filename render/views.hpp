@@ -32,6 +32,7 @@ struct BullseyeViewOptions {
   double min_half_extent_mm = 10.0;
   std::array<double, 3> wall_colour = {0.72, 0.72, 0.72};
   std::array<double, 3> circle_colour = {0.85, 0.1, 0.45};
+  std::array<double, 3> ring_colour = {0.95, 0.75, 0.2};  // R(alpha), heading errors
   std::array<double, 3> background = {0.06, 0.06, 0.08};
 };
 RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& anatomy,

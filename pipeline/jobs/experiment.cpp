@@ -300,6 +300,15 @@ std::string recordProblem(const fs::path& file, const ExpectedRecord& expected) 
     return damaged("ceiling_mm", "not a number");
   if (r.contains("best_plan_straight") && !r["best_plan_straight"].is_boolean())
     return damaged("best_plan_straight", "not true or false");
+  if (r.contains("heading_radius_mm")) {
+    const json& heading = r["heading_radius_mm"];
+    bool pairs = heading.is_array();
+    for (const json& pair : pairs ? heading : json::array())
+      pairs = pairs && pair.is_array() && pair.size() == 2 && pair[0].is_number() &&
+              pair[1].is_number();
+    if (!pairs)
+      return damaged("heading_radius_mm", "not a list of [degrees, mm] pairs");
+  }
   if (!r.contains("history") || !r["history"].is_array())
     return damaged("history", "missing or not an array");
   for (const json& point : r["history"]) {
@@ -433,6 +442,12 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
   json history = json::array();
   for (const HistoryPoint& h : result.history)
     history.push_back({h.seconds, h.best_radius_mm, h.iteration});
+  // R(alpha) of the plan kept, for the rings' heading errors (funnel evaluator).
+  json heading = json::array();
+  if (result.best_evaluation) {
+    for (const HeadingRobustness& h : result.best_evaluation->heading)
+      heading.push_back({h.heading_error_deg, h.radius.radius_mm});
+  }
   return {{"variant", variant.name},
           {"goal_sampling", toString(variant_options.planner_options.goal_sampling)},
           {"direct_connections", variant_options.planner_options.direct_connections},
@@ -468,6 +483,7 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
           {"best_start_potential_mm",
            result.best_plan ? json(pointPotential(env, result.best_plan->insertionPose().position))
                             : json(nullptr)},
+          {"heading_radius_mm", heading},
           {"history", history}};
 }
 
@@ -504,7 +520,10 @@ void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& bui
     const PlanJobOptions& o = variant_options[j.variant];
     const Target& target = built.targets[j.target];
     const std::uint64_t seed = runSeed(options.seed, j);
-    const TargetSearchResult result = searchOnce(env, target, o, potential, seed, options);
+    TargetSearchResult result = searchOnce(env, target, o, potential, seed, options);
+    if (result.best_evaluation)
+      addHeadingRobustness(*result.best_evaluation, *env, o.evaluation.heading_errors_deg,
+                           o.evaluation);
     const json record = runRecord(j, variant, target, o, seed, options, setup_key, result, *env,
                                   ceilings[j.target]);
     writeFileAtomically(files.of(j), record.dump() + "\n");
@@ -553,6 +572,19 @@ struct VariantStats {
   int reaching_tolerance = 0;        // runs whose best R at the budget reaches the tolerance
   std::vector<double> over_ceiling;  // best R / the target's ceiling, per run with a ceiling
   int straight_best = 0;             // runs whose best plan is one straight section
+  // Per heading error (degrees), the sum of R(alpha) over the runs; a run without a
+  // plan adds 0, so the mean is over every run, as the best R's.
+  std::map<double, double> heading_sums;
+
+  // "2.0=1.2345 5.0=0.5678" (heading error = mean R(alpha), mm), empty without any.
+  std::string headingMeans(int digits, const std::string& unit,
+                           const std::string& separator) const {
+    std::string text;
+    for (const auto& [degrees, sum] : heading_sums)
+      text += (text.empty() ? "" : separator) + fixed(degrees, 1) + unit +
+              fixed(sum / std::max(1, total), digits);
+    return text;
+  }
 
   double successRate() const { return total > 0 ? static_cast<double>(successes) / total : 0.0; }
   double toleranceShare() const {
@@ -582,6 +614,8 @@ void addRunStats(VariantStats& stats, const json& record) {
     stats.start_lumens.push_back(lumen.get<double>());
   if (record.value("best_plan_straight", false))
     ++stats.straight_best;
+  for (const json& pair : record.value("heading_radius_mm", json::array()))
+    stats.heading_sums[pair[0].get<double>()] += pair[1].get<double>();
 }
 
 // Reads every record of variant `v` (new and resumed), adding its curves to runs.csv.
@@ -608,7 +642,8 @@ VariantStats summarizeVariant(std::size_t v, std::size_t target_count,
 constexpr const char* kSummaryCsvHeader =
     "variant,targets,runs,mean_best_r_mm,sd_best_r_mm,mean_run_sd_mm,success_rate,"
     "median_first_plan_s,plans_per_second,mean_start_clearance_mm,median_start_lumen_mm,"
-    "share_reaching_tolerance,mean_r_over_ceiling,share_best_plan_straight\n";
+    "share_reaching_tolerance,mean_r_over_ceiling,share_best_plan_straight,"
+    "mean_r_by_heading_error_mm\n";
 
 void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t target_count,
                          int runs, const VariantStats& s) {
@@ -617,7 +652,8 @@ void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t
       << fixed(s.successRate(), 3) << ',' << fixed(median(s.first_plans), 4) << ','
       << fixed(mean(s.rates), 2) << ',' << fixed(mean(s.start_clearances), 4) << ','
       << fixed(median(s.start_lumens), 4) << ',' << fixed(s.toleranceShare(), 3) << ','
-      << fixed(mean(s.over_ceiling), 4) << ',' << fixed(s.straightShare(), 3) << '\n';
+      << fixed(mean(s.over_ceiling), 4) << ',' << fixed(s.straightShare(), 3) << ','
+      << (s.heading_sums.empty() ? std::string("n/a") : s.headingMeans(4, "=", " ")) << '\n';
 }
 
 std::string summaryTableHeader(const ExperimentOptions& options, double tolerance_mm) {
@@ -626,8 +662,9 @@ std::string summaryTableHeader(const ExperimentOptions& options, double toleranc
         << " (mm) | sd over targets (mm) | mean sd over runs (mm) | success | median first plan "
            "(s) | plans/s | clearance at the best start (mm) | airway width there (median, mm) | "
            "R >= "
-        << fixed(tolerance_mm, 1) << " mm | mean R / ceiling | best plan straight |\n"
-        << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        << fixed(tolerance_mm, 1)
+        << " mm | mean R / ceiling | best plan straight | mean R at heading errors (mm) |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   return table.str();
 }
 
@@ -639,7 +676,9 @@ void appendSummaryTableRow(std::ostream& table, const std::string& name, std::si
         << fixed(median(s.first_plans), 3) << " | " << fixed(mean(s.rates), 1) << " | "
         << fixed(mean(s.start_clearances)) << " | " << fixed(median(s.start_lumens)) << " | "
         << fixed(100.0 * s.toleranceShare(), 0) << "% | " << fixed(mean(s.over_ceiling)) << " | "
-        << fixed(100.0 * s.straightShare(), 0) << "% |\n";
+        << fixed(100.0 * s.straightShare(), 0) << "% | "
+        << (s.heading_sums.empty() ? std::string("—") : s.headingMeans(2, " deg: ", ", "))
+        << " |\n";
 }
 
 // " A / B 1.23x;", or n/a when B's mean R is 0.

@@ -84,6 +84,12 @@ render::TargetScene targetSceneFromJson(const json& t, const std::string& where)
     scene.boundary_distance_mm = e.at("valid_boundary_distance_mm").get<std::vector<double>>();
     if (scene.valid_triangles.size() != scene.boundary_distance_mm.size())
       throw InputError(ew + ": valid_triangles and valid_boundary_distance_mm differ in length");
+    const auto rings = e.find("heading_robustness");
+    if (rings != e.end() && rings->is_array()) {
+      for (const json& h : *rings)
+        scene.heading_rings.push_back(
+            {h.at("heading_error_deg").get<double>(), h.at("robustness_radius_mm").get<double>()});
+    }
     for (const json& d : e.at("funnel").at("discs")) {
       render::FunnelDisc disc;
       disc.centre = vectorField(d, "centre_ras", ew + ".funnel.discs[]");

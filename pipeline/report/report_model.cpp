@@ -474,6 +474,25 @@ json insertionFacts(const json& evaluation) {
            fixedOrDash(evaluation, "funnel_radius_at_insertion_mm", 2)}};
 }
 
+// R(alpha) for each heading error evaluated, R itself first (alpha = 0).
+json headingRows(const json& evaluation) {
+  json rows = json::array();
+  rows.push_back({{"heading_error_deg", "0"},
+                  {"radius_mm", fixedOrDash(evaluation, "robustness_radius_mm", 2)},
+                  {"valid_area_mm2", fixedOrDash(evaluation, "valid_area_mm2", 1)}});
+  const json* entries = member(evaluation, "heading_robustness");
+  if (entries == nullptr || !entries->is_array())
+    return rows;
+  for (const json& h : *entries) {
+    if (!h.is_object())
+      continue;
+    rows.push_back({{"heading_error_deg", fixedOrDash(h, "heading_error_deg", 1)},
+                    {"radius_mm", fixedOrDash(h, "robustness_radius_mm", 2)},
+                    {"valid_area_mm2", fixedOrDash(h, "valid_area_mm2", 1)}});
+  }
+  return rows;
+}
+
 // The summary row plus everything the target's own section shows.
 json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m,
                   const json& warnings, const ReportImages& images) {
@@ -494,8 +513,11 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
   detail["radius_over_ceiling_percent"] =
       isNumber(t, "radius_over_ceiling") ? fixed(100.0 * t["radius_over_ceiling"].get<double>(), 0)
                                          : std::string("—");
-  if (f.has_evaluation)
+  if (f.has_evaluation) {
     detail["insertion"] = insertionFacts(*m.evaluation);
+    detail["heading_rows"] = headingRows(*m.evaluation);
+    detail["has_heading_errors"] = detail["heading_rows"].size() > 1;
+  }
   const PathFacts path = pathFacts(t);
   detail["has_path"] = path.has_path;
   detail["path"] = {{"clearances", path.clearances},

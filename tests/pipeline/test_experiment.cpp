@@ -60,6 +60,7 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
   std::map<std::string, std::pair<double, int>> over_ceiling;  // variant -> (sum, count)
   std::map<std::string, int> straight_best;                    // variant -> runs
   long direct_plans = 0;  // reported by the funnel variants with direct connections
+  std::map<std::string, double> heading_sum;  // variant -> sum of R(2 degrees) over its runs
   for (const auto& entry : fs::directory_iterator(out / "runs")) {
     const nlohmann::json run = readJsonFile(entry.path());
     EXPECT_EQ(run["budget_s"].get<double>(), 1.0);
@@ -83,6 +84,20 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     }
     if (run["best_plan_straight"].get<bool>())
       ++straight_best[run["variant"].get<std::string>()];
+    // R(alpha) of the plan kept, for the rings' 2 and 5 degrees: never above R, never
+    // growing with alpha; the sampling evaluation has none.
+    const nlohmann::json& heading = run["heading_radius_mm"];
+    const bool funnel = run["variant"].get<std::string>().find("funnel") != std::string::npos;
+    if (funnel && run["plans_found"].get<long>() > 0) {
+      ASSERT_EQ(heading.size(), 2U) << entry.path();
+      EXPECT_EQ(heading[0][0], 2.0);
+      EXPECT_EQ(heading[1][0], 5.0);
+      EXPECT_LE(heading[0][1].get<double>(), r + 1e-9) << entry.path();
+      EXPECT_LE(heading[1][1].get<double>(), heading[0][1].get<double>() + 1e-9) << entry.path();
+      heading_sum[run["variant"].get<std::string>()] += heading[0][1].get<double>();
+    } else {
+      EXPECT_TRUE(heading.empty()) << entry.path();
+    }
     if (run["plans_found"].get<long>() > 0) {
       ASSERT_TRUE(run["best_start_potential_mm"].is_number()) << entry.path();
       ASSERT_TRUE(run["best_start_clearance_mm"].is_number()) << entry.path();
@@ -148,7 +163,14 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     EXPECT_NEAR(std::stod(summary[i][3]), sum / n, 1e-3) << summary[i][0];
     EXPECT_GE(std::stod(summary[i][6]), 0.0);
     EXPECT_LE(std::stod(summary[i][6]), 1.0);
-    ASSERT_EQ(summary[i].size(), 14U);
+    ASSERT_EQ(summary[i].size(), 15U);
+    if (summary[i][0].find("funnel") != std::string::npos) {
+      char means[64];
+      std::snprintf(means, sizeof means, "2.0=%.4f ", heading_sum[summary[i][0]] / n);
+      EXPECT_EQ(summary[i][14].rfind(means, 0), 0U) << summary[i][14] << " vs " << means;
+    } else {
+      EXPECT_EQ(summary[i][14], "n/a") << "no R(alpha) with the sampling evaluation";
+    }
     EXPECT_NEAR(std::stod(summary[i][13]), straight_best[summary[i][0]] / 6.0, 1e-3)
         << "share of runs whose best plan is a direct connection";
     const auto& [ratio_sum, ratio_count] = over_ceiling.at(summary[i][0]);
@@ -372,14 +394,18 @@ TEST(Experiment, ResumeAndMergeKeepOnlyRecordsOfTheSameSetup) {
   const nlohmann::json good = readJsonFile(record);
   for (const char* field :
        {"variant", "target", "best_radius_mm", "seconds", "budget_s", "plans_found",
-        "max_iterations", "seed", "first_plan_seconds", "ceiling_mm", "history", "setup_key"}) {
+        "max_iterations", "seed", "first_plan_seconds", "ceiling_mm", "history", "setup_key",
+        "best_plan_straight", "heading_radius_mm"}) {
     SCOPED_TRACE(field);
     nlohmann::json broken = good;
     broken[field] = nlohmann::json::array({"x"});
     testing::writeFile(record, broken.dump());
     testing::expectInputError([&] { mergeExperiments({out}, dir / "merged"); },
                               {record.string(), std::string("damaged (") + field + ":"});
-    if (std::string(field) != "ceiling_mm" && std::string(field) != "setup_key") {
+    // Optional: records of earlier versions lack them.
+    const std::set<std::string> optional = {"ceiling_mm", "setup_key", "best_plan_straight",
+                                            "heading_radius_mm"};
+    if (optional.count(field) == 0) {
       broken.erase(field);
       testing::writeFile(record, broken.dump());
       testing::expectInputError([&] { mergeExperiments({out}, dir / "merged"); },

@@ -183,6 +183,12 @@ TEST(Report, ShowsPlanSectionsAndInsertion) {
   EXPECT_NE(html.find("straight"), std::string::npos);
   EXPECT_NE(html.find("(0.0000, 0.0000, 1.0000)"), std::string::npos);  // direction
   EXPECT_NE(html.find("No plan for this target."), std::string::npos);
+  // R for heading errors: R(0) = 4.20 mm, R(2) = 3.36 mm, R(5) = 2.10 mm on one target.
+  EXPECT_NE(html.find("Heading errors"), std::string::npos);
+  EXPECT_NE(
+      html.find(R"(<td class="num">2.0</td><td class="num">3.36</td><td class="num">25.2</td>)"),
+      std::string::npos);
+  EXPECT_NE(html.find(R"(<td class="num">5.0</td><td class="num">2.10</td>)"), std::string::npos);
 }
 
 TEST(Report, RejectsOtherDocuments) {

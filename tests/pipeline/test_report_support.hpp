@@ -84,6 +84,17 @@ inline nlohmann::json sampleTarget(const std::string& name, double radius, doubl
       {"funnel_radius_at_insertion_mm", 4.0},
       {"valid_triangles", valid},
       {"valid_boundary_distance_mm", margins},
+      {"heading_robustness",
+       {{{"heading_error_deg", 2.0},
+         {"robustness_radius_mm", 0.8 * radius},
+         {"radius_limited_by", "rejected_triangle"},
+         {"valid_area_mm2", 6.0 * radius},
+         {"valid_triangles", {90, 91, 92}}},
+        {{"heading_error_deg", 5.0},
+         {"robustness_radius_mm", 0.5 * radius},
+         {"radius_limited_by", "rejected_triangle"},
+         {"valid_area_mm2", 3.0 * radius},
+         {"valid_triangles", {90}}}}},
       {"funnel",
        {{"min_plan_clearance_mm", clearance}, {"plan_collides", false}, {"discs", discs}}}};
   return t;

@@ -221,6 +221,28 @@ TEST(GoldenProperties, ToleranceAcceptsSmallNoiseButNotAOnePixelShift) {
   EXPECT_FALSE(compareImages(image, shifted).matches({}));
 }
 
+// R(alpha) for heading errors: thin rings in their own colour inside R's circle.
+TEST(GoldenProperties, HeadingRingsAreDrawn) {
+  GoldenWorld& w = world();
+  TargetScene ringed = w.target;
+  ringed.heading_rings = {{2.0, 0.8 * w.target.robustness_radius_mm},
+                          {5.0, 0.5 * w.target.robustness_radius_mm}};
+  const BullseyeViewOptions options;
+  const auto ring_pixels = [&](const RgbImage& image) {
+    int count = 0;
+    for (std::size_t i = 0; i + 2 < image.pixels.size(); i += 3) {
+      bool close = true;
+      for (std::size_t c = 0; c < 3; ++c)
+        close = close && std::abs(static_cast<double>(image.pixels[i + c]) -
+                                  255.0 * options.ring_colour[c]) < 30.0;
+      count += close ? 1 : 0;
+    }
+    return count;
+  };
+  EXPECT_LT(ring_pixels(renderBullseye(*w.context, w.inputs.anatomy, w.target)), 20);
+  EXPECT_GT(ring_pixels(renderBullseye(*w.context, w.inputs.anatomy, ringed)), 200);
+}
+
 TEST(GoldenProperties, NoPlanDiffersFromThePlanView) {
   GoldenWorld& w = world();
   const RgbImage with = renderOverview(*w.context, w.inputs.anatomy, w.target);
