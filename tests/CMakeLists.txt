@@ -156,7 +156,7 @@ if(NOT BULLSEYE_CORE_ONLY)
   # verify checks U(alpha) and R(alpha) too: recomputed, and witnesses from headings
   # within alpha of the certified one at sampled points (issue 18).
   add_test(NAME cli_plan_then_verify_heading_errors
-    COMMAND sh -c "rm -rf \"$2\" && \"$1\" phantom --out \"$2/case\" > /dev/null && \"$1\" plan \"$2/case/case.yaml\" --out \"$2/out\" --budget 1 --iterations 3000 > /dev/null && \"$1\" verify \"$2/out/results.json\" --samples 60 --rim-samples 20 > \"$2/verify.txt\" && grep -q 'R(2 deg) .* 80 of 80 sampled points of U(alpha) have a witness from every heading' \"$2/verify.txt\" && grep -q 'R(5 deg)' \"$2/verify.txt\""
+    COMMAND sh -c "rm -rf \"$2\" && \"$1\" phantom --out \"$2/case\" > /dev/null && \"$1\" plan \"$2/case/case.yaml\" --out \"$2/out\" --budget 1 --iterations 3000 > /dev/null && \"$1\" verify \"$2/out/results.json\" --samples 60 --rim-samples 20 --monte-carlo --monte-carlo-headings 4 > \"$2/verify.txt\" && grep -q 'R(2 deg) .* 80 of 80 sampled points of U(alpha) have a witness from every heading' \"$2/verify.txt\" && grep -q 'R(5 deg)' \"$2/verify.txt\" && grep -q 'Monte-Carlo R(5 deg) .* mm, area .* certified R' \"$2/verify.txt\""
             sh $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-verify-heading")
   set_tests_properties(cli_plan_then_verify_heading_errors PROPERTIES LABELS integration TIMEOUT 300)
   bullseye_add_test(NAME test_pipeline_medrad LABELS "integration;slow"

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <tuple>
 
 #include "cli/cache_flags.hpp"
 #include "cli/commands.hpp"
@@ -27,14 +28,54 @@ struct VerifyOptions {
   int samples = 200;
   int rim_samples = 100;
   long long seed = 1;
+  bool monte_carlo = false;
+  HeadingMonteCarloOptions monte_carlo_options;
   CacheFlags cache;
 };
+
+// The Monte-Carlo baseline for R and each R(alpha) in the file: how much of the
+// region it finds the certificate recovers, and what each costs.
+void reportMonteCarlo(const std::string& name, const nlohmann::json& claimed,
+                      const PlanEvaluation& again, const Plan& plan,
+                      const pipeline::BuiltEnvironment& env, GuaranteeCheckOptions options,
+                      double max_insertion_angle_deg, const HeadingMonteCarloOptions& mc) {
+  std::vector<std::tuple<double, double, double>> certified = {
+      {0.0, claimed.at("robustness_radius_mm").get<double>(),
+       claimed.at("valid_area_mm2").get<double>()}};
+  const auto entries = claimed.find("heading_robustness");
+  if (entries != claimed.end() && entries->is_array())
+    for (const auto& entry : *entries)
+      certified.emplace_back(entry.at("heading_error_deg").get<double>(),
+                             entry.at("robustness_radius_mm").get<double>(),
+                             entry.at("valid_area_mm2").get<double>());
+  const double heading_count = static_cast<double>(std::max<std::size_t>(1, again.heading.size()));
+  for (const auto& [alpha, radius, area] : certified) {
+    // The certificate's time for the same region: U and R, or one R(alpha).
+    const double certificate_ms =
+        alpha > 0.0 ? again.heading_ms / heading_count : again.search_ms + again.metric_ms;
+    if (alpha > 0.0)
+      options.max_insertion_angle_deg = max_insertion_angle_deg;
+    const HeadingMonteCarloResult r = estimateHeadingRegion(
+        plan, again.surface, *env.environment.surface, *env.environment.clearance,
+        env.environment.needle, alpha, options, mc);
+    std::cout << std::defaultfloat << name << ": Monte-Carlo R(" << alpha << " deg) " << std::fixed
+              << std::setprecision(3) << r.radius_mm << " mm, area " << std::setprecision(1)
+              << r.area_mm2 << " mm2 (" << r.points << " triangles, " << r.headings << " headings, "
+              << std::setprecision(2) << r.seconds << " s); certified R " << std::setprecision(3)
+              << radius << " mm (" << std::setprecision(0)
+              << (r.radius_mm > 0.0 ? 100.0 * radius / r.radius_mm : 0.0) << "%), area "
+              << std::setprecision(1) << area << " mm2 (" << std::setprecision(0)
+              << (r.area_mm2 > 0.0 ? 100.0 * area / r.area_mm2 : 0.0) << "%), in "
+              << std::setprecision(1) << certificate_ms << " ms\n";
+  }
+}
 
 // U(alpha) and R(alpha) as the file claims them, recomputed; then witnesses from
 // sampled points of U(alpha) and headings within alpha of the certified one.
 bool verifyHeadingErrors(const std::string& name, const nlohmann::json& claimed,
                          const PlanEvaluation& again, const Plan& plan,
-                         const pipeline::BuiltEnvironment& env, GuaranteeCheckOptions options) {
+                         const pipeline::BuiltEnvironment& env, GuaranteeCheckOptions options,
+                         double max_insertion_angle_deg) {
   const auto entries = claimed.find("heading_robustness");
   if (entries == claimed.end() || !entries->is_array())
     return true;  // a result from before heading errors were evaluated
@@ -62,6 +103,7 @@ bool verifyHeadingErrors(const std::string& name, const nlohmann::json& claimed,
     const Funnel& funnel = again.funnel;
     std::size_t hint = 0;
     options.heading_error_deg = alpha;
+    options.max_insertion_angle_deg = max_insertion_angle_deg;
     options.certified_heading = [&](const Eigen::Vector3d& point) {
       hint = locateInFunnel(funnel, point, hint).sample;
       // The disc the point lies in, or the nearest certified one beside it.
@@ -155,7 +197,10 @@ int runVerify(const VerifyOptions& o) {
     options.samples = o.samples;
     options.rim_samples = o.rim_samples;
     options.seed = static_cast<std::uint64_t>(o.seed);
-    options.max_insertion_angle_deg = evaluation.surface.max_insertion_angle_deg;
+    // Without a heading error the needle enters with the certified heading, which
+    // the aiming device's cone bounds too.
+    options.max_insertion_angle_deg = evaluation.surface.nominalHeadingLimitDeg();
+    options.aiming_max_angle_deg = evaluation.surface.nominalHeadingLimitDeg();
     options.safety_margin_mm = result.value("safety_margin_mm", 0.0);
     options.extension_mm = evaluation.funnel.extension_mm;
     const GuaranteeReport report =
@@ -178,8 +223,12 @@ int runVerify(const VerifyOptions& o) {
     }
     if (report.witnessed != report.sampled || !consistent)
       ++failures;
-    if (!verifyHeadingErrors(name, claimed, again, plan.plan, env, options))
+    if (!verifyHeadingErrors(name, claimed, again, plan.plan, env, options,
+                             evaluation.surface.max_insertion_angle_deg))
       ++failures;
+    if (o.monte_carlo)
+      reportMonteCarlo(name, claimed, again, plan.plan, env, options,
+                       evaluation.surface.max_insertion_angle_deg, o.monte_carlo_options);
   }
   if (failures > 0) {
     std::cerr << "bullseye: verify: the guarantee failed for " << failures << " target(s)\n";
@@ -205,6 +254,13 @@ void addVerifyCommand(CLI::App& app, int& exit_code) {
                   "More points on U's rim (the triangles next to its frontier)")
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--seed", o->seed, "Sampling seed")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--monte-carlo", o->monte_carlo,
+                "Also estimate U, R and each U(alpha), R(alpha) by Monte Carlo (the wall searched "
+                "from p1 triangle by triangle, headings sampled, a witness sought from each) and "
+                "compare");
+  cmd->add_option("--monte-carlo-headings", o->monte_carlo_options.headings,
+                  "Headings tried per wall point for --monte-carlo")
+      ->check(CLI::Range(1, 10000));
   o->cache.add(*cmd);
   cmd->callback([o, &exit_code] { exit_code = runVerify(*o); });
 }

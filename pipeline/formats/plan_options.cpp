@@ -143,6 +143,12 @@ std::vector<PlanOption> declare() {
       [](PlanJobOptions& o, double v) { o.evaluation.surface.max_insertion_angle_deg = v; },
       [](const PlanJobOptions& o) { return json(o.evaluation.surface.max_insertion_angle_deg); }));
   all.push_back(numeric(
+      Kind::Number, "aiming_max_angle_deg", 1.0, 90.0, false,
+      "the aiming device's cone: it sets needle headings within this angle of the airway "
+      "wall's normal, so every plan starts and every certified heading lies in it, degrees",
+      [](PlanJobOptions& o, double v) { o.evaluation.surface.aiming_max_angle_deg = v; },
+      [](const PlanJobOptions& o) { return json(o.evaluation.surface.aiming_max_angle_deg); }));
+  all.push_back(numeric(
       Kind::Number, "heading_tolerance_deg", 0.0, 20.0, false,
       "heading error the search plans for: it keeps the plan with the largest R(alpha), the "
       "radius of the start region from which every heading within alpha of the certified "

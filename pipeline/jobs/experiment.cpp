@@ -417,7 +417,7 @@ TargetSearchResult searchOnce(const std::shared_ptr<const Environment>& env, con
   PlannerOptions planner_options = o.planner_options;
   planner_options.seed = seed;
   PlanningProblem problem{
-      env, target.ras, o.evaluation.surface.max_insertion_angle_deg, {}, potential};
+      env, target.ras, o.evaluation.surface.nominalHeadingLimitDeg(), {}, potential};
   auto planner = makePlanner(o.planner, problem, planner_options);
   auto evaluator = makeEvaluator(o, env, target.ras, planner_options);
   return runAnytimeSearch(*planner, *evaluator,

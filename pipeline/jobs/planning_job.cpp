@@ -35,7 +35,7 @@ std::unique_ptr<RobustnessEvaluator> makeEvaluator(const PlanJobOptions& o,
     return std::make_unique<FunnelEvaluator>(env, o.evaluation);
   SamplingEvaluationOptions sampling = o.sampling;
   sampling.search_budget_s = std::min(sampling.search_budget_s, o.budget_s);
-  sampling.max_insertion_angle_deg = o.evaluation.surface.max_insertion_angle_deg;
+  sampling.max_insertion_angle_deg = o.evaluation.surface.nominalHeadingLimitDeg();
   return std::make_unique<SamplingEvaluator>(env, target, o.planner, planner, sampling);
 }
 
@@ -65,7 +65,7 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
     PlannerOptions planner_options = options.planner_options;
     planner_options.seed = Random::derive(options.seed, i);
     PlanningProblem problem{
-        env, target.ras, options.evaluation.surface.max_insertion_angle_deg, {}, potential};
+        env, target.ras, options.evaluation.surface.nominalHeadingLimitDeg(), {}, potential};
     auto planner = makePlanner(options.planner, problem, planner_options);
     auto evaluator = makeEvaluator(options, env, target.ras, planner_options);
     const long iterations =

@@ -1,7 +1,9 @@
 #include "robustness/guarantee_check.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <optional>
 #include <utility>
@@ -11,6 +13,7 @@
 #include "geometry/frames.hpp"
 #include "geometry/random.hpp"
 #include "geometry/steering.hpp"
+#include "robustness/robustness_metric.hpp"
 
 namespace bullseye {
 
@@ -94,6 +97,16 @@ struct Pursuit {
   }
 };
 
+// The i-th heading drawn within `alpha` of frame's third column: even i on the
+// cone's boundary (where a bad heading shows first), odd i uniform by area inside.
+Eigen::Vector3d sampleHeadingInCone(const Eigen::Matrix3d& frame, double alpha, int i,
+                                    Random& random) {
+  const double error = alpha * (i % 2 == 0 ? 1.0 : std::sqrt(random.uniform()));
+  const double around = random.uniform(0.0, 2.0 * kPi);
+  return std::cos(error) * frame.col(2) +
+         std::sin(error) * (std::cos(around) * frame.col(0) + std::sin(around) * frame.col(1));
+}
+
 // Clearance of the nominal from each of its samples to the target (suffix minima).
 std::vector<double> clearanceToTarget(const std::vector<PlanSample>& samples,
                                       const ClearanceField& oracle) {
@@ -156,12 +169,12 @@ class WitnessSearch {
     const Eigen::Matrix3d frame = frameWithHeading(nominal);
     const double alpha = degreesToRadians(options.heading_error_deg);
     bool all = true;
+    if (nominal.dot(normal) < std::cos(degreesToRadians(options.aiming_max_angle_deg)) - 1e-12) {
+      ++sample.rejected.insertion_angle;  // outside the aiming device's cone
+      all = false;
+    }
     for (int i = 0; i < options.headings; ++i) {
-      const double error = alpha * (i % 2 == 0 ? 1.0 : std::sqrt(random.uniform()));
-      const double around = random.uniform(0.0, 2.0 * kPi);
-      const Eigen::Vector3d heading =
-          std::cos(error) * frame.col(2) +
-          std::sin(error) * (std::cos(around) * frame.col(0) + std::sin(around) * frame.col(1));
+      const Eigen::Vector3d heading = sampleHeadingInCone(frame, alpha, i, random);
       ++sample.headings_checked;
       std::optional<std::pair<Plan, double>> found;
       if (heading.dot(normal) >= min_cosine_)
@@ -178,9 +191,8 @@ class WitnessSearch {
     sample.found = sample.found && all;
   }
 
- private:
   // From a given start pose: steered toward the plan, or one arc to a plan point
-  // first and steered on from there.
+  // first and steered on from there. The path and its smallest clearance.
   std::optional<std::pair<Plan, double>> fromHeading(const Pose& start) const {
     const Pursuit pursuit{nominal_, nominal_samples_, oracle_, needle_, step_, required_};
     for (const double lookahead : {1e9, 40.0, 20.0, 10.0})
@@ -210,6 +222,7 @@ class WitnessSearch {
     return std::nullopt;
   }
 
+ private:
   // The needle entered parallel to the plan at the nearest plan point (the
   // orientation the funnel's surface test assumes), steered toward the plan.
   void steerFromPlanParallel(WitnessSample& sample, const Eigen::Vector3d& normal) const {
@@ -418,6 +431,93 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
       search.findHeadingWitnesses(sample, options, random);
   }
   return summarise(std::move(samples));
+}
+
+Eigen::Vector3d arcToTargetHeading(const Plan& nominal, const Eigen::Vector3d& point) {
+  const Eigen::Vector3d target_heading = nominal.poseAt(nominal.totalLength()).heading();
+  const Eigen::Vector3d chord = (nominal.target() - point).normalized();
+  return (2.0 * target_heading.dot(chord) * chord - target_heading).normalized();
+}
+
+HeadingMonteCarloResult estimateHeadingRegion(
+    const Plan& nominal, const ValidInsertionSurface& valid, const InsertionSurface& surface,
+    const ClearanceField& oracle, const NeedleParameters& needle, double heading_error_deg,
+    const GuaranteeCheckOptions& witness_options, const HeadingMonteCarloOptions& options) {
+  HeadingMonteCarloResult result;
+  if (nominal.empty() || valid.start_triangle < 0)
+    return result;
+  const auto start = std::chrono::steady_clock::now();
+  const WitnessSearch search(nominal, surface, oracle, needle, witness_options);
+  const double min_cosine =
+      std::cos(degreesToRadians(witness_options.max_insertion_angle_deg)) - 1e-12;
+  const double aiming_cosine =
+      std::cos(degreesToRadians(witness_options.aiming_max_angle_deg)) - 1e-12;
+  const double alpha = degreesToRadians(heading_error_deg);
+  Random random(options.seed);
+  const TriangleMesh& mesh = surface.mesh();
+  const Eigen::Vector3d p1 = valid.insertion_point;
+  const Eigen::Vector3d n1 = valid.insertion_normal.normalized();
+  // Without a heading error: some witness from the point, as checkGuarantee seeks
+  // one; with one: a witness from every heading tried about the reference.
+  const auto passes = [&](int triangle, const Eigen::Vector3d& point) {
+    ++result.points;
+    if (!(alpha > 0.0)) {
+      WitnessSample sample;
+      sample.triangle = triangle;
+      sample.point = point;
+      search.findWitness(sample);
+      ++result.headings;
+      return sample.found;
+    }
+    const Eigen::Vector3d normal = surface.normal(triangle);
+    const Eigen::Vector3d reference = arcToTargetHeading(nominal, point);
+    if (reference.dot(normal) < aiming_cosine)
+      return false;
+    const Eigen::Matrix3d frame = frameWithHeading(reference);
+    for (int i = 0; i < std::max(1, options.headings); ++i) {
+      const Eigen::Vector3d heading = sampleHeadingInCone(frame, alpha, i, random);
+      ++result.headings;
+      if (heading.dot(normal) < min_cosine ||
+          !search.fromHeading(Pose(frameWithHeading(heading), point)))
+        return false;
+    }
+    return true;
+  };
+  // The same breadth-first search over the wall as U's, each triangle judged at its
+  // centroid.
+  std::vector<char> visited(mesh.triangleCount(), 0);
+  std::deque<int> queue{valid.start_triangle};
+  visited[static_cast<std::size_t>(valid.start_triangle)] = 1;
+  double radius = std::numeric_limits<double>::infinity();
+  double extent = 0.0;
+  while (!queue.empty()) {
+    const int triangle = queue.front();
+    queue.pop_front();
+    const auto t = static_cast<std::size_t>(triangle);
+    const Eigen::Vector3d centroid = mesh.centroid(t);
+    const double distance = (projectOntoInsertionPlane(centroid, p1, n1) - p1).norm();
+    if (!passes(triangle, centroid)) {
+      radius = std::min(radius, distance);
+      continue;
+    }
+    result.area_mm2 += mesh.area(t);
+    extent = std::max(extent, distance + mesh.enclosingRadius(t));
+    if (distance > options.max_radius_mm)
+      continue;
+    for (const int next : surface.adjacency().neighbours(t)) {
+      if (next == MeshAdjacency::kNoNeighbour) {
+        radius = std::min(radius, distance);
+        continue;
+      }
+      if (visited[static_cast<std::size_t>(next)] == 0) {
+        visited[static_cast<std::size_t>(next)] = 1;
+        queue.push_back(next);
+      }
+    }
+  }
+  result.radius_mm = std::isfinite(radius) ? radius : extent;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
 }
 
 }  // namespace bullseye

@@ -27,6 +27,9 @@ struct GuaranteeCheckOptions {
   // witnessed only when every one has.
   double heading_error_deg = 0.0;
   int headings = 8;
+  // The certified heading itself must lie within this angle of the normal (the
+  // aiming device's cone); the perturbed ones within max_insertion_angle_deg.
+  double aiming_max_angle_deg = 90.0;
   std::function<Eigen::Vector3d(const Eigen::Vector3d& point)> certified_heading;
 };
 
@@ -79,5 +82,39 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
                                const InsertionSurface& surface, const ClearanceField& oracle,
                                const NeedleParameters& needle,
                                const GuaranteeCheckOptions& options = {});
+
+// The Monte-Carlo baseline of the follow-up paper (Hoelscher et al., T-RO 2025) for
+// U(alpha) and R(alpha): the breadth-first search over the wall from the triangle
+// holding p_1 that U's is, each triangle judged at its centroid by sampling: without
+// a heading error it passes when checkGuarantee's witness search finds a path from
+// it; with one, when every one of `headings` headings within alpha of the reference
+// heading (half on the cone's boundary) inside the insertion angle has a witness from
+// fromHeading's search, against `oracle`. The region is the passing triangles; its
+// radius the projected distance from p_1 of the nearest failing centroid (or open
+// edge's triangle), its extent if none fails. The reference heading is the tangent
+// at the point of the arc that ends tangent to the plan at the target
+// (arcToTargetHeading): the certified heading wherever the certificate lands on the
+// target (straight plans in free space). An estimate: optimistic where the headings
+// tried miss a bad one or a triangle fails off its centroid, pessimistic where the
+// witness search misses a path.
+struct HeadingMonteCarloOptions {
+  int headings = 16;
+  double max_radius_mm = 30.0;  // triangles beyond it are not expanded
+  std::uint64_t seed = 1;
+};
+struct HeadingMonteCarloResult {
+  double radius_mm = 0.0;
+  double area_mm2 = 0.0;
+  long points = 0;    // triangles judged
+  long headings = 0;  // headings tried (one per triangle without a heading error)
+  double seconds = 0.0;
+};
+HeadingMonteCarloResult estimateHeadingRegion(
+    const Plan& nominal, const ValidInsertionSurface& valid, const InsertionSurface& surface,
+    const ClearanceField& oracle, const NeedleParameters& needle, double heading_error_deg,
+    const GuaranteeCheckOptions& witness_options, const HeadingMonteCarloOptions& options = {});
+
+// The tangent at `point` of the arc from it that ends tangent to the plan at its target.
+Eigen::Vector3d arcToTargetHeading(const Plan& nominal, const Eigen::Vector3d& point);
 
 }  // namespace bullseye

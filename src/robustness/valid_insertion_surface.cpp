@@ -19,6 +19,10 @@ double squaredDistanceToSample(const Funnel& funnel, std::size_t i, const Eigen:
 
 }  // namespace
 
+double ValidSurfaceOptions::nominalHeadingLimitDeg() const {
+  return std::min(max_insertion_angle_deg, aiming_max_angle_deg);
+}
+
 FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point,
                               std::size_t hint) {
   const std::size_t n = funnel.samples.size();
@@ -91,6 +95,7 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
   first = first > 0 ? first - 1 : first;  // one spacing more either side
   last = last + 1 < funnel.samples.size() ? last + 1 : last;
   const double max_angle = degreesToRadians(options.max_insertion_angle_deg) + 1e-12;
+  const double nominal_angle = degreesToRadians(options.nominalHeadingLimitDeg()) + 1e-12;
   // The offset grows by at most r_t^2 / r_min between neighbouring discs' planes.
   const double offset = farthest + enclosing_radius * enclosing_radius / funnel.min_radius_mm;
   test.inside = true;
@@ -104,8 +109,12 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
     if (faces) {
       const double to_tangent =
           std::acos(std::clamp(normal.dot(funnel.samples[k].tangent), -1.0, 1.0));
-      faces = to_tangent + certificate.tiltBound(k, offset) <= max_angle &&
-              (heading == nullptr || to_tangent + heading->headingSpread(k, offset) <= max_angle);
+      faces = to_tangent + certificate.tiltBound(k, offset) <= nominal_angle;
+      if (faces && heading != nullptr) {
+        const double spread = heading->headingSpread(k, offset);
+        faces = to_tangent + spread <= max_angle &&
+                to_tangent + spread - heading->tolerance() <= nominal_angle;
+      }
     }
   }
   test.faces = faces;

@@ -11,8 +11,16 @@ namespace bullseye {
 
 struct ValidSurfaceOptions {
   // A point can be entered when the heading the funnel certifies there is within
-  // this angle of its triangle's normal (paper IV-C: 90 degrees).
+  // this angle of its triangle's normal (paper IV-C: 90 degrees); with a heading
+  // error, every heading within it of the certified one.
   double max_insertion_angle_deg = 90.0;
+  // The aiming device sets headings within this angle of the wall normal: the
+  // certified heading must lie in that cone (docs/funnel.md section 8). 90 degrees
+  // with the default insertion angle: any heading into the wall (the paper's).
+  double aiming_max_angle_deg = 90.0;
+
+  // The cone the certified (nominal) heading must lie in, degrees.
+  double nominalHeadingLimitDeg() const;
 };
 
 // The valid insertion surface U (paper IV-C): triangles reached by a breadth-first
@@ -63,11 +71,11 @@ FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point
 //    (LandingCertificate), which is at most their funnel radius.
 //  - faces: the certificate's heading can be set at every point of it: the largest
 //    tilt of that heading from the disc's tangent t (tiltBound), plus the largest
-//    angle between the normal and those tangents, is within the insertion angle. A
-//    patch of zero area has no normal and never faces the needle.
+//    angle between the normal and those tangents, is within the insertion angle and
+//    the aiming cone. A patch of zero area has no normal and never faces the needle.
 // With `heading`, both also hold for its certificate: the heading-robust offset of
-// each disc, and every heading within the tolerance of the certified one
-// (headingSpread) within the insertion angle.
+// each disc, its certified heading within the aiming cone, and every heading within
+// the tolerance of it (headingSpread) within the insertion angle.
 struct PatchTest {
   FunnelLocation where;
   bool inside = false;

@@ -13,6 +13,7 @@
 #include "planning/anytime_search.hpp"
 #include "robustness/funnel.hpp"
 #include "robustness/funnel_growth.hpp"
+#include "robustness/guarantee_check.hpp"
 #include "robustness/heading_certificate.hpp"
 #include "robustness/plan_evaluation.hpp"
 #include "support/analytic_clearance.hpp"
@@ -354,6 +355,68 @@ TEST(HeadingRobustness, TheSearchScoresRAlphaForTheConfiguredTolerance) {
   const RobustnessEvaluator::Score r = plain.score(straight(40.0), 0.0);
   EXPECT_TRUE(r.funnel->heading.empty());
   EXPECT_EQ(r.radius_mm, r.funnel->radius.radius_mm);
+}
+
+// aiming_max_angle_deg: the certified heading must lie in the device's cone about
+// the wall normal. A straight plan entering a flat wall 30 degrees from its normal:
+// U and every R(alpha) shrink as the cone narrows, and vanish once the cone
+// excludes the plan's own heading.
+TEST(HeadingRobustness, TheAimingConeOnlyEverShrinksTheRegion) {
+  Environment env = freeSpace();
+  env.surface = std::make_shared<InsertionSurface>(testing::flatWall(20.0, 0.25));
+  const Eigen::Vector3d heading = tiltedFrom(Eigen::Vector3d::UnitZ(), degreesToRadians(30.0), 0.0);
+  Plan plan;
+  plan.append(Arc{poseWithHeading(Eigen::Vector3d::Zero(), heading), kStraight, 40.0, 0.0});
+  EvaluationOptions options;
+  options.heading_errors_deg = {2.0, 5.0};
+  std::vector<double> previous(3, std::numeric_limits<double>::infinity());
+  double previous_area = std::numeric_limits<double>::infinity();
+  for (const double cone : {90.0, 60.0, 45.0, 38.0, 33.0, 25.0}) {
+    options.surface.aiming_max_angle_deg = cone;
+    const PlanEvaluation e = evaluatePlan(plan, env, options);
+    SCOPED_TRACE(std::to_string(cone) + " degree cone");
+    const std::vector<double> radii = {e.radius.radius_mm, e.radiusFor(2.0), e.radiusFor(5.0)};
+    for (std::size_t i = 0; i < radii.size(); ++i) {
+      EXPECT_LE(radii[i], previous[i] + 1e-9) << i;
+      previous[i] = radii[i];
+    }
+    EXPECT_LE(e.surface.valid_area_mm2, previous_area + 1e-9);
+    previous_area = e.surface.valid_area_mm2;
+    if (cone == 90.0) {
+      EXPECT_GT(e.radiusFor(5.0), 1.0);
+    }
+    if (cone == 25.0) {
+      EXPECT_EQ(e.radius.radius_mm, 0.0) << "the plan's own heading is outside the cone";
+    }
+  }
+  EXPECT_LT(previous_area, 1e-9);
+}
+
+// The Monte-Carlo baseline on the flat wall: it finds the closed form, and the
+// certified U(alpha) and R(alpha) are never above what it finds.
+TEST(HeadingMonteCarlo, FindsTheClosedFormOnAFlatWall) {
+  Environment env = freeSpace();
+  env.surface = std::make_shared<InsertionSurface>(testing::flatWall(20.0, 0.25));
+  const Plan plan = straight(40.0);
+  EvaluationOptions options;
+  options.heading_errors_deg = {2.0, 5.0};
+  const PlanEvaluation e = evaluatePlan(plan, env, options);
+  HeadingMonteCarloOptions mc;
+  mc.headings = 12;
+  for (const double degrees : {0.0, 2.0, 5.0}) {
+    SCOPED_TRACE(std::to_string(degrees) + " degrees");
+    const HeadingMonteCarloResult r = estimateHeadingRegion(
+        plan, e.surface, *env.surface, *env.clearance, env.needle, degrees, {}, mc);
+    const double oracle = straightOracleRadius(40.0, degrees);
+    EXPECT_NEAR(r.radius_mm, oracle, 0.3);
+    EXPECT_NEAR(r.area_mm2, kPi * oracle * oracle, 0.15 * kPi * oracle * oracle);
+    EXPECT_LE(e.radiusFor(degrees), r.radius_mm + 0.2);
+    const double certified_area = degrees > 0.0
+                                      ? e.heading[degrees == 2.0 ? 0 : 1].surface.valid_area_mm2
+                                      : e.surface.valid_area_mm2;
+    EXPECT_LE(certified_area, r.area_mm2 * 1.05);
+    EXPECT_GT(r.points, static_cast<long>(r.area_mm2 / 0.03125));  // 0.25 mm cells, two triangles
+  }
 }
 
 }  // namespace
