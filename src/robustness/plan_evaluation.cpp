@@ -73,6 +73,16 @@ void addHeadingRobustness(PlanEvaluation& evaluation, const Environment& environ
             [](const HeadingRobustness& a, const HeadingRobustness& b) {
               return a.heading_error_deg < b.heading_error_deg;
             });
+  // U(alpha) lies in U(alpha') for alpha' < alpha, so an invalid point of the smaller
+  // tolerance's frontier is invalid for the larger one too; the larger tolerance's
+  // search may not visit it (its region stops earlier), so R(alpha) is the smaller of
+  // its own frontier's bound and R(alpha').
+  const RobustnessRadius* previous = &evaluation.radius;
+  for (HeadingRobustness& h : evaluation.heading) {
+    if (previous->radius_mm < h.radius.radius_mm)
+      h.radius = *previous;
+    previous = &h.radius;
+  }
   evaluation.heading_ms += millisecondsSince(start);
 }
 

@@ -21,6 +21,7 @@ struct EvaluationOptions {
 };
 
 // U(alpha) and R(alpha): the start region robust to heading errors up to alpha too.
+// R(alpha) never exceeds R or the R of a smaller alpha evaluated with it.
 struct HeadingRobustness {
   double heading_error_deg = 0.0;
   ValidInsertionSurface surface;

@@ -419,5 +419,22 @@ TEST(HeadingMonteCarlo, FindsTheClosedFormOnAFlatWall) {
   }
 }
 
+// R(alpha) counts the frontier of U(alpha) and never exceeds the R of a smaller
+// tolerance: whatever bounds that one is invalid for alpha too, even where the
+// search for U(alpha) stops before reaching it.
+TEST(HeadingRobustness, NeverAboveTheRadiusOfASmallerTolerance) {
+  Environment env = freeSpace();
+  env.surface = std::make_shared<InsertionSurface>(testing::flatWall(20.0, 0.25));
+  PlanEvaluation e = evaluatePlan(straight(40.0), env);
+  ASSERT_GT(e.radius.radius_mm, 6.0);
+  e.radius.radius_mm = 1.0;  // as if a frontier point at 1 mm bounded R
+  e.radius.limited_by = RadiusLimit::OpenEdge;
+  addHeadingRobustness(e, env, {5.0, 2.0});
+  EXPECT_EQ(e.radiusFor(2.0), 1.0);
+  EXPECT_EQ(e.heading[0].radius.limited_by, RadiusLimit::OpenEdge);
+  EXPECT_EQ(e.radiusFor(5.0), 1.0);
+  EXPECT_GT(e.heading[1].surface.valid_area_mm2, 0.0) << "U(alpha) itself is kept";
+}
+
 }  // namespace
 }  // namespace bullseye
