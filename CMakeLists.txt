@@ -20,6 +20,7 @@ option(BULLSEYE_FUZZ "Build the libFuzzer harnesses of the input parsers (clang;
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(BullseyeWarnings)
+include(BullseyeCompilerCache)
 
 if(BULLSEYE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
