@@ -39,8 +39,10 @@ set(BULLSEYE_CORE_ROBUSTNESS_SOURCES
   robustness/funnel.cpp
   robustness/landing_certificate.cpp
   robustness/heading_certificate.cpp
+  robustness/insertion_plane.cpp
   robustness/valid_insertion_surface.cpp
   robustness/robustness_metric.cpp
+  robustness/radius_claim.cpp
   robustness/plan_evaluation.cpp
   robustness/guarantee_check.cpp
 )

@@ -159,6 +159,12 @@ if(NOT BULLSEYE_CORE_ONLY)
     COMMAND sh -c "rm -rf \"$2\" && \"$1\" phantom --out \"$2/case\" > /dev/null && \"$1\" plan \"$2/case/case.yaml\" --out \"$2/out\" --budget 1 --iterations 3000 > /dev/null && \"$1\" verify \"$2/out/results.json\" --samples 60 --rim-samples 20 --monte-carlo --monte-carlo-headings 4 > \"$2/verify.txt\" && grep -q 'R(2 deg) .* 80 of 80 sampled points of U(alpha) have a witness from every heading' \"$2/verify.txt\" && grep -q 'R(5 deg)' \"$2/verify.txt\" && grep -q 'Monte-Carlo R(5 deg) .* mm, area .* certified R' \"$2/verify.txt\""
             sh $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-verify-heading")
   set_tests_properties(cli_plan_then_verify_heading_errors PROPERTIES LABELS integration TIMEOUT 300)
+  # verify checks the circle of R itself (issue 31).
+  add_test(NAME cli_verify_circle
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_verify_circle.sh"
+            $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-verify-circle")
+  set_tests_properties(cli_verify_circle PROPERTIES LABELS integration TIMEOUT 300
+                       ENVIRONMENT "${BULLSEYE_TEST_ENVIRONMENT}")
   bullseye_add_test(NAME test_pipeline_medrad LABELS "integration;slow"
     SOURCES pipeline/test_medrad.cpp
     LIBS bullseye_pipeline)

@@ -3,6 +3,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <tuple>
 
@@ -13,11 +14,13 @@
 #include "formats/plan_json.hpp"
 #include "formats/plan_options.hpp"
 #include "geometry/angles.hpp"
+#include "geometry/random.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
 #include "robustness/guarantee_check.hpp"
 #include "robustness/heading_certificate.hpp"
 #include "robustness/plan_evaluation.hpp"
+#include "robustness/radius_claim.hpp"
 
 namespace bullseye::cli {
 
@@ -27,6 +30,7 @@ struct VerifyOptions {
   std::string result;
   int samples = 200;
   int rim_samples = 100;
+  int circle_samples = 200;
   long long seed = 1;
   bool monte_carlo = false;
   HeadingMonteCarloOptions monte_carlo_options;
@@ -70,12 +74,64 @@ void reportMonteCarlo(const std::string& name, const nlohmann::json& claimed,
   }
 }
 
+// The claim R makes, checked at sampled points of the circle itself: every wall point
+// within R of p_1 in the insertion plane, reached along the wall inside the circle,
+// must be certified (the funnel's test of that point alone) and have a witness. An R
+// that reaches past what was certified, or past an open edge of the wall, fails.
+bool verifyRadiusCircle(const std::string& label, double radius_mm,
+                        const ValidInsertionSurface& surface, LandingCertificate& certificate,
+                        HeadingCertificate* heading, const ValidSurfaceOptions& surface_options,
+                        const Plan& plan, const pipeline::BuiltEnvironment& env,
+                        const GuaranteeCheckOptions& options, int circle_samples) {
+  const InsertionSurface& wall = *env.environment.surface;
+  const RadiusCircle circle = findRadiusCircle(
+      wall, surface.start_triangle,
+      InsertionPlane{surface.insertion_point, surface.insertion_normal}, radius_mm);
+  const std::vector<CirclePoint> points =
+      sampleRadiusCircle(circle, wall, circle_samples, Random::derive(options.seed, 7));
+  bool ok = true;
+  if (circle.open_edge_point) {
+    std::cout << "  " << label << " reaches past the end of the wall: open edge at ("
+              << circle.open_edge_point->transpose() << ") RAS mm, "
+              << circle.plane.distance(*circle.open_edge_point) << " mm from p1\n";
+    ok = false;
+  }
+  std::vector<WitnessSample> starts;
+  int uncertified = 0;
+  for (const CirclePoint& p : points) {
+    if (!isCertifiedPoint(certificate, p.point, wall.normal(p.triangle), surface_options,
+                          heading)) {
+      if (++uncertified <= 5)
+        std::cout << "  " << label << " covers a point that is not certified: ("
+                  << p.point.transpose() << ") RAS mm, " << p.projected_mm
+                  << " mm from p1, triangle " << p.triangle << "\n";
+      continue;
+    }
+    WitnessSample start;
+    start.point = p.point;
+    start.triangle = p.triangle;
+    starts.push_back(std::move(start));
+  }
+  const GuaranteeReport report = checkWitnesses(
+      plan, std::move(starts), wall, *env.environment.clearance, env.environment.needle, options);
+  std::cout << "  " << label << " circle: " << std::setprecision(1) << circle.area_mm2
+            << " mm2 of wall in " << circle.triangles.size() << " triangles; "
+            << points.size() - static_cast<std::size_t>(uncertified) << " of " << points.size()
+            << " sampled points inside it certified, " << report.witnessed << " with a witness\n";
+  for (const WitnessSample& s : report.samples)
+    if (!s.found)
+      std::cout << "  " << label << ": no witness from the circle's point (" << s.point.transpose()
+                << ") RAS mm\n";
+  return ok && uncertified == 0 && report.witnessed == report.sampled;
+}
+
 // U(alpha) and R(alpha) as the file claims them, recomputed; then witnesses from
 // sampled points of U(alpha) and headings within alpha of the certified one.
 bool verifyHeadingErrors(const std::string& name, const nlohmann::json& claimed,
                          const PlanEvaluation& again, const Plan& plan,
                          const pipeline::BuiltEnvironment& env, GuaranteeCheckOptions options,
-                         double max_insertion_angle_deg) {
+                         const ValidSurfaceOptions& surface_options, int circle_samples) {
+  const double max_insertion_angle_deg = surface_options.max_insertion_angle_deg;
   const auto entries = claimed.find("heading_robustness");
   if (entries == claimed.end() || !entries->is_array())
     return true;  // a result from before heading errors were evaluated
@@ -132,6 +188,11 @@ bool verifyHeadingErrors(const std::string& name, const nlohmann::json& claimed,
               << "tried (" << witnessed << " of " << headings << " headings within alpha)\n";
     if (report.witnessed != report.sampled)
       ok = false;
+    std::ostringstream label;
+    label << "R(" << alpha << " deg)";
+    if (!verifyRadiusCircle(label.str(), radius, recomputed->surface, landing, &heading,
+                            surface_options, plan, env, options, circle_samples))
+      ok = false;
   }
   return ok;
 }
@@ -186,6 +247,12 @@ int runVerify(const VerifyOptions& o) {
                 << " recomputed from its plan\n";
       consistent = false;
     }
+    const auto claimed_partial = claimed.find("partial_triangles");
+    if (claimed_partial != claimed.end() &&
+        again.surface.partial_triangles != claimed_partial->get<std::vector<int>>()) {
+      std::cout << name << ": U's partly valid triangles differ from the file\n";
+      consistent = false;
+    }
     if (std::abs(again.radius.radius_mm - claimed_radius) > 1e-6) {
       std::cout << name << ": R differs from the file: " << claimed_radius << " mm in the file, "
                 << again.radius.radius_mm << " mm recomputed from its plan\n";
@@ -221,10 +288,14 @@ int runVerify(const VerifyOptions& o) {
                   << s.rejected.collision << " collision, " << s.rejected.too_long << " too long\n";
       }
     }
-    if (report.witnessed != report.sampled || !consistent)
+    LandingCertificate landing(again.funnel);
+    const bool circle_ok =
+        verifyRadiusCircle("R", claimed_radius, again.surface, landing, nullptr, evaluation.surface,
+                           plan.plan, env, options, o.circle_samples);
+    if (report.witnessed != report.sampled || !consistent || !circle_ok)
       ++failures;
-    if (!verifyHeadingErrors(name, claimed, again, plan.plan, env, options,
-                             evaluation.surface.max_insertion_angle_deg))
+    if (!verifyHeadingErrors(name, claimed, again, plan.plan, env, options, evaluation.surface,
+                             o.circle_samples))
       ++failures;
     if (o.monte_carlo)
       reportMonteCarlo(name, claimed, again, plan.plan, env, options,
@@ -243,8 +314,9 @@ void addVerifyCommand(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<VerifyOptions>();
   CLI::App* cmd = app.add_subcommand(
       "verify",
-      "Check a result: recompute U and R from its plans, and find a witness plan from "
-      "sampled points of U (by area and on its rim)");
+      "Check a result: recompute U and R from its plans, find a witness plan from "
+      "sampled points of U (by area and on its rim), and check the circle R promises: "
+      "sampled wall points within R of p1 must be certified and have a witness");
   cmd->add_option("result", o->result, "Result file written by evaluate or plan")
       ->required()
       ->check(CLI::ExistingFile);
@@ -252,6 +324,10 @@ void addVerifyCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--rim-samples", o->rim_samples,
                   "More points on U's rim (the triangles next to its frontier)")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--circle-samples", o->circle_samples,
+                  "Wall points to sample inside the circle of R (and of each R(alpha)): each "
+                  "must be certified and have a witness")
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--seed", o->seed, "Sampling seed")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--monte-carlo", o->monte_carlo,

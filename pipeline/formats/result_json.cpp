@@ -20,6 +20,8 @@ std::string toString(RadiusLimit limit) {
       return "empty_surface";
     case RadiusLimit::WholeComponentValid:
       return "whole_component_valid";
+    case RadiusLimit::PlanCollides:
+      return "plan_collides";
   }
   return "unknown";
 }
@@ -55,7 +57,8 @@ json evaluationToJson(const PlanEvaluation& e) {
                        {"robustness_radius_mm", h.radius.radius_mm},
                        {"radius_limited_by", toString(h.radius.limited_by)},
                        {"valid_area_mm2", h.surface.valid_area_mm2},
-                       {"valid_triangles", h.surface.valid_triangles}});
+                       {"valid_triangles", h.surface.valid_triangles},
+                       {"partial_triangles", h.surface.partial_triangles}});
   }
   return {
       {"robustness_radius_mm", e.radius.radius_mm},
@@ -70,6 +73,7 @@ json evaluationToJson(const PlanEvaluation& e) {
       {"valid_area_mm2", e.surface.valid_area_mm2},
       {"valid_triangles", e.surface.valid_triangles},
       {"valid_boundary_distance_mm", e.surface.boundary_distance_mm},
+      {"partial_triangles", e.surface.partial_triangles},
       {"rejected_triangles", e.surface.rejected_triangles},
       {"open_edges", open_edges},
       {"heading_robustness", heading},

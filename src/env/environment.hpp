@@ -9,6 +9,15 @@
 
 namespace bullseye {
 
+// The clearance at which a centreline sample certifies a needle `radius_mm` thick
+// clear for `reach_mm` along an arc of radius >= min_radius_mm either side of it
+// (Environment::coveredRadius says why). Anything that checks a path at samples
+// `step` apart needs this with reach step / 2, not the bare radius.
+inline double clearanceCoveringReach(double radius_mm, double reach_mm, double min_radius_mm) {
+  return std::sqrt(radius_mm * radius_mm + reach_mm * reach_mm) +
+         reach_mm * reach_mm / (2.0 * min_radius_mm);
+}
+
 // What a planning problem is, independent of how it is solved: the obstacles (as a
 // clearance field), the insertion surface and the needle. Immutable and shared
 // between planners and threads.
@@ -39,8 +48,7 @@ struct Environment {
   }
   // The clearance at which coveredRadius(clearance, reach) reaches `radius`.
   double clearanceCovering(double radius_mm, double reach_mm) const {
-    return std::sqrt(radius_mm * radius_mm + reach_mm * reach_mm) +
-           reach_mm * reach_mm / (2.0 * needle.min_radius_mm);
+    return clearanceCoveringReach(radius_mm, reach_mm, needle.min_radius_mm);
   }
   // Plan check points are checkStep() apart: each covers half a step either side.
   bool isFree(const Eigen::Vector3d& p) const {

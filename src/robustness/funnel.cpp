@@ -35,12 +35,15 @@ struct FunnelBuilder {
                                    environment.clearanceCovering(needle, 0.5 * step));
     const double clearance = environment.clearance->clearanceAtLeast(pose.position, needed);
     const double allowed = environment.coveredRadius(clearance, step) - needle;
-    funnel.min_plan_clearance = std::min(funnel.min_plan_clearance, clearance);
     if (environment.coveredRadius(clearance, 0.5 * step) < needle) {
       if (section < 0)
         return false;
       funnel.plan_collides = true;
     }
+    // The plan's clearance: not the straight extension's, whose last disc may be the
+    // one an obstacle stopped (the report's "Min. clearance" is the plan's).
+    if (section >= 0)
+      funnel.min_plan_clearance = std::min(funnel.min_plan_clearance, clearance);
     FunnelSample sample;
     sample.arc_length = arc_length;
     sample.section = section;

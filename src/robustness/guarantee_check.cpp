@@ -8,6 +8,7 @@
 #include <optional>
 #include <utility>
 
+#include "env/environment.hpp"
 #include "env/surface_point_sampler.hpp"
 #include "geometry/angles.hpp"
 #include "geometry/frames.hpp"
@@ -145,7 +146,10 @@ class WitnessSearch {
         oracle_(oracle),
         needle_(needle),
         step_(0.5 * oracle.resolution()),
-        required_(needle.radius_mm() + options.safety_margin_mm),
+        // Samples are step_ apart, so each must clear the needle for half a step
+        // either side of it: the planner's slab rule (Environment::isFree).
+        required_(clearanceCoveringReach(needle.radius_mm() + options.safety_margin_mm, 0.5 * step_,
+                                         needle.min_radius_mm)),
         min_cosine_(std::cos(degreesToRadians(options.max_insertion_angle_deg)) - 1e-12),
         length_(nominal.totalLength()),
         nominal_samples_(nominal.sample(step_)),
@@ -421,8 +425,17 @@ GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface&
                                const GuaranteeCheckOptions& options) {
   if (valid.valid_triangles.empty() || nominal.empty() || options.samples <= 0)
     return GuaranteeReport{};
+  return checkWitnesses(nominal, drawStartPoints(valid, surface, options), surface, oracle, needle,
+                        options);
+}
+
+GuaranteeReport checkWitnesses(const Plan& nominal, std::vector<WitnessSample> samples,
+                               const InsertionSurface& surface, const ClearanceField& oracle,
+                               const NeedleParameters& needle,
+                               const GuaranteeCheckOptions& options) {
+  if (nominal.empty() || samples.empty())
+    return GuaranteeReport{};
   const WitnessSearch search(nominal, surface, oracle, needle, options);
-  std::vector<WitnessSample> samples = drawStartPoints(valid, surface, options);
   const bool headings = options.heading_error_deg > 0.0 && options.certified_heading;
   Random random(Random::derive(options.seed, 1));
   for (WitnessSample& sample : samples) {

@@ -71,7 +71,8 @@ std::vector<int> rimTriangles(const ValidInsertionSurface& valid, const Insertio
 // construct a witness plan to the target, with an insertion direction the aiming
 // device can set (within the angle of the surface normal), arcs of radius >= r_min,
 // within the needle's length, clearing every obstacle of `oracle` by the needle
-// radius (checked every half voxel). Two constructions are tried: the needle
+// radius (checked every half voxel, each check covering half a step either side:
+// the planner's slab rule, clearanceCoveringReach). Two constructions are tried: the needle
 // entered parallel to the plan at the nearest plan point and steered toward points
 // ahead on the plan, finishing with one exact arc into the target; then single arcs
 // that join the plan tangentially and follow it to the target. `oracle` should be independent of
@@ -79,6 +80,13 @@ std::vector<int> rimTriangles(const ValidInsertionSurface& valid, const Insertio
 // error, from each perturbed heading: the needle steered from it as above, then
 // single arcs from it to plan points every join step, steered on from there.
 GuaranteeReport checkGuarantee(const Plan& nominal, const ValidInsertionSurface& valid,
+                               const InsertionSurface& surface, const ClearanceField& oracle,
+                               const NeedleParameters& needle,
+                               const GuaranteeCheckOptions& options = {});
+
+// The same witness search from given start points (point and triangle filled in; the
+// rest is overwritten), e.g. points of the circle R promises (radius_claim.hpp).
+GuaranteeReport checkWitnesses(const Plan& nominal, std::vector<WitnessSample> samples,
                                const InsertionSurface& surface, const ClearanceField& oracle,
                                const NeedleParameters& needle,
                                const GuaranteeCheckOptions& options = {});

@@ -24,6 +24,13 @@ PlanEvaluation evaluatePlan(const Plan& plan, const Environment& environment,
   evaluation.funnel = computeFunnel(plan, environment, options.funnel);
   evaluation.funnel_ms = millisecondsSince(start);
 
+  if (evaluation.funnel.plan_collides) {
+    // A plan through an obstacle certifies no start: R = 0, U empty, and why.
+    evaluation.surface = insertionStart(evaluation.funnel, *environment.surface);
+    evaluation.radius.limited_by = RadiusLimit::PlanCollides;
+    addHeadingRobustness(evaluation, environment, options.heading_errors_deg, options);
+    return evaluation;
+  }
   start = std::chrono::steady_clock::now();
   LandingCertificate certificate(evaluation.funnel);
   evaluation.surface = findValidInsertionSurface(evaluation.funnel, *environment.surface,
@@ -31,8 +38,7 @@ PlanEvaluation evaluatePlan(const Plan& plan, const Environment& environment,
   evaluation.search_ms = millisecondsSince(start);
 
   start = std::chrono::steady_clock::now();
-  evaluation.radius = computeRobustnessRadius(evaluation.surface, *environment.surface, certificate,
-                                              options.surface, options.radius);
+  evaluation.radius = computeRobustnessRadius(evaluation.surface, *environment.surface);
   evaluation.metric_ms = millisecondsSince(start);
   addHeadingRobustness(evaluation, environment, options.heading_errors_deg, options);
   return evaluation;
@@ -58,12 +64,13 @@ void addHeadingRobustness(PlanEvaluation& evaluation, const Environment& environ
   for (const double alpha : wanted) {
     HeadingRobustness h;
     h.heading_error_deg = alpha;
-    if (!evaluation.surface.valid_triangles.empty()) {
+    if (evaluation.funnel.plan_collides) {
+      h.radius.limited_by = RadiusLimit::PlanCollides;
+    } else if (!evaluation.surface.empty()) {
       HeadingCertificate heading(certificate, degreesToRadians(alpha));
       h.surface = findValidInsertionSurface(evaluation.funnel, *environment.surface,
                                             options.surface, &certificate, &heading);
-      h.radius = computeRobustnessRadius(h.surface, *environment.surface, certificate,
-                                         options.surface, options.radius, &heading);
+      h.radius = computeRobustnessRadius(h.surface, *environment.surface);
     } else {
       h.radius.limited_by = RadiusLimit::EmptySurface;
     }

@@ -11,7 +11,6 @@ namespace bullseye {
 struct EvaluationOptions {
   FunnelOptions funnel;
   ValidSurfaceOptions surface;
-  RadiusOptions radius;
   // Heading errors (degrees, > 0; others are skipped) for which U(alpha) and R(alpha)
   // are computed as well (docs/funnel.md section 8).
   std::vector<double> heading_errors_deg;

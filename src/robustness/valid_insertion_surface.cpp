@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <limits>
 #include <optional>
+#include <queue>
 #include <stdexcept>
 
 #include "geometry/angles.hpp"
+#include "robustness/insertion_plane.hpp"
 
 namespace bullseye {
 
@@ -121,13 +122,157 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
   return test;
 }
 
+namespace {
+
+// A piece of a wall triangle under test, with a lower bound of the projected distance
+// from p_1 of each of its points.
+struct Piece {
+  std::array<Eigen::Vector3d, 3> corners;
+  Eigen::Vector3d centroid;
+  double enclosing = 0.0;
+  double bound = 0.0;
+};
+
+Piece makePiece(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                const InsertionPlane& plane, double parent_bound) {
+  Piece piece{{a, b, c}, (a + b + c) / 3.0, 0.0, 0.0};
+  for (const Eigen::Vector3d& corner : piece.corners)
+    piece.enclosing = std::max(piece.enclosing, (corner - piece.centroid).norm());
+  // Both the parent's bound and the piece's own hold for its points.
+  piece.bound = std::max(parent_bound, plane.distance(piece.centroid) - piece.enclosing);
+  return piece;
+}
+
+// Classifies one triangle by midpoint refinement: its valid pieces, and the nearest
+// invalid one. Declaring a piece invalid without refining it further is always
+// sound (it only lowers R and shrinks U), so pieces are refined to refine_to_mm only
+// while they could still lower `nearest`, and to refine_beyond_radius_mm otherwise.
+class TriangleClassifier {
+ public:
+  TriangleClassifier(LandingCertificate& certificate, HeadingCertificate* heading,
+                     const ValidSurfaceOptions& options, const InsertionPlane& plane)
+      : certificate_(certificate), heading_(heading), options_(options), plane_(plane) {}
+
+  struct Outcome {
+    PatchTest whole;  // the triangle's own test
+    bool any_valid = false;
+    bool any_invalid = false;
+    double valid_area = 0.0;
+    std::vector<std::array<Eigen::Vector3d, 3>> valid_pieces;
+    std::size_t hint = 0;  // the disc nearest the triangle's last piece
+  };
+
+  // `nearest` and `nearest_triangle` are the nearest invalid piece so far, lowered
+  // here; `open_edge_bound` the nearest open edge so far.
+  Outcome classify(const Piece& triangle, const Eigen::Vector3d& normal, double area,
+                   std::size_t hint, int triangle_index, double open_edge_bound, double& nearest,
+                   int& nearest_triangle) {
+    Outcome outcome;
+    open_edge_bound_ = open_edge_bound;
+    normal_ = normal;
+    area_ = area;
+    hint_ = hint;
+    triangle_index_ = triangle_index;
+    outcome.whole = classifyPatch(certificate_, triangle.centroid, triangle.enclosing, normal, area,
+                                  hint, options_, heading_);
+    hint_ = outcome.whole.where.sample;
+    if (outcome.whole.valid()) {
+      outcome.any_valid = true;
+      outcome.valid_area = area;
+    } else {
+      refineFailed(triangle, 0, outcome, nearest, nearest_triangle);
+    }
+    outcome.hint = hint_;
+    return outcome;
+  }
+
+ private:
+  void refine(const Piece& piece, int depth, Outcome& outcome, double& nearest,
+              int& nearest_triangle) {
+    const double piece_area = area_ * std::pow(0.25, depth);
+    const PatchTest test = classifyPatch(certificate_, piece.centroid, piece.enclosing, normal_,
+                                         piece_area, hint_, options_, heading_);
+    hint_ = test.where.sample;
+    if (test.valid()) {
+      outcome.any_valid = true;
+      outcome.valid_area += piece_area;
+      outcome.valid_pieces.push_back(piece.corners);
+      return;
+    }
+    refineFailed(piece, depth, outcome, nearest, nearest_triangle);
+  }
+
+  void refineFailed(const Piece& piece, int depth, Outcome& outcome, double& nearest,
+                    int& nearest_triangle) {
+    const bool may_bound_radius = piece.bound < std::min(nearest, open_edge_bound_);
+    const double limit =
+        may_bound_radius ? options_.refine_to_mm : options_.refine_beyond_radius_mm;
+    if (piece.enclosing <= limit || depth >= options_.max_depth || !(area_ > 0.0)) {
+      outcome.any_invalid = true;
+      if (piece.bound < nearest) {
+        nearest = piece.bound;
+        nearest_triangle = triangle_index_;
+      }
+      return;
+    }
+    const auto& [a, b, c] = piece.corners;
+    const Eigen::Vector3d ab = 0.5 * (a + b);
+    const Eigen::Vector3d bc = 0.5 * (b + c);
+    const Eigen::Vector3d ca = 0.5 * (c + a);
+    std::array<Piece, 4> children = {
+        makePiece(a, ab, ca, plane_, piece.bound), makePiece(ab, b, bc, plane_, piece.bound),
+        makePiece(ca, bc, c, plane_, piece.bound), makePiece(ab, bc, ca, plane_, piece.bound)};
+    // Nearest first: the first invalid leaf lowers `nearest`, and the farther
+    // siblings then need only the coarse refinement.
+    std::stable_sort(children.begin(), children.end(),
+                     [](const Piece& x, const Piece& y) { return x.bound < y.bound; });
+    for (const Piece& child : children)
+      refine(child, depth + 1, outcome, nearest, nearest_triangle);
+  }
+
+  LandingCertificate& certificate_;
+  HeadingCertificate* heading_;
+  const ValidSurfaceOptions& options_;
+  const InsertionPlane& plane_;
+  Eigen::Vector3d normal_ = Eigen::Vector3d::Zero();
+  double area_ = 0.0;
+  std::size_t hint_ = 0;
+  int triangle_index_ = -1;
+  double open_edge_bound_ = std::numeric_limits<double>::infinity();
+};
+
+struct QueuedTriangle {
+  double bound;
+  int triangle;
+  std::size_t hint;  // the funnel disc nearest the triangle that queued it
+  // A min-heap on the bound, ties by triangle index (deterministic order).
+  bool operator<(const QueuedTriangle& other) const {
+    return bound > other.bound || (bound == other.bound && triangle > other.triangle);
+  }
+};
+
+}  // namespace
+
+ValidInsertionSurface insertionStart(const Funnel& funnel, const InsertionSurface& surface) {
+  ValidInsertionSurface start;
+  if (funnel.samples.empty())
+    return start;
+  start.insertion_point = funnel.atInsertion().centre;
+  const InsertionSurface::ClosestPoint closest = surface.closestPoint(start.insertion_point);
+  start.start_triangle = closest.triangle;
+  start.start_offset_mm = closest.distance;
+  if (closest.triangle >= 0)
+    start.insertion_normal = surface.normal(closest.triangle);
+  return start;
+}
+
 ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
                                                 const InsertionSurface& surface,
                                                 const ValidSurfaceOptions& options,
                                                 LandingCertificate* certificate,
                                                 HeadingCertificate* heading) {
-  ValidInsertionSurface result;
-  if (funnel.samples.empty())
+  ValidInsertionSurface result = insertionStart(funnel, surface);
+  if (result.start_triangle < 0)
     return result;
   std::optional<LandingCertificate> own;
   if (certificate == nullptr) {
@@ -137,51 +282,63 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
   }
   const TriangleMesh& mesh = surface.mesh();
   const FunnelSample& insertion = funnel.atInsertion();
-  result.insertion_point = insertion.centre;
-  const InsertionSurface::ClosestPoint start = surface.closestPoint(insertion.centre);
-  result.start_triangle = start.triangle;
-  result.start_offset_mm = start.distance;
-  if (start.triangle < 0)
-    return result;
-  result.insertion_normal = surface.normal(start.triangle);
+  const InsertionPlane plane{result.insertion_point, result.insertion_normal};
 
   const std::size_t insertion_index = static_cast<std::size_t>(&insertion - funnel.samples.data());
+  const auto wholePiece = [&](std::size_t t) {
+    return makePiece(mesh.corner(t, 0), mesh.corner(t, 1), mesh.corner(t, 2), plane,
+                     -std::numeric_limits<double>::infinity());
+  };
 
   std::vector<char> visited(mesh.triangleCount(), 0);
-  // Each queued triangle carries the funnel disc nearest its BFS parent as a hint.
-  std::deque<std::pair<int, std::size_t>> queue;
-  queue.emplace_back(start.triangle, insertion_index);
-  visited[static_cast<std::size_t>(start.triangle)] = 1;
+  std::priority_queue<QueuedTriangle> queue;
+  queue.push({wholePiece(static_cast<std::size_t>(result.start_triangle)).bound,
+              result.start_triangle, insertion_index});
+  visited[static_cast<std::size_t>(result.start_triangle)] = 1;
   const MeshAdjacency& adjacency = surface.adjacency();
+  TriangleClassifier classifier(*certificate, heading, options, plane);
+  double nearest_open_edge = std::numeric_limits<double>::infinity();
 
   while (!queue.empty()) {
-    const auto [triangle, hint] = queue.front();
-    queue.pop_front();
+    const QueuedTriangle item = queue.top();
+    queue.pop();
+    const int triangle = item.triangle;
     const auto t = static_cast<std::size_t>(triangle);
-    const Eigen::Vector3d g = mesh.centroid(t);
-    const PatchTest test =
-        classifyPatch(*certificate, g, mesh.enclosingRadius(t), surface.normal(triangle),
-                      mesh.area(t), hint, options, heading);
-    const FunnelLocation& where = test.where;
-    if (!test.valid()) {
+    TriangleClassifier::Outcome outcome = classifier.classify(
+        wholePiece(t), surface.normal(triangle), mesh.area(t), item.hint, triangle,
+        nearest_open_edge, result.nearest_invalid_mm, result.nearest_invalid_triangle);
+    if (!outcome.any_valid) {
       result.rejected_triangles.push_back(triangle);
       continue;
     }
-    result.valid_triangles.push_back(triangle);
-    result.boundary_distance_mm.push_back(where.radius_mm - where.offset_mm);
-    result.valid_area_mm2 += mesh.area(t);
+    if (!outcome.any_invalid) {
+      const FunnelLocation& where = outcome.whole.where;
+      result.valid_triangles.push_back(triangle);
+      result.boundary_distance_mm.push_back(std::max(0.0, where.radius_mm - where.offset_mm));
+      result.valid_area_mm2 += mesh.area(t);
+    } else {
+      result.partial_triangles.push_back(triangle);
+      for (const auto& corners : outcome.valid_pieces)
+        result.valid_pieces.push_back({triangle, corners});
+      result.valid_area_mm2 += outcome.valid_area;
+    }
     const auto& neighbours = adjacency.neighbours(t);
     for (int k = 0; k < 3; ++k) {
       const int next = neighbours[static_cast<std::size_t>(k)];
       if (next == MeshAdjacency::kNoNeighbour) {
-        result.open_edges.push_back({mesh.triangles[t][static_cast<std::size_t>(k)],
-                                     mesh.triangles[t][static_cast<std::size_t>((k + 1) % 3)]});
+        const std::array<int, 2> edge = {mesh.triangles[t][static_cast<std::size_t>(k)],
+                                         mesh.triangles[t][static_cast<std::size_t>((k + 1) % 3)]};
+        result.open_edges.push_back(edge);
+        nearest_open_edge =
+            std::min(nearest_open_edge,
+                     plane.segmentDistance(mesh.vertices[static_cast<std::size_t>(edge[0])],
+                                           mesh.vertices[static_cast<std::size_t>(edge[1])]));
         continue;
       }
       if (visited[static_cast<std::size_t>(next)] != 0)
         continue;
       visited[static_cast<std::size_t>(next)] = 1;
-      queue.emplace_back(next, where.sample);
+      queue.push({wholePiece(static_cast<std::size_t>(next)).bound, next, outcome.hint});
     }
   }
   return result;

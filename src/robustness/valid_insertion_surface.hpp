@@ -1,5 +1,7 @@
 #pragma once
 
+#include <array>
+#include <limits>
 #include <vector>
 
 #include "env/insertion_surface.hpp"
@@ -19,30 +21,64 @@ struct ValidSurfaceOptions {
   // with the default insertion angle: any heading into the wall (the paper's).
   double aiming_max_angle_deg = 90.0;
 
+  // A triangle that fails classifyPatch whole is split into four (edge midpoints),
+  // and each piece that fails again, until the failing pieces are at most this
+  // large (enclosing radius) where they could bound R, so neither U's frontier nor R
+  // depends on the tessellation ...
+  double refine_to_mm = 0.05;
+  // ... and at most this large beyond R, where they only decide how far U reaches.
+  double refine_beyond_radius_mm = 0.25;
+  int max_depth = 16;  // 4^depth pieces at most per triangle
+
   // The cone the certified (nominal) heading must lie in, degrees.
   double nominalHeadingLimitDeg() const;
 };
 
-// The valid insertion surface U (paper IV-C): triangles reached by a breadth-first
-// search from the triangle containing p_1 that lie wholly inside the funnel (or its
-// straight extension) and from every point of which a heading that the funnel
-// certifies is within the insertion angle of the normal (classifyPatch).
+// A planar piece of one wall triangle (a midpoint subdivision of it).
+struct SurfacePiece {
+  int triangle = -1;
+  std::array<Eigen::Vector3d, 3> corners;
+};
+
+// The valid insertion surface U (paper IV-C): the wall reached from the triangle
+// containing p_1 through valid points, each point inside the funnel (or its straight
+// extension) with a heading that the funnel certifies within the insertion angle of
+// the normal (classifyPatch). The search is closed (DESIGN.md 3.4): a triangle that
+// fails whole is refined, and when some of its pieces pass it joins U in those
+// pieces and the search goes on into its neighbours; it stops only at invalid
+// pieces and open edges. It visits triangles nearest first (projected onto the
+// plane through p_1 normal to n_1, eq. 2), so the invalid point that bounds R is
+// found early and everything beyond it is refined only coarsely.
 struct ValidInsertionSurface {
   int start_triangle = -1;
   Eigen::Vector3d insertion_point = Eigen::Vector3d::Zero();   // p_1
   Eigen::Vector3d insertion_normal = Eigen::Vector3d::Zero();  // n_1, normal of start_triangle
   double start_offset_mm = 0.0;                                // distance from p_1 to the surface
 
-  std::vector<int> valid_triangles;  // T_U, in BFS order
+  std::vector<int> valid_triangles;  // T_U: valid whole (or in every piece), in search order
   std::vector<double>
-      boundary_distance_mm;             // per valid triangle: funnel radius minus centroid offset
-  std::vector<int> rejected_triangles;  // visited neighbours that failed a test: U's frontier
-  // Open mesh edges on U's border, as corner vertex index pairs.
+      boundary_distance_mm;  // per valid triangle: funnel radius minus centroid offset
+  // Triangles valid in some pieces only (in search order), and those pieces.
+  std::vector<int> partial_triangles;
+  std::vector<SurfacePiece> valid_pieces;
+  std::vector<int> rejected_triangles;  // visited triangles without a valid piece
+  // Open mesh edges of U's triangles (whole or partial), as corner vertex index pairs.
   std::vector<std::array<int, 2>> open_edges;
-  double valid_area_mm2 = 0.0;
+  double valid_area_mm2 = 0.0;  // whole triangles plus valid pieces
+  // The nearest invalid piece the search classified: a lower bound of the projected
+  // distance (eq. 2) from p_1 of every point of it (infinite when none was found),
+  // and its triangle. Open edges are not counted here (computeRobustnessRadius).
+  double nearest_invalid_mm = std::numeric_limits<double>::infinity();
+  int nearest_invalid_triangle = -1;
+
+  bool empty() const { return valid_triangles.empty() && partial_triangles.empty(); }
 };
 
-// `certificate` (of the same funnel) may be shared with computeRobustnessRadius;
+// U without a search: only p_1, the triangle nearest it, n_1 and the offset (what a
+// plan that certifies nothing still reports).
+ValidInsertionSurface insertionStart(const Funnel& funnel, const InsertionSurface& surface);
+
+// `certificate` (of the same funnel) may be shared with other searches of it;
 // without one a fresh one is made. With `heading` (built on `certificate`) the
 // surface is U(alpha): every point also robust to heading errors up to its tolerance.
 ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,

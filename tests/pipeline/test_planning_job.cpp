@@ -13,6 +13,7 @@
 
 #include "env/wall_potential.hpp"
 #include "formats/plan_json.hpp"
+#include "geometry/angles.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
 #include "ingest/image_io.hpp"
@@ -21,6 +22,7 @@
 #include "jobs/planning_job.hpp"
 #include "pipeline_test_support.hpp"
 #include "robustness/guarantee_check.hpp"
+#include "support/circle_check.hpp"
 
 namespace bullseye::pipeline {
 namespace {
@@ -132,6 +134,36 @@ TEST_F(PhantomPlanning, GuaranteeHoldsForEveryBestPlan) {
     EXPECT_EQ(report.witnessed, report.sampled) << o.target.name;
     EXPECT_GE(report.worst_witness_clearance_mm, oracle_->environment.needle.radius_mm())
         << o.target.name;
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
+// R's claim on real anatomy: every wall point of the circle (to 0.05 mm) is
+// certified, for R and R(alpha). The wall search once stopped at triangles that
+// failed whole and R reached past wall it never classified (issue 31: nodule-1,
+// seed 1, 2000 iterations, R 11.69 mm over a triangle outside the funnel).
+TEST_F(PhantomPlanning, EveryPointOfTheCircleOfRIsCertified) {
+  PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 2000);
+  o.seed = 1;
+  o.threads = 1;
+  const auto outcomes = planTargets(*env_, o);
+  int checked = 0;
+  for (const TargetOutcome& t : outcomes) {
+    if (!t.search.best_evaluation)
+      continue;
+    const PlanEvaluation& e = *t.search.best_evaluation;
+    SCOPED_TRACE(t.target.name);
+    ASSERT_GT(e.radius.radius_mm, 0.0);
+    EXPECT_GT(bullseye::testing::expectCircleCertified(
+                  e, *env_->environment.surface, e.radius.radius_mm, 0.05, o.evaluation.surface),
+              100);
+    for (const HeadingRobustness& h : e.heading) {
+      LandingCertificate landing(e.funnel);
+      HeadingCertificate heading(landing, degreesToRadians(h.heading_error_deg));
+      bullseye::testing::expectCircleCertified(e, *env_->environment.surface, h.radius.radius_mm,
+                                               0.05, o.evaluation.surface, &heading, "R(alpha)");
+    }
     ++checked;
   }
   EXPECT_GT(checked, 0);

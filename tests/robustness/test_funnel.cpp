@@ -48,6 +48,21 @@ TEST(Funnel, StraightPlanInFreeSpaceFollowsTheClosedForm) {
   EXPECT_FALSE(funnel.plan_collides);
 }
 
+// An obstacle on the straight extension stops the extension; it is not the plan's
+// clearance (the report once said the plan passed 0.00 mm from an obstacle).
+TEST(Funnel, PlanClearanceLeavesOutTheExtensionThatAnObstacleStopped) {
+  Environment env;
+  env.clearance = std::make_shared<SphereClearance>(
+      std::vector<SphereClearance::Sphere>{{Eigen::Vector3d(0.0, 0.0, -6.0), 1.0}});
+  FunnelOptions options;
+  options.extension_mm = 10.0;
+  const Funnel funnel = computeFunnel(straightPlan(60.0), env, options);
+  EXPECT_TRUE(funnel.extension_blocked);
+  EXPECT_FALSE(funnel.plan_collides);
+  // The plan's nearest point to the sphere is q_1, 6 mm from its centre.
+  EXPECT_NEAR(funnel.min_plan_clearance, 5.0, 0.01);
+}
+
 TEST(Funnel, ExtensionIsCappedByTheSpareNeedleLength) {
   const Environment env = freeSpace();
   FunnelOptions options;

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <memory>
 
 #include "geometry/angles.hpp"
@@ -8,6 +9,7 @@
 #include "robustness/guarantee_check.hpp"
 #include "robustness/plan_evaluation.hpp"
 #include "support/analytic_clearance.hpp"
+#include "support/circle_check.hpp"
 #include "support/test_meshes.hpp"
 
 namespace bullseye {
@@ -112,11 +114,13 @@ TEST(ValidSurface, FlatWallRadiusDoesNotDependOnTheTessellation) {
   }
   const auto [lo, hi] = std::minmax_element(radii.begin(), radii.end());
   EXPECT_LE(*hi - *lo, 0.3);
-  // Without the cap the slivers would empty the bullseye: one sliver holds p_1 and
-  // reaches far outside the funnel.
+  // The raw slivers too: one sliver holds p_1 and reaches far outside the funnel,
+  // so it fails whole, and the closed search goes on through its valid pieces.
   const PlanEvaluation raw =
       evaluatePlan(straightFrom(Eigen::Vector3d::Zero(), kLongPlan), environmentWith(fan));
-  EXPECT_LT(raw.radius.radius_mm, 1.0);
+  EXPECT_GE(raw.radius.radius_mm, expected - 0.5);
+  EXPECT_LE(raw.radius.radius_mm, expected + 0.1);
+  EXPECT_FALSE(raw.surface.partial_triangles.empty());
 }
 
 TEST(ValidSurface, TiltedWallMatchesTheAnalyticBoundary) {
@@ -150,6 +154,119 @@ TEST(ValidSurface, AirwayCylinderEnteredFromInside) {
   // Every valid triangle faces the insertion direction.
   for (int t : e.surface.valid_triangles)
     EXPECT_GE(env.surface->normal(t).z(), 0.0);
+}
+
+// A disc of rings about the origin (radii `rings`, the first > 0) and `spokes`
+// spokes, each ring quad split along the same diagonal, lifted by `height`. The outer
+// edge of each quad belongs to one triangle only, so the wall beyond a ring is
+// reached only through the ring's triangles that hold its outer edges.
+TriangleMesh polarWall(const std::vector<double>& rings, int spokes,
+                       const std::function<double(double, double)>& height) {
+  TriangleMesh mesh;
+  mesh.vertices.emplace_back(0.0, 0.0, height(0.0, 0.0));
+  for (const double rho : rings)
+    for (int k = 0; k < spokes; ++k) {
+      const double a = 2.0 * kPi * k / spokes;
+      const double x = rho * std::cos(a);
+      const double y = rho * std::sin(a);
+      mesh.vertices.emplace_back(x, y, height(x, y));
+    }
+  const auto at = [spokes](std::size_t ring, int k) {
+    return 1 + static_cast<int>(ring) * spokes + (k % spokes);
+  };
+  for (int k = 0; k < spokes; ++k)
+    mesh.triangles.push_back({0, at(0, k), at(0, k + 1)});
+  for (std::size_t r = 0; r + 1 < rings.size(); ++r)
+    for (int k = 0; k < spokes; ++k) {
+      mesh.triangles.push_back({at(r, k), at(r + 1, k), at(r + 1, k + 1)});  // the outer edge
+      mesh.triangles.push_back({at(r, k), at(r + 1, k + 1), at(r, k + 1)});
+    }
+  return mesh;
+}
+
+// One coarse ring on U's frontier: each of its outer triangles fails whole (its
+// enclosing circle reaches past the funnel) but passes in pieces, and the rest of
+// the wall lies beyond it. The search must go on through those pieces: R is the
+// funnel radius (the flat wall's closed form), not the extent of the inner disc.
+TEST(ValidSurface, CoarseFrontierRingIsSearchedThrough) {
+  constexpr double kPlan = 19.0;
+  const double expected = straightFunnelRadius(kPlan, 100.0);  // 1.822 mm
+  std::vector<double> rings = {0.25, 0.5, 1.5};                // the coarse ring: 0.5 -> 1.5 mm
+  for (double rho = 1.6; rho <= 4.0; rho += 0.1)
+    rings.push_back(rho);
+  const Environment env = environmentWith(polarWall(rings, 96, [](double, double) { return 0.0; }));
+  const Plan plan = straightFrom(Eigen::Vector3d::Zero(), kPlan);
+  const PlanEvaluation e = evaluatePlan(plan, env);
+  EXPECT_FALSE(e.surface.partial_triangles.empty());
+  EXPECT_EQ(e.radius.limited_by, RadiusLimit::RejectedTriangle);
+  EXPECT_LE(e.radius.radius_mm, expected + 1e-9);
+  EXPECT_NEAR(e.radius.radius_mm, expected, 0.3);
+  EXPECT_GT(testing::expectCircleCertified(e, *env.surface, e.radius.radius_mm, 0.02), 1000);
+}
+
+// The same ring, with the wall beyond it rising into a ridge (slope 100) on the +x side
+// (its points face across the needle: never valid). Only the ring's pieces lead
+// there; R must stop at the ridge's foot (1.5 mm), wherever else the funnel reaches.
+TEST(ValidSurface, InvalidWallBeyondACoarseRingBoundsR) {
+  constexpr double kPlan = 19.0;
+  std::vector<double> rings = {0.25, 0.5, 1.5};
+  for (double rho = 1.6; rho <= 4.0; rho += 0.1)
+    rings.push_back(rho);
+  const auto ridge = [](double x, double y) {
+    const double rho = std::hypot(x, y);
+    return x > 0.0 && rho > 1.5 + 1e-9 ? 100.0 * (rho - 1.5) : 0.0;
+  };
+  const Environment env = environmentWith(polarWall(rings, 96, ridge));
+  const PlanEvaluation e = evaluatePlan(straightFrom(Eigen::Vector3d::Zero(), kPlan), env);
+  EXPECT_LE(e.radius.radius_mm, 1.55);  // the ridge leaves the funnel within 0.05 mm
+  EXPECT_GT(e.radius.radius_mm, 1.0);
+  testing::expectCircleCertified(e, *env.surface, e.radius.radius_mm, 0.02);
+}
+
+// A plan that passes through an obstacle certifies nothing.
+TEST(ValidSurface, CollidingPlanCertifiesNothing) {
+  const Plan plan = straightFrom(Eigen::Vector3d::Zero(), kLength);
+  const Environment env =
+      environmentWith(testing::flatWall(20.0, kCell), {{plan.poseAt(20.0).position, 1.0}});
+  EvaluationOptions options;
+  options.heading_errors_deg = {2.0};
+  const PlanEvaluation e = evaluatePlan(plan, env, options);
+  ASSERT_TRUE(e.funnel.plan_collides);
+  EXPECT_EQ(e.radius.radius_mm, 0.0);
+  EXPECT_EQ(e.radius.limited_by, RadiusLimit::PlanCollides);
+  EXPECT_TRUE(e.surface.empty());
+  EXPECT_EQ(e.surface.valid_area_mm2, 0.0);
+  EXPECT_GE(e.surface.start_triangle, 0);  // where the plan meets the wall is still said
+  ASSERT_EQ(e.heading.size(), 1u);
+  EXPECT_EQ(e.heading[0].radius.radius_mm, 0.0);
+  EXPECT_EQ(e.heading[0].radius.limited_by, RadiusLimit::PlanCollides);
+}
+
+// Every point of R's circle is certified on the analytic walls.
+TEST(ValidSurface, EveryPointOfTheCircleIsCertifiedOnAnalyticWalls) {
+  const double tilt = degreesToRadians(35.0);
+  const auto embed = [tilt](double u, double v) {
+    return Eigen::Vector3d(u, v * std::cos(tilt), v * std::sin(tilt));
+  };
+  const std::vector<std::pair<std::string, Environment>> cases = {
+      {"flat", environmentWith(testing::flatWall(20.0, kCell))},
+      {"tilted", environmentWith(testing::gridMesh(25.0, kCell, embed))},
+      {"cylinder", environmentWith(testing::airwayCylinder(15.0, 20.0, kCell))}};
+  for (const auto& [name, env] : cases) {
+    const Eigen::Vector3d start =
+        name == "cylinder" ? Eigen::Vector3d(0, 0, 15.0) : Eigen::Vector3d::Zero();
+    EvaluationOptions options;
+    options.heading_errors_deg = {1.0};
+    const PlanEvaluation e = evaluatePlan(straightFrom(start, kLength), env, options);
+    ASSERT_GT(e.radius.radius_mm, 1.0) << name;
+    EXPECT_GT(testing::expectCircleCertified(e, *env.surface, e.radius.radius_mm, 0.05, {}, nullptr,
+                                             name),
+              1000);
+    LandingCertificate landing(e.funnel);
+    HeadingCertificate heading(landing, degreesToRadians(1.0));
+    testing::expectCircleCertified(e, *env.surface, e.heading.at(0).radius.radius_mm, 0.05, {},
+                                   &heading, name + " R(1 deg)");
+  }
 }
 
 TEST(ValidSurface, HoleNearTheInsertionPointBoundsR) {
