@@ -6,7 +6,8 @@ set(BULLSEYE_TEST_ENVIRONMENT "XDG_CACHE_HOME=${PROJECT_BINARY_DIR}/test-output/
 
 # bullseye_add_test(NAME <target> LABELS <labels...> SOURCES <files...> LIBS <targets...>)
 # Each test case becomes its own CTest test carrying the given labels, so a user can
-# run a subset with `ctest -L unit` (labels: unit, integration, golden, slow).
+# run a subset with `ctest -L unit` (labels: unit, integration, golden, slow; core:
+# the suites of bullseye_core alone, which scripts/test-sanitized runs under ASan).
 function(bullseye_add_test)
   cmake_parse_arguments(ARG "" "NAME" "LABELS;SOURCES;LIBS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
@@ -23,7 +24,7 @@ function(bullseye_add_test)
 endfunction()
 
 # --- core (pure Eigen) -------------------------------------------------------
-bullseye_add_test(NAME test_geometry LABELS unit
+bullseye_add_test(NAME test_geometry LABELS "unit;core"
   SOURCES
     geometry/test_frames.cpp
     geometry/test_pose.cpp
@@ -36,12 +37,12 @@ bullseye_add_test(NAME test_geometry LABELS unit
   LIBS bullseye_core)
 
 # src/ root: file output, the thread pool.
-bullseye_add_test(NAME test_core_services LABELS unit
+bullseye_add_test(NAME test_core_services LABELS "unit;core"
   SOURCES test_file_output.cpp test_parallel_for.cpp test_sha256.cpp test_large_buffer.cpp
   LIBS bullseye_core)
 
 # --- env (pure Eigen) --------------------------------------------------------
-bullseye_add_test(NAME test_env LABELS unit
+bullseye_add_test(NAME test_env LABELS "unit;core"
   SOURCES
     env/test_volume_ops.cpp
     env/test_distance_field.cpp
@@ -54,7 +55,7 @@ bullseye_add_test(NAME test_env LABELS unit
   LIBS bullseye_core)
 
 # --- robustness (pure Eigen) -------------------------------------------------
-bullseye_add_test(NAME test_robustness LABELS unit
+bullseye_add_test(NAME test_robustness LABELS "unit;core"
   SOURCES
     robustness/test_funnel_growth.cpp
     robustness/test_funnel.cpp
@@ -64,7 +65,7 @@ bullseye_add_test(NAME test_robustness LABELS unit
   LIBS bullseye_core)
 
 # --- planning (pure Eigen) ---------------------------------------------------
-bullseye_add_test(NAME test_planning LABELS unit
+bullseye_add_test(NAME test_planning LABELS "unit;core"
   SOURCES
     planning/test_node_index.cpp
     planning/test_planner_contract.cpp
