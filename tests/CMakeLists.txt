@@ -6,8 +6,7 @@ set(BULLSEYE_TEST_ENVIRONMENT "XDG_CACHE_HOME=${PROJECT_BINARY_DIR}/test-output/
 
 # bullseye_add_test(NAME <target> LABELS <labels...> SOURCES <files...> LIBS <targets...>)
 # Each test case becomes its own CTest test carrying the given labels, so a user can
-# run a subset with `ctest -L unit` (labels: unit, integration, golden, slow; core:
-# the suites of bullseye_core alone, which scripts/test-sanitized runs under ASan).
+# run a subset with `ctest -L unit` (labels: unit, integration, golden, slow).
 function(bullseye_add_test)
   cmake_parse_arguments(ARG "" "NAME" "LABELS;SOURCES;LIBS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
@@ -24,7 +23,7 @@ function(bullseye_add_test)
 endfunction()
 
 # --- core (pure Eigen) -------------------------------------------------------
-bullseye_add_test(NAME test_geometry LABELS "unit;core"
+bullseye_add_test(NAME test_geometry LABELS unit
   SOURCES
     geometry/test_frames.cpp
     geometry/test_pose.cpp
@@ -37,12 +36,12 @@ bullseye_add_test(NAME test_geometry LABELS "unit;core"
   LIBS bullseye_core)
 
 # src/ root: file output, the thread pool.
-bullseye_add_test(NAME test_core_services LABELS "unit;core"
+bullseye_add_test(NAME test_core_services LABELS unit
   SOURCES test_file_output.cpp test_parallel_for.cpp test_sha256.cpp test_large_buffer.cpp
   LIBS bullseye_core)
 
 # --- env (pure Eigen) --------------------------------------------------------
-bullseye_add_test(NAME test_env LABELS "unit;core"
+bullseye_add_test(NAME test_env LABELS unit
   SOURCES
     env/test_volume_ops.cpp
     env/test_distance_field.cpp
@@ -55,7 +54,7 @@ bullseye_add_test(NAME test_env LABELS "unit;core"
   LIBS bullseye_core)
 
 # --- robustness (pure Eigen) -------------------------------------------------
-bullseye_add_test(NAME test_robustness LABELS "unit;core"
+bullseye_add_test(NAME test_robustness LABELS unit
   SOURCES
     robustness/test_funnel_growth.cpp
     robustness/test_funnel.cpp
@@ -65,7 +64,7 @@ bullseye_add_test(NAME test_robustness LABELS "unit;core"
   LIBS bullseye_core)
 
 # --- planning (pure Eigen) ---------------------------------------------------
-bullseye_add_test(NAME test_planning LABELS "unit;core"
+bullseye_add_test(NAME test_planning LABELS unit
   SOURCES
     planning/test_node_index.cpp
     planning/test_planner_contract.cpp
