@@ -12,8 +12,8 @@
 #include <vtkTextProperty.h>
 
 #include "detail/vtk_offscreen_window.hpp"
-#include "geometry/angles.hpp"
 #include "detail/vtk_scene_tools.hpp"
+#include "geometry/angles.hpp"
 #include "views.hpp"
 
 namespace bullseye::render {
