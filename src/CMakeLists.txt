@@ -25,6 +25,7 @@ set(BULLSEYE_CORE_ENV_SOURCES
   env/morphology.cpp
   env/structure_mask.cpp
   env/brute_force_clearance.cpp
+  env/voxel_cube_clearance.cpp
   env/insertion_surface.cpp
 )
 # The k-d tree clearance is optional: the core must configure with Eigen alone.

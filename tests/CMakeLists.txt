@@ -50,6 +50,7 @@ bullseye_add_test(NAME test_env LABELS unit
     env/test_wall_potential.cpp
     env/test_surface_point_sampler.cpp
     env/test_kdtree_clearance.cpp
+    env/test_voxel_cube_clearance.cpp
     env/test_insertion_surface.cpp
   LIBS bullseye_core)
 

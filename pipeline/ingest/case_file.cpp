@@ -384,8 +384,9 @@ class CaseReader {
       planner(root["planner"], c);
     if (root["obstacles"]) {
       const YAML::Node o = root["obstacles"];
-      checkKeys(o, "obstacles",
-                {"fissures_are_obstacles", "safety_margin_mm", "min_vessel_diameter_mm"});
+      checkKeys(
+          o, "obstacles",
+          {"fissures_are_obstacles", "safety_margin_mm", "min_vessel_diameter_mm", "voxel_model"});
       if (o["fissures_are_obstacles"]) {
         c.obstacles.fissures_are_obstacles =
             boolean(o["fissures_are_obstacles"], "obstacles.fissures_are_obstacles");
@@ -396,6 +397,16 @@ class CaseReader {
       if (o["min_vessel_diameter_mm"])
         c.obstacles.min_vessel_diameter_mm =
             nonNegative(o["min_vessel_diameter_mm"], "obstacles.min_vessel_diameter_mm");
+      if (o["voxel_model"]) {
+        const std::string m = text(o["voxel_model"], "obstacles.voxel_model");
+        if (m == "cube") {
+          c.obstacles.voxel_model = VoxelModel::Cube;
+        } else if (m == "centre") {
+          c.obstacles.voxel_model = VoxelModel::Centre;
+        } else {
+          fail("obstacles.voxel_model", "must be cube or centre (got '" + m + "')");
+        }
+      }
     }
     if (c.obstacles.fissures_are_obstacles && !c.fissures) {
       fail("obstacles.fissures_are_obstacles", "is true but segmentations.fissures is not given");

@@ -13,6 +13,7 @@
 #include "env/distance_field.hpp"
 #include "env/morphology.hpp"
 #include "env/volume_ops.hpp"
+#include "env/voxel_cube_clearance.hpp"
 #ifdef BULLSEYE_HAVE_NANOFLANN
 #include "env/kdtree_clearance.hpp"
 #include "geometry/mesh_refinement.hpp"
@@ -301,8 +302,8 @@ Domain cropAndMarkObstacles(const CaseFile& c, const EnvironmentBuildOptions& op
   return d;
 }
 
-std::shared_ptr<const ClearanceField> buildClearance(const LabelVolume& obstacles,
-                                                     const EnvironmentBuildOptions& options) {
+std::shared_ptr<const ClearanceField> centreClearance(const LabelVolume& obstacles,
+                                                      const EnvironmentBuildOptions& options) {
   if (options.clearance == ClearanceKind::KdTree) {
 #ifdef BULLSEYE_HAVE_NANOFLANN
     return std::make_shared<KdTreeClearance>(obstacles);
@@ -311,6 +312,17 @@ std::shared_ptr<const ClearanceField> buildClearance(const LabelVolume& obstacle
 #endif
   }
   return makeDistanceFieldClearance(obstacles, options.threads);
+}
+
+// The clearance to the obstacle voxels as the case models them: their cells (the
+// default), or their centres.
+std::shared_ptr<const ClearanceField> buildClearance(const LabelVolume& obstacles,
+                                                     const EnvironmentBuildOptions& options,
+                                                     VoxelModel model) {
+  std::shared_ptr<const ClearanceField> centres = centreClearance(obstacles, options);
+  if (model == VoxelModel::Centre)
+    return centres;
+  return std::make_shared<VoxelCubeClearance>(std::move(centres), obstacles.grid.spacing);
 }
 
 // The wall a bronchoscope of the case's outer diameter brings the needle to
@@ -491,8 +503,9 @@ Domain useCachedAnatomy(CachedAnatomy anatomy, const CaseFile& c,
   d.lung = std::move(anatomy.lung);
   d.obstacles = structureMask(anatomy.structures, obstacleBits(c.obstacles.fissures_are_obstacles));
   d.structures = std::move(anatomy.structures);
-  out.environment.clearance =
-      timeStage(out.stages, "clearance", [&] { return buildClearance(d.obstacles, options); });
+  out.environment.clearance = timeStage(out.stages, "clearance", [&] {
+    return buildClearance(d.obstacles, options, c.obstacles.voxel_model);
+  });
   out.environment.surface = timeStage(out.stages, "surface index", [&] {
     return std::make_shared<const InsertionSurface>(std::move(anatomy.surface));
   });
@@ -655,8 +668,9 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
   const double voxel_ml = out.domain_grid.spacing.prod() / 1000.0;
   out.obstacle_volume_ml = static_cast<double>(out.obstacle_voxels) * voxel_ml;
 
-  out.environment.clearance =
-      timeStage(stages, "clearance", [&] { return buildClearance(domain.obstacles, options); });
+  out.environment.clearance = timeStage(stages, "clearance", [&] {
+    return buildClearance(domain.obstacles, options, c.obstacles.voxel_model);
+  });
   TriangleMesh mesh =
       timeStage(stages, "surface", [&] { return buildInsertionSurface(c, options, domain, out); });
   out.environment.surface = timeStage(stages, "surface index", [&] {

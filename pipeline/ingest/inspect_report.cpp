@@ -72,7 +72,8 @@ nlohmann::json inspectJson(const CaseFile& c, const BuiltEnvironment& env) {
                     {"volume_ml", env.obstacle_volume_ml},
                     {"fissures_are_obstacles", c.obstacles.fissures_are_obstacles},
                     {"safety_margin_mm", c.obstacles.safety_margin_mm},
-                    {"min_vessel_diameter_mm", c.obstacles.min_vessel_diameter_mm}};
+                    {"min_vessel_diameter_mm", c.obstacles.min_vessel_diameter_mm},
+                    {"voxel_model", toString(c.obstacles.voxel_model)}};
   j["clearance"] = {{"kind", env.environment.clearance->name()},
                     {"resolution_mm", env.environment.clearance->resolution()}};
   const SurfaceSummary& s = env.surface;

@@ -222,6 +222,12 @@ void addPlanningSettings(json& model, const json& results, const ReportOptions& 
                      {"max_length_mm", fixed(number(needle, "max_length_mm", NAN), 1)},
                      {"diameter_mm", fixed(number(needle, "diameter_mm", NAN), 2)},
                      {"safety_margin_mm", fixed(number(results, "safety_margin_mm", 0.0), 2)}};
+  // Older results predate the choice: their obstacles were voxel centres.
+  const std::string voxel_model =
+      text(objectOrEmpty(results, "environment"), "obstacle_voxel_model", "centre");
+  model["obstacle_model"] = voxel_model == "cube"
+                                ? "voxel cells (each obstacle voxel as its whole cell)"
+                                : "voxel centres (the paper's)";
   model["options"] = keyValueRows(planning, "key", "value");
   model["planner"] = text(planning, "planner", "n/a");
   model["evaluator"] = text(planning, "evaluator", "n/a");

@@ -26,8 +26,11 @@ struct ValidSurfaceOptions {
   // large (enclosing radius) where they could bound R, so neither U's frontier nor R
   // depends on the tessellation ...
   double refine_to_mm = 0.05;
-  // ... and at most this large beyond R, where they only decide how far U reaches.
-  double refine_beyond_radius_mm = 0.25;
+  // ... and at most this large beyond R, where they only decide how far U reaches
+  // (infinite: a triangle beyond R that fails whole is rejected, as in the paper's
+  // search; refining there costs 2-4 times the plans per second, and R holds either
+  // way: wall reached only through a triangle beyond R lies outside its circle).
+  double refine_beyond_radius_mm = std::numeric_limits<double>::infinity();
   int max_depth = 16;  // 4^depth pieces at most per triangle
 
   // The cone the certified (nominal) heading must lie in, degrees.

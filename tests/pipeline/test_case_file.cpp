@@ -28,6 +28,7 @@ TEST(CaseFile, MinimalCaseGetsThePapersDefaults) {
   EXPECT_FALSE(c.obstacles.fissures_are_obstacles);
   EXPECT_DOUBLE_EQ(c.obstacles.safety_margin_mm, 0.0);
   EXPECT_DOUBLE_EQ(c.obstacles.min_vessel_diameter_mm, 0.0);
+  EXPECT_EQ(c.obstacles.voxel_model, VoxelModel::Centre);
   EXPECT_EQ(c.resample, ResampleMode::None);
   EXPECT_EQ(c.limits.max_voxels, 400'000'000u);
   EXPECT_EQ(c.output, std::filesystem::path("/data/cases/output/demo"));
@@ -115,6 +116,12 @@ TEST(CaseFile, WrongTypesAndRangesNameTheKey) {
         parseCaseFile(std::string(kMinimal) + "obstacles: {min_vessel_diameter_mm: -2}\n", "/");
       },
       {"obstacles.min_vessel_diameter_mm"});
+  EXPECT_EQ(parseCaseFile(std::string(kMinimal) + "obstacles: {voxel_model: cube}\n", "/")
+                .obstacles.voxel_model,
+            VoxelModel::Cube);
+  expectInputError(
+      [&] { parseCaseFile(std::string(kMinimal) + "obstacles: {voxel_model: sphere}\n", "/"); },
+      {"obstacles.voxel_model", "cube or centre", "sphere"});
   for (const char* bad : {"0", "-1", "wide", ".nan"}) {
     SCOPED_TRACE(bad);
     expectInputError(
