@@ -102,6 +102,9 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
   json crossings = json::array();
   for (const FissureCrossing& c : risks.fissure_crossings)
     crossings.push_back({{"at_mm", c.at_mm}, {"ras", toJson(c.ras)}});
+  json airways = json::array();
+  for (const AirwayCrossing& c : risks.airway_crossings)
+    airways.push_back({{"at_mm", c.at_mm}, {"length_mm", c.length_mm}, {"ras", toJson(c.ras)}});
 
   // Whether the target lies across a fissure from where the plan enters the lung
   // tissue: in another lobe, as far as the fissures near the path tell.
@@ -143,6 +146,7 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
           {"fissures_segmented", case_file.fissures.has_value()},
           {"fissure_crossings", crossings},
           {"target_across_fissure", across},
+          {"airway_crossings", airways},
           {"parenchyma_depth_mm", risks.parenchyma_depth_mm},
           {"insertion_angle_deg", angle},
           {"seconds",
@@ -203,6 +207,20 @@ void addWarnings(json& results) {
                  (crossings.size() == 1 ? "" : "s") + " (at " + where +
                  " from p_1): crossing a fissure raises the risk of a pneumothorax",
              crossings.size(), 0);
+      }
+    }
+    if (path.is_object()) {
+      const json airways = path.value("airway_crossings", json::array());
+      if (airways.is_array() && !airways.empty()) {
+        std::string where;
+        for (const json& c : airways)
+          where += (where.empty() ? "" : ", ") + mm(c.value("at_mm", 0.0));
+        warn("airway_crossed",
+             "the plan passes through an airway lumen " + std::to_string(airways.size()) + " time" +
+                 (airways.size() == 1 ? "" : "s") + " after leaving the wall (at " + where +
+                 " from p_1): another bronchus, or a gap in the airway wall, whose wall the "
+                 "needle would pierce twice",
+             airways.size(), 0);
       }
     }
     const json pleura = t.value("target_pleura_distance_mm", json(nullptr));

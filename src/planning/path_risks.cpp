@@ -60,6 +60,43 @@ std::uint8_t valueAt(const LabelVolume& volume, const GridIndexMap& map, const E
   return volume.at(v.x(), v.y(), v.z());
 }
 
+// The stretches inside an airway lumen after the plan has left the lumen it starts
+// from (farther than `contact_mm` from every lumen voxel centre).
+std::vector<AirwayCrossing> airwayCrossings(const std::vector<PlanSample>& samples,
+                                            const std::vector<Eigen::Vector3d>& points,
+                                            const LabelVolume& window,
+                                            const LabelVolume& structures, const GridIndexMap& map,
+                                            double contact_mm) {
+  std::vector<AirwayCrossing> crossings;
+  const std::unique_ptr<ClearanceField> lumen =
+      exactDistanceTo(structureMask(window, structure::kAirway));
+  bool left = false;
+  bool in_lumen = false;
+  std::size_t first = 0;  // of the current stretch in a lumen
+  const auto close = [&](std::size_t last) {
+    const std::size_t middle = (first + last) / 2;
+    crossings.push_back({samples[middle].arc_length,
+                         samples[last].arc_length - samples[first].arc_length, points[middle]});
+    in_lumen = false;
+  };
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (!left) {
+      left = lumen->clearance(points[i]) > contact_mm;
+      continue;
+    }
+    const bool inside = (valueAt(structures, map, points[i]) & structure::kAirway) != 0;
+    if (inside && !in_lumen) {
+      in_lumen = true;
+      first = i;
+    }
+    if (!inside && in_lumen)
+      close(i - 1);
+  }
+  if (in_lumen)
+    close(samples.size() - 1);
+  return crossings;
+}
+
 }  // namespace
 
 PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
@@ -135,6 +172,7 @@ PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
   }
 
   const GridIndexMap map(structures.grid);
+  risks.airway_crossings = airwayCrossings(samples, points, window, structures, map, contact_mm);
   for (std::size_t i = 0; i + 1 < samples.size(); ++i) {
     const Eigen::Vector3d middle = 0.5 * (points[i] + points[i + 1]);
     if (valueAt(structures, map, middle) == 0)

@@ -47,10 +47,23 @@ struct FissureCrossing {
   Eigen::Vector3d ras = Eigen::Vector3d::Zero();  // RAS mm
 };
 
+// Where the plan passes through an airway lumen after it has left the one it starts
+// from (issue 31): another bronchus, or a gap in the airway wall mesh (a narrow
+// bronchus the scope filter removed, say) that the needle would pierce twice. A
+// stretch of samples whose nearest voxel is lumen, once the plan has been farther
+// than a voxel's circumradius plus half a step from every lumen voxel centre; a
+// lumen narrower than a sample step across the plan could fall between samples.
+struct AirwayCrossing {
+  double at_mm = 0.0;  // the middle of the stretch, from p_1 along the plan
+  double length_mm = 0.0;
+  Eigen::Vector3d ras = Eigen::Vector3d::Zero();  // RAS mm
+};
+
 struct PathRisks {
   double sample_step_mm = 0.0;
   std::vector<StructureClearance> clearances;  // one per bit asked for, in that order
   std::vector<FissureCrossing> fissure_crossings;
+  std::vector<AirwayCrossing> airway_crossings;
   // Plan length whose samples' nearest voxels are lung parenchyma: inside the lung,
   // outside the airway lumen and every other structure.
   double parenchyma_depth_mm = 0.0;

@@ -135,6 +135,34 @@ TEST(PathRisks, BeyondTheHorizonIsSaidSo) {
       pathRisks(straightUp(60.0), s, {structure::kVessel}, options).clearances[0].beyond_horizon);
 }
 
+// The box's lumen (z 8 .. 12, nearest voxels 7.6 .. 12.4 mm) lies across a plan
+// that starts 3 mm below it in the tissue: one crossing, in its middle.
+TEST(PathRisks, APlanThroughAnotherAirwayLumenCrossesIt) {
+  const LabelVolume s = box();
+  const PathRisks r = pathRisks(straightUp(60.0), s, kAll);
+  ASSERT_EQ(r.airway_crossings.size(), 1U);
+  EXPECT_NEAR(r.airway_crossings[0].at_mm, 5.0, 0.2 + 1e-9);
+  EXPECT_NEAR(r.airway_crossings[0].ras.z(), 10.0, 0.2 + 1e-9);
+  EXPECT_NEAR(r.airway_crossings[0].length_mm, 4.8, 2.0 * r.sample_step_mm);
+}
+
+// Leaving the lumen the plan starts in is not a crossing; coming back into it is.
+TEST(PathRisks, TheLumenThePlanStartsInIsNotACrossing) {
+  const LabelVolume s = box();
+  Plan out;
+  out.append(Arc{Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(30.0, 30.0, 10.0)), kStraight,
+                 30.0, 0.0});
+  EXPECT_TRUE(pathRisks(out, s, kAll).airway_crossings.empty());
+  Pose back = out.endPose();
+  back.rotation.col(2) *= -1.0;
+  back.rotation.col(1) *= -1.0;
+  out.append(Arc{back, kStraight, 25.0, 0.0});  // down to z = 15, then 15 -> 11
+  out.append(Arc{out.endPose(), kStraight, 4.0, 0.0});
+  const PathRisks r = pathRisks(out, s, kAll);
+  ASSERT_EQ(r.airway_crossings.size(), 1U);
+  EXPECT_GT(r.airway_crossings[0].at_mm, 55.0);
+}
+
 TEST(PathRisks, APlanShortOfTheFissureCrossesNone) {
   const LabelVolume s = box();
   EXPECT_TRUE(pathRisks(straightUp(40.0), s, kAll).fissure_crossings.empty());
