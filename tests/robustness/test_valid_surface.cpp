@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <limits>
 #include <memory>
 
 #include "geometry/angles.hpp"
@@ -315,9 +316,39 @@ void expectFullGuarantee(const Environment& env, const Plan& plan, const PlanEva
       continue;
     }
     EXPECT_NO_THROW(s.witness.validate(env.needle, PlanTolerances{1e-6, 1e-6, 1e-6, 1e-6}));
+    // Clear everywhere, not only at the check's samples (half a voxel apart): each
+    // sample must cover the stretch beside it (the slab rule).
+    double worst = std::numeric_limits<double>::infinity();
+    for (const PlanSample& p : s.witness.sample(0.01))
+      worst = std::min(worst, env.clearance->clearance(p.pose.position));
+    EXPECT_GE(worst, env.needle.radius_mm() - 1e-9) << "witness from " << s.point.transpose();
     EXPECT_NEAR((s.witness.insertionPose().position - s.point).norm(), 0.0, 1e-6);
     EXPECT_NEAR((s.witness.target() - plan.target()).norm(), 0.0, 1e-6);
   }
+}
+
+// A point obstacle 0.49 mm beside a straight plan (needle radius 0.5 mm), midway
+// between two of the witness check's samples (0.25 mm apart): each sample is
+// 0.506 mm from it, so a check against the bare radius passes a needle that grazes
+// the obstacle. The slab rule needs 0.515 mm at each sample and finds no witness.
+TEST(Guarantee, AWitnessMustBeClearBetweenItsSamples) {
+  constexpr double kStep = 0.25;                 // half the oracle's 0.5 mm resolution
+  const double between = (120.0 + 0.5) * kStep;  // mid-way between samples 120 and 121
+  const Plan plan = straightFrom(Eigen::Vector3d::Zero(), kLength);
+  const Environment env = environmentWith(testing::flatWall(5.0, kCell));
+  const SphereClearance oracle({{Eigen::Vector3d(0.49, 0.0, between), 0.0}});
+  ASSERT_GT(std::hypot(0.49, 0.5 * kStep), env.needle.radius_mm());
+  WitnessSample start;
+  start.point = Eigen::Vector3d::Zero();  // p_1: the witness is the plan itself
+  start.triangle = env.surface->closestPoint(start.point).triangle;
+  GuaranteeCheckOptions options;
+  const GuaranteeReport report =
+      checkWitnesses(plan, {start}, *env.surface, oracle, env.needle, options);
+  ASSERT_EQ(report.sampled, 1);
+  EXPECT_EQ(report.witnessed, 0);
+  // Moved 0.06 mm farther out, the plan clears it by the slab rule too.
+  const SphereClearance farther({{Eigen::Vector3d(0.55, 0.0, between), 0.0}});
+  EXPECT_EQ(checkWitnesses(plan, {start}, *env.surface, farther, env.needle, options).witnessed, 1);
 }
 
 TEST(Guarantee, FlatWallFreeSpace) {
