@@ -83,6 +83,28 @@ TEST_F(PhantomCase, BuildsAnEnvironmentWithSurfaceObstaclesAndTargets) {
   EXPECT_FALSE(env.stages.empty());
 }
 
+// The builder caps the wall's edges at twice the airway map's finest spacing, so R
+// sees the wall at the voxel size rather than the mesher's; a cap of the caller's
+// choosing applies too.
+TEST_F(PhantomCase, TheWallsEdgesAreCappedAtTwiceTheVoxelSize) {
+  const CaseFile c = loadCaseFile(ph() / "case.yaml");
+  const auto longestEdge = [](const TriangleMesh& mesh) {
+    double longest = 0.0;
+    for (std::size_t t = 0; t < mesh.triangleCount(); ++t)
+      for (int k = 0; k < 3; ++k)
+        longest = std::max(longest, (mesh.corner(t, k) - mesh.corner(t, (k + 1) % 3)).norm());
+    return longest;
+  };
+  const double cap = 2.0 * phantom_->airways.grid.spacing.minCoeff();
+  const BuiltEnvironment env = buildEnvironment(c);
+  EXPECT_LE(longestEdge(env.environment.surface->mesh()), cap + 1e-9);
+  EnvironmentBuildOptions finer;
+  finer.surface_max_edge_mm = 0.5 * cap;
+  const BuiltEnvironment fine = buildEnvironment(c, finer);
+  EXPECT_LE(longestEdge(fine.environment.surface->mesh()), 0.5 * cap + 1e-9);
+  EXPECT_GT(fine.environment.surface->triangleCount(), env.environment.surface->triangleCount());
+}
+
 TEST_F(PhantomCase, NiftiNrrdAndDicomCtGiveTheSameEnvironment) {
   const BuiltEnvironment a = build(caseText((ph() / "ct.nii.gz").string()));
   const BuiltEnvironment b = build(caseText((ph() / "ct.nrrd").string()));
