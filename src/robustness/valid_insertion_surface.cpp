@@ -102,17 +102,40 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
   test.inside = true;
   bool faces = area > 0.0;
   for (std::size_t k = first; k <= last; ++k) {
-    if (offset > certificate.disc(k).offset_mm ||
-        (heading != nullptr && offset > heading->disc(k).offset_mm)) {
+    // Points of the patch between disc k's plane and the next one's are reached by
+    // the certificate arcs of disc k's points, which drift across the plan by at most
+    // `drift` on the way (docs/funnel.md section 3, "Between disc planes"): they are
+    // certified up to disc k's offset less it, and enter turned by up to `turn` more.
+    double drift = 0.0;
+    double turn = 0.0;
+    if (k < last) {
+      const double gap = funnel.samples[k + 1].arc_length - funnel.samples[k].arc_length;
+      const double widest = certificate.tiltBound(k, certificate.disc(k).offset_mm);
+      const double cosine = std::cos(widest);
+      if (!(cosine > 0.0)) {
+        test.inside = false;
+        return test;
+      }
+      turn = gap / (funnel.min_radius_mm * cosine);
+      const double steepest = widest + turn;
+      if (!(steepest < 0.5 * kPi)) {
+        test.inside = false;
+        return test;
+      }
+      drift = gap * std::tan(steepest) + (offset + gap) * gap / funnel.min_radius_mm;
+    }
+    const double reach = offset + drift;
+    if (reach > certificate.disc(k).offset_mm ||
+        (heading != nullptr && reach > heading->disc(k).offset_mm)) {
       test.inside = false;
       return test;
     }
     if (faces) {
       const double to_tangent =
           std::acos(std::clamp(normal.dot(funnel.samples[k].tangent), -1.0, 1.0));
-      faces = to_tangent + certificate.tiltBound(k, offset) <= nominal_angle;
+      faces = to_tangent + certificate.tiltBound(k, reach) + turn <= nominal_angle;
       if (faces && heading != nullptr) {
-        const double spread = heading->headingSpread(k, offset);
+        const double spread = heading->headingSpread(k, reach) + turn;
         faces = to_tangent + spread <= max_angle &&
                 to_tangent + spread - heading->tolerance() <= nominal_angle;
       }

@@ -104,14 +104,17 @@ FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point
 
 // The test of one planar patch of the surface (a triangle or a piece of one), given
 // its centroid, enclosing radius (about the centroid) and unit normal. Its points lie
-// in the planes of the discs within r_t (+ one spacing) of the centroid's foot on
-// the plan, at most offset + r_t from the plan there.
-//  - inside: that is within the certified offset of each of those discs
-//    (LandingCertificate), which is at most their funnel radius.
+// between the planes of the discs within r_t (+ one spacing) of the centroid's foot
+// on the plan, at most offset + r_t from the plan there.
+//  - inside: that, plus the drift of disc k's certificate arcs across the gap to the
+//    next plane (docs/funnel.md section 3, "Between disc planes"), is within the
+//    certified offset of each of those discs k (LandingCertificate), which is at most
+//    their funnel radius.
 //  - faces: the certificate's heading can be set at every point of it: the largest
-//    tilt of that heading from the disc's tangent t (tiltBound), plus the largest
-//    angle between the normal and those tangents, is within the insertion angle and
-//    the aiming cone. A patch of zero area has no normal and never faces the needle.
+//    tilt of that heading from the disc's tangent t (tiltBound, plus the arc's turn
+//    across the gap), plus the largest angle between the normal and those tangents,
+//    is within the insertion angle and the aiming cone. A patch of zero area has no normal and
+//    never faces the needle.
 // With `heading`, both also hold for its certificate: the heading-robust offset of
 // each disc, its certified heading within the aiming cone, and every heading within
 // the tolerance of it (headingSpread) within the insertion angle.

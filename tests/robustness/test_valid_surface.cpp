@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -349,6 +350,51 @@ TEST(Guarantee, AWitnessMustBeClearBetweenItsSamples) {
   // Moved 0.06 mm farther out, the plan clears it by the slab rule too.
   const SphereClearance farther({{Eigen::Vector3d(0.55, 0.0, between), 0.0}});
   EXPECT_EQ(checkWitnesses(plan, {start}, *env.surface, farther, env.needle, options).witnessed, 1);
+}
+
+// Surface points lie between disc planes, not in them: on a wall tilted 35 degrees
+// across a straight plan, the points of U and of its rim, each at least 0.05 mm from
+// every disc plane, all have a witness, and so do points of R's circle.
+TEST(Guarantee, StartsBetweenDiscPlanesHaveWitnesses) {
+  const double tilt = degreesToRadians(35.0);
+  const auto embed = [tilt](double u, double v) {
+    return Eigen::Vector3d(u, v * std::cos(tilt), v * std::sin(tilt));
+  };
+  const Environment env = environmentWith(testing::gridMesh(25.0, kCell, embed));
+  const Plan plan = straightFrom(Eigen::Vector3d::Zero(), kLength);
+  const PlanEvaluation e = evaluatePlan(plan, env);
+  ASSERT_GT(e.radius.radius_mm, 2.0);
+  // The distance along the plan (z) from a point to the nearest disc plane.
+  const auto fromPlanes = [&](const Eigen::Vector3d& p) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const FunnelSample& d : e.funnel.samples)
+      nearest = std::min(nearest, std::abs(p.z() - d.centre.z()));
+    return nearest;
+  };
+  GuaranteeCheckOptions options;
+  options.samples = 200;
+  options.rim_samples = 200;
+  const GuaranteeReport u =
+      checkGuarantee(plan, e.surface, *env.surface, *env.clearance, env.needle, options);
+  std::vector<WitnessSample> between;
+  const RadiusCircle circle = findRadiusCircle(
+      *env.surface, e.surface.start_triangle,
+      InsertionPlane{e.surface.insertion_point, e.surface.insertion_normal}, e.radius.radius_mm);
+  for (const CirclePoint& p : sampleRadiusCircle(circle, *env.surface, 300, 3)) {
+    WitnessSample start;
+    start.point = p.point;
+    start.triangle = p.triangle;
+    between.push_back(start);
+  }
+  for (const WitnessSample& s : u.samples)
+    between.push_back(s);
+  between.erase(std::remove_if(between.begin(), between.end(),
+                               [&](const WitnessSample& s) { return fromPlanes(s.point) < 0.05; }),
+                between.end());
+  ASSERT_GT(between.size(), 400u);
+  const GuaranteeReport report =
+      checkWitnesses(plan, between, *env.surface, *env.clearance, env.needle, options);
+  EXPECT_EQ(report.witnessed, report.sampled);
 }
 
 TEST(Guarantee, FlatWallFreeSpace) {
