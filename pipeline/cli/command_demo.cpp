@@ -66,7 +66,7 @@ int runDemo(const DemoCommandOptions& o) {
   outputs.staging_dir = staging;
   outputs.final_dir = destination;
   outputs.on_warning = [](const std::string& warning) {
-    std::cerr << "  " << warning << ": the report has no images\n";
+    std::cerr << "  warning: " << warning << '\n';
   };
   pipeline::BuiltEnvironment env =
       pipeline::buildCaseEnvironment(case_file, o.cache.options(), outputs);

@@ -140,7 +140,11 @@ int runPlan(const PlanCommandOptions& o) {
       std::cout << "R = " << std::fixed << std::setprecision(2) << outcome.search.best_radius_mm
                 << " mm (" << outcome.search.plans_found << " plans)\n";
     } else {
-      std::cout << "no plan found (" << toString(outcome.search.status) << ")\n";
+      std::cout << "no plan found (" << toString(outcome.search.status)
+                << (outcome.target.unplannable_reason.empty()
+                        ? ""
+                        : ": " + outcome.target.unplannable_reason)
+                << ")\n";
     }
   }
   return written.unplanned > 0 ? kExitSomeTargetsUnplanned : kExitOk;

@@ -50,11 +50,11 @@ struct ObstacleOptions {
   // Vessels thinner than this are not obstacles (0: every segmented vessel is). The
   // paper keeps only the major vessels; thin ones may be crossed.
   double min_vessel_diameter_mm = 0.0;
-  // Obstacle voxels as their whole cells (conservative) or as their centres (the
-  // paper's; still the default: under the cell model a target that abuts a vessel
-  // fails its whole case on load, e.g. Med-RAD Patient 2's nodule, 0.15 mm from a
-  // vessel cell); env/voxel_cube_clearance.hpp.
-  VoxelModel voxel_model = VoxelModel::Centre;
+  // Obstacle voxels as their whole cells (the default: conservative, a needle cannot
+  // pass between two diagonal voxels of one vessel) or as their centres (the paper's);
+  // env/voxel_cube_clearance.hpp. A target that abuts a cell is reported as not
+  // plannable (Target::unplannable_reason), the case's other targets are planned.
+  VoxelModel voxel_model = VoxelModel::Cube;
 };
 
 struct CaseLimits {

@@ -403,22 +403,29 @@ std::vector<Target> targetsOf(const TargetSpec& spec, const CaseFile& c,
                               const ClearanceField& clearance, double min_clearance) {
   std::vector<Target> resolved;
   if (spec.kind == TargetSpec::Kind::Point) {
-    resolved.push_back({spec.name, spec.ras, 0.0, "ras", 0});
+    resolved.push_back({spec.name, spec.ras, 0.0, "ras", 0, {}});
   } else if (spec.kind == TargetSpec::Kind::FromLabel) {
     const auto job = std::find_if(jobs.begin(), jobs.end(),
                                   [&](const LabelJob& j) { return j.role == spec.key; });
     const auto components = connectedComponents26(job->volume);
     for (std::size_t i = 0; i < components.size(); ++i) {
       resolved.push_back({spec.name_prefix + "-" + std::to_string(i + 1),
-                          components[i].centroid_ras, 0.0, "label " + spec.label.describe(),
-                          components[i].voxels});
+                          components[i].centroid_ras,
+                          0.0,
+                          "label " + spec.label.describe(),
+                          components[i].voxels,
+                          {}});
     }
   } else {
     const auto points = sampleFreePoints(d.lung, clearance, spec.count, spec.seed, min_clearance,
                                          caseName(c) + ": " + spec.key);
     for (std::size_t i = 0; i < points.size(); ++i) {
-      resolved.push_back({spec.name_prefix + "-" + std::to_string(i + 1), points[i], 0.0,
-                          "random seed " + std::to_string(spec.seed), 0});
+      resolved.push_back({spec.name_prefix + "-" + std::to_string(i + 1),
+                          points[i],
+                          0.0,
+                          "random seed " + std::to_string(spec.seed),
+                          0,
+                          {}});
     }
   }
   return resolved;
@@ -435,8 +442,9 @@ void requireUniqueTargetNames(const CaseFile& c, const std::vector<Target>& targ
   }
 }
 
-// Every target of the case, each checked (inside the lung, free of obstacles, with
-// the clearance its entry asks for).
+// Every target of the case, each checked (inside the image and the lung, outside the
+// obstacles); one closer to an obstacle than its entry allows is kept, with the reason
+// it will not be planned.
 std::vector<Target> resolveTargets(const CaseFile& c, const std::vector<LabelJob>& jobs,
                                    const Domain& d, const BuiltEnvironment& out) {
   const double needed = out.environment.collisionDistance();

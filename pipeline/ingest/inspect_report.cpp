@@ -108,13 +108,16 @@ nlohmann::json inspectJson(const CaseFile& c, const BuiltEnvironment& env) {
   nlohmann::json targets = nlohmann::json::array();
   for (const auto& t : env.targets) {
     const TargetCeiling ceiling = targetCeiling(env.environment, t.ras);
-    targets.push_back({{"name", t.name},
-                       {"ras", vec(t.ras)},
-                       {"clearance_mm", t.clearance_mm},
-                       {"source", t.source},
-                       {"voxels", t.voxels},
-                       {"ceiling_mm", ceiling.triangle >= 0 ? nlohmann::json(ceiling.ceiling_mm)
-                                                            : nlohmann::json(nullptr)}});
+    targets.push_back(
+        {{"name", t.name},
+         {"ras", vec(t.ras)},
+         {"clearance_mm", t.clearance_mm},
+         {"source", t.source},
+         {"voxels", t.voxels},
+         {"ceiling_mm",
+          ceiling.triangle >= 0 ? nlohmann::json(ceiling.ceiling_mm) : nlohmann::json(nullptr)},
+         {"problem", t.unplannable_reason.empty() ? nlohmann::json(nullptr)
+                                                  : nlohmann::json(t.unplannable_reason)}});
   }
   j["targets"] = targets;
   j["needle"] = {{"r_min_mm", c.needle.min_radius_mm},
@@ -196,6 +199,8 @@ std::string inspectText(const CaseFile& c, const BuiltEnvironment& env) {
       o << "none (no wall within reach)";
     o << "  [" << t.source << (t.voxels ? ", " + std::to_string(t.voxels) + " voxels" : "")
       << "]\n";
+    if (!t.unplannable_reason.empty())
+      o << "    not plannable: " << t.unplannable_reason << '\n';
   }
   o << "stages:\n";
   for (const auto& st : env.stages) {

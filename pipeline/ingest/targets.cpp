@@ -104,11 +104,10 @@ void checkTarget(Target& target, const GridGeometry& image, const LabelVolume& l
   }
   if (target.clearance_mm < min_clearance_mm) {
     std::ostringstream s;
-    s << std::fixed << std::setprecision(2) << where.str()
-      << (target.clearance_mm <= 0.0 ? ": inside an obstacle" : ": too close to an obstacle")
-      << " (clearance " << target.clearance_mm << " mm, at least " << min_clearance_mm
-      << " mm needed)";
-    throw InputError(s.str());
+    s << std::fixed << std::setprecision(2) << "the target is " << target.clearance_mm
+      << " mm from an obstacle; the needle needs at least " << min_clearance_mm
+      << " mm (its radius plus the safety margin)";
+    target.unplannable_reason = s.str();
   }
 }
 

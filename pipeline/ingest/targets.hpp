@@ -18,6 +18,10 @@ struct Target {
   double clearance_mm = 0.0;  // distance to the nearest obstacle voxel centre
   std::string source;         // "ras", "label <file>", "random seed N"
   std::size_t voxels = 0;     // FromLabel: the component's size
+  // Why the target cannot be planned (closer to an obstacle than the needle's radius
+  // plus the safety margin); empty when it can. Such a target is reported, not planned,
+  // so that one target near a vessel does not cost the case its other plans.
+  std::string unplannable_reason;
 };
 
 // The 26-connected components of a label map's non-zero voxels, in the order of
@@ -38,8 +42,10 @@ std::vector<Eigen::Vector3d> sampleFreePoints(const LabelVolume& lung,
 
 // Checks a target against the image, the lung and the obstacles; fills its
 // clearance. Throws InputError naming the target when it lies outside `image`,
-// outside the lung, or closer than min_clearance_mm to an obstacle.
-// `obstacles` (optional, any grid) decides "inside an obstacle" exactly.
+// outside the lung or inside an obstacle's voxels (`obstacles`, optional, any grid,
+// decides that exactly): coordinates there are a mistake of the input. A target
+// merely closer than min_clearance_mm to an obstacle is a fact of the anatomy: its
+// unplannable_reason says so and it is kept.
 void checkTarget(Target& target, const GridGeometry& image, const LabelVolume& lung,
                  const LabelVolume* obstacles, const ClearanceField& clearance,
                  double min_clearance_mm);

@@ -58,6 +58,11 @@ BuiltEnvironment buildCaseEnvironment(const CaseFile& case_file, EnvironmentBuil
   // Should a build not call the hook, the views begin now.
   if (outputs.views)
     outputs.views->start();
+  for (const Target& target : environment.targets) {
+    if (!target.unplannable_reason.empty() && outputs.on_warning)
+      outputs.on_warning("target '" + target.name +
+                         "' will not be planned: " + target.unplannable_reason);
+  }
   return environment;
 }
 

@@ -171,6 +171,11 @@ void addWarnings(json& results) {
   const double vessel_mm = thresholds.value("vessel_clearance_mm", 0.0);
   const double pleura_mm = thresholds.value("pleura_distance_mm", 0.0);
   const bool fissures = thresholds.value("fissure_crossing", false);
+  const json needle = results.value("needle", json::object());
+  const json needed_clearance =
+      needle.contains("diameter_mm")
+          ? json(0.5 * needle["diameter_mm"].get<double>() + results.value("safety_margin_mm", 0.0))
+          : json(nullptr);
   for (json& t : results.at("targets")) {
     json warnings = json::array();
     const auto warn = [&](const char* code, const std::string& reason, const json& value,
@@ -179,6 +184,11 @@ void addWarnings(json& results) {
           {{"code", code}, {"reason", reason}, {"value", value}, {"threshold", threshold}});
     };
     const bool has_plan = t.contains("plan") && t["plan"].is_object();
+    const json problem = t.value("target_problem", json(nullptr));
+    if (problem.is_string()) {
+      warn("target_not_plannable", "not planned: " + problem.get<std::string>(),
+           t.value("target_clearance_mm", json(nullptr)), needed_clearance);
+    }
     const double r = t.value("best_radius_mm", 0.0);
     if (has_plan && r < tolerance) {
       warn("below_placement_tolerance",

@@ -62,6 +62,12 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
   std::mutex progress_mutex;
   parallelFor(outcomes.size(), options.threads, [&](std::size_t i) {
     const Target& target = built.targets[i];
+    if (!target.unplannable_reason.empty()) {
+      TargetSearchResult not_planned;
+      not_planned.status = PlannerStatus::InvalidTarget;
+      outcomes[i] = {target, std::move(not_planned)};
+      return;
+    }
     PlannerOptions planner_options = options.planner_options;
     planner_options.seed = Random::derive(options.seed, i);
     PlanningProblem problem{
@@ -108,6 +114,8 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
     t["target_ras"] = toJson(o.target.ras);
     t["target_source"] = o.target.source;
     t["target_clearance_mm"] = o.target.clearance_mm;
+    t["target_problem"] =
+        o.target.unplannable_reason.empty() ? json(nullptr) : json(o.target.unplannable_reason);
     t["insertion_airway_width_mm"] = airwayWidthAtStartOrNull(built.environment, o.search);
     const double pleura = targetPleuraDistance(built, o.target.ras);
     t["target_pleura_distance_mm"] = std::isfinite(pleura) ? json(pleura) : json(nullptr);

@@ -314,6 +314,13 @@ json targetWarnings(const TargetFacts& f, const TargetMeasures& m, double needle
   const auto warn = [&warnings](const std::string& message) {
     warnings.push_back({{"text", message}});
   };
+  const std::string problem = text(*f.target, "target_problem", "");
+  if (!f.has_plan && !problem.empty()) {
+    warn("Not planned: " + problem +
+         ". Check the target's position against the vessels, or plan it with another needle "
+         "or safety margin.");
+    return warnings;
+  }
   if (!f.has_plan) {
     warn("No plan found (" + statusWords(m.status) +
          "): this target cannot be reached with these needle and planner settings in the time "

@@ -32,6 +32,8 @@ class VoxelCubeClearance final : public ClearanceField {
   double resolution() const override { return centres_->resolution(); }
   std::string name() const override { return centres_->name() + " (voxel cells)"; }
 
+  // The clearance to the voxel centres this field is derived from.
+  const ClearanceField& centres() const { return *centres_; }
   double halfDiagonal() const { return half_diagonal_; }
   // h - e: how far below the exact distance to the cells this field may be.
   double maxUnderestimate() const { return half_diagonal_ - half_smallest_; }

@@ -28,7 +28,7 @@ TEST(CaseFile, MinimalCaseGetsThePapersDefaults) {
   EXPECT_FALSE(c.obstacles.fissures_are_obstacles);
   EXPECT_DOUBLE_EQ(c.obstacles.safety_margin_mm, 0.0);
   EXPECT_DOUBLE_EQ(c.obstacles.min_vessel_diameter_mm, 0.0);
-  EXPECT_EQ(c.obstacles.voxel_model, VoxelModel::Centre);
+  EXPECT_EQ(c.obstacles.voxel_model, VoxelModel::Cube);
   EXPECT_EQ(c.resample, ResampleMode::None);
   EXPECT_EQ(c.limits.max_voxels, 400'000'000u);
   EXPECT_EQ(c.output, std::filesystem::path("/data/cases/output/demo"));
@@ -116,9 +116,9 @@ TEST(CaseFile, WrongTypesAndRangesNameTheKey) {
         parseCaseFile(std::string(kMinimal) + "obstacles: {min_vessel_diameter_mm: -2}\n", "/");
       },
       {"obstacles.min_vessel_diameter_mm"});
-  EXPECT_EQ(parseCaseFile(std::string(kMinimal) + "obstacles: {voxel_model: cube}\n", "/")
+  EXPECT_EQ(parseCaseFile(std::string(kMinimal) + "obstacles: {voxel_model: centre}\n", "/")
                 .obstacles.voxel_model,
-            VoxelModel::Cube);
+            VoxelModel::Centre);
   expectInputError(
       [&] { parseCaseFile(std::string(kMinimal) + "obstacles: {voxel_model: sphere}\n", "/"); },
       {"obstacles.voxel_model", "cube or centre", "sphere"});

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "env/distance_field.hpp"
+#include "env/voxel_cube_clearance.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
 #include "ingest/phantom.hpp"
@@ -68,8 +69,8 @@ class EnvironmentCacheTest : public ::testing::Test {
     const TriangleMesh& mb = b.environment.surface->mesh();
     EXPECT_EQ(ma.vertices, mb.vertices);
     EXPECT_EQ(ma.triangles, mb.triangles);
-    const auto& da = dynamic_cast<const DistanceFieldClearance&>(*a.environment.clearance);
-    const auto& db = dynamic_cast<const DistanceFieldClearance&>(*b.environment.clearance);
+    const auto& da = distanceField(*a.environment.clearance);
+    const auto& db = distanceField(*b.environment.clearance);
     EXPECT_EQ(da.distances().data, db.distances().data);
     const GridGeometry& g = a.domain_grid;
     std::mt19937 rng(7);
@@ -85,6 +86,13 @@ class EnvironmentCacheTest : public ::testing::Test {
     EXPECT_EQ(a.structures->data, b.structures->data);
     EXPECT_EQ(a.environment.needle.min_radius_mm, b.environment.needle.min_radius_mm);
     EXPECT_EQ(a.environment.safety_margin_mm, b.environment.safety_margin_mm);
+  }
+
+  // The distance field under the clearance, whichever voxel model wraps it.
+  static const DistanceFieldClearance& distanceField(const ClearanceField& clearance) {
+    if (const auto* cells = dynamic_cast<const VoxelCubeClearance*>(&clearance))
+      return dynamic_cast<const DistanceFieldClearance&>(cells->centres());
+    return dynamic_cast<const DistanceFieldClearance&>(clearance);
   }
 
   static std::unique_ptr<testing::TempDir> dir_;

@@ -26,9 +26,14 @@ TEST_P(MedRad, LoadsWithSurfaceAndFreeNoduleTarget) {
   EXPECT_GT(env.surface.triangles, 10000u);
   EXPECT_GT(env.surface.outward_fraction, 0.95);
   ASSERT_GE(env.targets.size(), 2u);  // the nodule component(s) and target.txt
+  std::size_t plannable = 0;
   for (const Target& t : env.targets) {
-    EXPECT_TRUE(env.environment.isFree(t.ras)) << t.name;
+    // Under the cube obstacle model a nodule may abut a vessel's cells (Patient 2's
+    // centroid is 0.15 mm from one): it is then kept, with the reason, not planned.
+    EXPECT_EQ(env.environment.isFree(t.ras), t.unplannable_reason.empty()) << t.name;
+    plannable += t.unplannable_reason.empty() ? 1 : 0;
   }
+  EXPECT_GE(plannable, 1u);
   // The nodule centroid and target.txt agree within a nodule radius (Patient 2's
   // nodule is large: 3.8 mm between them).
   EXPECT_LT((env.targets.front().ras - env.targets.back().ras).norm(), 6.0);
@@ -43,7 +48,10 @@ TEST(MedRadClearance, FieldIsALowerBoundOfTheExactDistance) {
   const fs::path case_file = testing::medradCase(1);
   if (case_file.empty())
     GTEST_SKIP() << "Med-RAD data not found (set BULLSEYE_MEDRAD_DIR)";
-  const CaseFile c = loadCaseFile(case_file);
+  // The voxel centres: the cube model shifts both fields by the same half diagonal,
+  // and its own bound is tested in tests/env/test_voxel_cube_clearance.cpp.
+  CaseFile c = loadCaseFile(case_file);
+  c.obstacles.voxel_model = VoxelModel::Centre;
   const BuiltEnvironment field = buildEnvironment(c);
   EnvironmentBuildOptions exact_options;
   exact_options.clearance = ClearanceKind::KdTree;

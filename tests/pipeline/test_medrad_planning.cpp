@@ -36,7 +36,18 @@ TEST_P(MedRadPlanning, PlansAndTheGuaranteeHolds) {
   o.max_iterations = 3000;
   o.seed = 2;
   const auto outcomes = planTargets(env, o);
+  std::size_t planned = 0;
   for (const TargetOutcome& t : outcomes) {
+    // A target closer to the vessel cells than the needle needs (Patient 2's nodule
+    // centroid, 0.15 mm from one) is reported, not planned.
+    EXPECT_EQ(env.environment.isFree(t.target.ras), t.target.unplannable_reason.empty())
+        << t.target.name;
+    if (!t.target.unplannable_reason.empty()) {
+      EXPECT_EQ(t.search.status, PlannerStatus::InvalidTarget) << t.target.name;
+      EXPECT_FALSE(t.search.best_plan) << t.target.name;
+      continue;
+    }
+    ++planned;
     ASSERT_TRUE(t.search.best_plan) << t.target.name << ": " << toString(t.search.status);
     EXPECT_NO_THROW(t.search.best_plan->validate(env.environment.needle,
                                                  PlanTolerances{1e-6, 1e-6, 1e-6, 1e-6}));
@@ -49,6 +60,7 @@ TEST_P(MedRadPlanning, PlansAndTheGuaranteeHolds) {
     EXPECT_GT(report.sampled, 0u) << t.target.name << ": no point of U was checked";
     EXPECT_EQ(report.witnessed, report.sampled) << t.target.name;
   }
+  EXPECT_GE(planned, 1u) << "every target of the patient was refused";
 
   // Issue 16 on real anatomy: each structure's clearance against the exact distance
   // to its label map as read from the file (a k-d tree over the whole map, no crop,
@@ -61,6 +73,8 @@ TEST_P(MedRadPlanning, PlansAndTheGuaranteeHolds) {
   const double circumradius = 0.5 * env.structures->grid.spacing.norm();
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     SCOPED_TRACE(outcomes[i].target.name);
+    if (!outcomes[i].search.best_plan)
+      continue;
     const nlohmann::json& path = results["targets"][i]["path"];
     ASSERT_TRUE(path.is_object());
     const double step = path["sample_step_mm"].get<double>();

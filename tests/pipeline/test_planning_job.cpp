@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <tuple>
@@ -18,6 +19,7 @@
 #include "ingest/environment_builder.hpp"
 #include "ingest/image_io.hpp"
 #include "ingest/phantom.hpp"
+#include "ingest/surface_tools.hpp"
 #include "jobs/case_outputs.hpp"
 #include "jobs/planning_job.hpp"
 #include "pipeline_test_support.hpp"
@@ -283,6 +285,71 @@ const nlohmann::json& clearanceOf(const nlohmann::json& target, const std::strin
 
 // Issue 16: the clearance to each structure against the exact distance to its label
 // map, a fissure built across a plan reported as crossed, each warning at its threshold.
+// A target beside a vessel (outside its voxels, closer than the needle's radius plus
+// the margin) is a fact of the anatomy, not a bad input: the case loads, that target
+// is reported with the reason, and the others are planned as usual.
+TEST_F(PhantomPlanning, ATargetTooCloseToAVesselIsReportedAndTheOthersArePlanned) {
+  // Voxel centres as obstacles leave half a voxel (0.8 mm here) around each vessel voxel:
+  // only the cube model puts free points closer than the needle needs.
+  CaseFile near = *case_;
+  near.obstacles.voxel_model = VoxelModel::Cube;
+  const BuiltEnvironment cubes = buildEnvironment(near);
+  const Phantom phantom = generatePhantom({});
+  const Environment& environment = cubes.environment;
+  const double needed = environment.collisionDistance();
+  std::optional<Eigen::Vector3d> beside;
+  for (const PhantomBranch& vessel : phantom.vessel_branches) {
+    const Eigen::Vector3d axis = (vessel.end - vessel.start).normalized();
+    const Eigen::Vector3d across = axis.unitOrthogonal();
+    const Eigen::Vector3d middle = 0.5 * (vessel.start + vessel.end);
+    for (double out = 0.0; out < vessel.radius_mm + 4.0 && !beside; out += 0.02) {
+      const Eigen::Vector3d p = middle + out * across;
+      const double clearance = environment.clearance->clearance(p);
+      if (insideMask(phantom.lung, p) && !insideMask(phantom.vessels, p) && clearance > 0.1 &&
+          clearance < needed - 0.1)
+        beside = p;
+    }
+    if (beside)
+      break;
+  }
+  ASSERT_TRUE(beside) << "no point beside a vessel";
+  TargetSpec spec;
+  spec.key = "targets[" + std::to_string(near.targets.size()) + "]";
+  spec.name = "beside-vessel";
+  spec.ras = *beside;
+  near.targets.push_back(spec);
+  const BuiltEnvironment built = buildEnvironment(near);
+  ASSERT_EQ(built.targets.size(), cubes.targets.size() + 1);
+  for (std::size_t i = 0; i + 1 < built.targets.size(); ++i)
+    EXPECT_TRUE(built.targets[i].unplannable_reason.empty()) << built.targets[i].name;
+  const Target& target = built.targets.back();
+  EXPECT_NE(target.unplannable_reason.find("mm from an obstacle"), std::string::npos)
+      << target.unplannable_reason;
+
+  const PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 300);
+  const auto outcomes = planTargets(built, o);
+  for (std::size_t i = 0; i + 1 < outcomes.size(); ++i)
+    EXPECT_TRUE(outcomes[i].search.best_plan) << outcomes[i].target.name;
+  EXPECT_EQ(outcomes.back().search.status, PlannerStatus::InvalidTarget);
+  EXPECT_FALSE(outcomes.back().search.best_plan);
+
+  const nlohmann::json results = resultsJson(near, built, o, outcomes);
+  const nlohmann::json& t = results["targets"].back();
+  EXPECT_EQ(t["status"], "invalid_target");
+  EXPECT_EQ(t["target_problem"], target.unplannable_reason);
+  EXPECT_TRUE(results["targets"].front()["target_problem"].is_null());
+  bool warned = false;
+  for (const nlohmann::json& w : t["warnings"]) {
+    if (w["code"] == "target_not_plannable") {
+      warned = true;
+      EXPECT_NEAR(w["threshold"].get<double>(), needed, 1e-9);
+      EXPECT_NEAR(w["value"].get<double>(), target.clearance_mm, 1e-9);
+    }
+  }
+  EXPECT_TRUE(warned) << t["warnings"].dump();
+  EXPECT_EQ(results["summary"]["planned"], outcomes.size() - 1);
+}
+
 TEST_F(PhantomPlanning, PathRisksMatchTheLabelMapsAndWarnAtTheirThresholds) {
   const PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800);
   const auto outcomes = planTargets(*env_, o);

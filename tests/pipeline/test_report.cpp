@@ -130,6 +130,23 @@ TEST(Report, WarnsInWords) {
     return std::string();
   };
   EXPECT_NE(warnings("unreachable").find("No plan found"), std::string::npos);
+  json beside = sampleResults();
+  for (json& t : beside["targets"]) {
+    if (t["name"] == "unreachable") {
+      t["status"] = "invalid_target";
+      t["target_problem"] = "the target is 0.31 mm from an obstacle; the needle needs <0.53> mm";
+    }
+  }
+  const json beside_model = buildReportModel(beside, {});
+  for (const json& t : beside_model["targets"]) {
+    if (t["name"] == "unreachable") {
+      EXPECT_NE(t["warnings"].dump().find("Not planned: the target is 0.31 mm from an obstacle"),
+                std::string::npos);
+    }
+  }
+  const std::string beside_html = renderReportHtml(beside_model);
+  EXPECT_NE(beside_html.find("needs &lt;0.53&gt; mm"), std::string::npos) << "escaped";
+  EXPECT_EQ(beside_html.find("needs <0.53>"), std::string::npos);
   EXPECT_NE(warnings("low-r").find("Below the placement tolerance: R = 1.50 mm is less than the "
                                    "2.70 mm placement error"),
             std::string::npos);
