@@ -70,6 +70,7 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
   PathRiskOptions options;
   // Far enough to judge the vessel warning's threshold, whatever the case sets.
   options.horizon_mm = std::max(kHorizonMm, case_file.report.warn_vessel_clearance_mm + 1.0);
+  options.voxel_cells = case_file.obstacles.voxel_model == VoxelModel::Cube;
   PathRisks risks;
   try {
     risks = pathRisks(plan, *built.structures, bits, options);
@@ -142,6 +143,7 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
   return {{"length_mm", risks.plan_length_mm},
           {"sample_step_mm", risks.sample_step_mm},
           {"horizon_mm", options.horizon_mm},
+          {"distance_to", options.voxel_cells ? "voxel cells" : "voxel centres"},
           {"clearances", clearances},
           {"fissures_segmented", case_file.fissures.has_value()},
           {"fissure_crossings", crossings},

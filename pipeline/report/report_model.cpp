@@ -228,6 +228,8 @@ void addPlanningSettings(json& model, const json& results, const ReportOptions& 
   model["obstacle_model"] = voxel_model == "cube"
                                 ? "voxel cells (each obstacle voxel as its whole cell)"
                                 : "voxel centres (the paper's)";
+  model["distances_to"] = voxel_model == "cube" ? "the nearest voxel cell, as a lower bound"
+                                                : "the nearest voxel centre";
   model["options"] = keyValueRows(planning, "key", "value");
   model["planner"] = text(planning, "planner", "n/a");
   model["evaluator"] = text(planning, "evaluator", "n/a");

@@ -108,6 +108,7 @@ PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
   risks.plan_length_mm = plan.totalLength();
   risks.sample_step_mm = options.sample_step_mm > 0.0 ? options.sample_step_mm
                                                       : 0.25 * structures.grid.spacing.minCoeff();
+  const double cell_reach = options.voxel_cells ? 0.5 * structures.grid.spacing.norm() : 0.0;
   std::vector<PlanSample> samples = plan.sample(risks.sample_step_mm);
   std::vector<Eigen::Vector3d> points;
   points.reserve(samples.size());
@@ -166,8 +167,8 @@ PathRisks pathRisks(const Plan& plan, const LabelVolume& structures,
       emit();
     c.beyond_horizon = !(best <= options.horizon_mm);
     // A lower bound either way: beyond the horizon, every sample is farther than it.
-    c.clearance_mm =
-        std::max(0.0, (c.beyond_horizon ? options.horizon_mm : best) - 0.5 * risks.sample_step_mm);
+    c.clearance_mm = std::max(0.0, (c.beyond_horizon ? options.horizon_mm : best) -
+                                       0.5 * risks.sample_step_mm - cell_reach);
     risks.clearances.push_back(c);
   }
 

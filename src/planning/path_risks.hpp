@@ -22,6 +22,10 @@ struct PathRiskOptions {
   double horizon_mm = 30.0;
   // Samples along the plan; 0: a quarter of the finest voxel spacing.
   double sample_step_mm = 0.0;
+  // The structures' voxels as their cells (the planner's cube obstacle model): every
+  // distance is the centre distance less the cells' half diagonal, never more than
+  // the distance to the cells. Off: the distance to the voxel centres.
+  bool voxel_cells = false;
 };
 
 struct StructureClearance {
@@ -31,7 +35,7 @@ struct StructureClearance {
   // 1-Lipschitz along the plan), never below 0; the minimum is at most half a step
   // above it. A sample whose nearest voxel is the structure's counts 0 (a voxel is
   // solid, as for the planner's clearance). Beyond the horizon: the horizon less
-  // half a step.
+  // half a step. With voxel_cells, each less the half diagonal (never below 0).
   double clearance_mm = 0.0;
   double at_mm = 0.0;           // where along the plan the sampled minimum is
   bool beyond_horizon = false;  // nothing of it within horizon_mm of the plan

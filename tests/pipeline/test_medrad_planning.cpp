@@ -86,9 +86,12 @@ TEST_P(MedRadPlanning, PlansAndTheGuaranteeHolds) {
     }
     const nlohmann::json& vessel = path["clearances"][0];
     ASSERT_EQ(vessel["structure"], "vessels");
-    EXPECT_LE(vessel["clearance_mm"].get<double>(), vessel_min + 1e-9);
+    // The cases' cube obstacle model: the centre distance less the cells' half diagonal.
+    ASSERT_EQ(path["distance_to"], "voxel cells");
+    const double vessel_cells = std::max(0.0, vessel_min - circumradius);
+    EXPECT_LE(vessel["clearance_mm"].get<double>(), vessel_cells + 1e-9);
     // The dense minimum may itself be up to half its own step (0.01 mm) above the exact.
-    EXPECT_GE(vessel["clearance_mm"].get<double>() + 0.5 * step + 0.01 + 1e-9, vessel_min);
+    EXPECT_GE(vessel["clearance_mm"].get<double>() + 0.5 * step + 0.01 + 1e-9, vessel_cells);
     // Passing through a fissure voxel (the dense samples' nearest voxel is one) is
     // always reported; a reported crossing comes within the contact distance.
     const int reported = static_cast<int>(path["fissure_crossings"].size());

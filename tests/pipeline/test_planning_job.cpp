@@ -368,7 +368,12 @@ TEST_F(PhantomPlanning, PathRisksMatchTheLabelMapsAndWarnAtTheirThresholds) {
          {std::make_tuple("vessels", &vessels, false), std::make_tuple("pleura", &lung, true)}) {
       const nlohmann::json& c = clearanceOf(t, structure);
       ASSERT_TRUE(c["clearance_mm"].is_number()) << c.dump();
-      const double exact = exactDistanceToLabels(plan, *labels, outside);
+      // The case's cube obstacle model: the distance to the cells, at least the centre
+      // distance less the cells' half diagonal.
+      ASSERT_EQ(t["path"]["distance_to"], "voxel cells");
+      const double half_diagonal = 0.5 * labels->grid.spacing.norm();
+      const double exact =
+          std::max(0.0, exactDistanceToLabels(plan, *labels, outside) - half_diagonal);
       EXPECT_LE(c["clearance_mm"].get<double>(), exact + 1e-9) << structure;
       EXPECT_GE(c["clearance_mm"].get<double>() + 0.5 * step + 0.05, exact) << structure;
       EXPECT_GE(c["clearance_mm"].get<double>(), env_->environment.collisionDistance() - 0.5 * step)

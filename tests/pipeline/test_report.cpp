@@ -121,6 +121,21 @@ TEST(Report, SummaryRowsMostRobustFirst) {
   EXPECT_LT(low, none);
 }
 
+TEST(Report, SaysWhichObstacleModelTheDistancesUse) {
+  json results = sampleResults();
+  results.erase("environment");
+  const std::string old = renderReportHtml(buildReportModel(results, {}));
+  EXPECT_NE(old.find("voxel centres (the paper&apos;s)"), std::string::npos)
+      << "results from before the choice used centres";
+  EXPECT_NE(old.find("centreline to the nearest voxel centre."), std::string::npos);
+  results["environment"]["obstacle_voxel_model"] = "cube";
+  const std::string cells = renderReportHtml(buildReportModel(results, {}));
+  EXPECT_NE(cells.find("voxel cells (each obstacle voxel as its whole cell)"), std::string::npos);
+  EXPECT_NE(cells.find("centreline to the nearest voxel cell, as a lower bound."),
+            std::string::npos);
+  EXPECT_EQ(cells.find("nearest voxel centre"), std::string::npos);
+}
+
 TEST(Report, WarnsInWords) {
   const json model = buildReportModel(sampleResults(), {});
   auto warnings = [&](const std::string& name) {

@@ -122,6 +122,53 @@ TEST(PathRisks, ClearanceIsALowerBoundWithinHalfAStepOfBruteForce) {
   }
 }
 
+// The exact minimum over the plan (sampled as densely as bruteForceMinimum) of the
+// distance to the nearest whole voxel cell with `bit` (the grid is axis-aligned).
+double bruteForceCellMinimum(const Plan& plan, const LabelVolume& s, std::uint8_t bit) {
+  std::vector<Eigen::Vector3d> centres;
+  for (int k = 0; k < s.grid.size.z(); ++k)
+    for (int j = 0; j < s.grid.size.y(); ++j)
+      for (int i = 0; i < s.grid.size.x(); ++i)
+        if ((s.at(i, j, k) & bit) != 0)
+          centres.push_back(s.grid.rasFromIndex(Eigen::Vector3d(i, j, k)));
+  const Eigen::Vector3d half = 0.5 * s.grid.spacing;
+  double best = std::numeric_limits<double>::infinity();
+  for (const PlanSample& sample : plan.sample(0.02)) {
+    for (const Eigen::Vector3d& c : centres) {
+      const Eigen::Vector3d outside = ((sample.pose.position - c).cwiseAbs() - half).cwiseMax(0.0);
+      best = std::min(best, outside.norm());
+    }
+  }
+  return best;
+}
+
+// As the planner's cube obstacle model: never more than the distance to the cells,
+// and at most the half diagonal less half the smallest spacing below it (plus the
+// sampling's half step).
+TEST(PathRisks, WithVoxelCellsTheClearanceIsALowerBoundOfTheDistanceToTheCells) {
+  const LabelVolume s = box();
+  const double half_diagonal = 0.5 * s.grid.spacing.norm();
+  const double half_smallest = 0.5 * s.grid.spacing.minCoeff();
+  for (const double gamma : {-M_PI / 2.0, 1.0, M_PI / 2.0}) {
+    Plan plan;
+    plan.append(Arc{Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(31.3, 28.7, 5.0)), 120.0,
+                    58.0, gamma});
+    PathRiskOptions centres;
+    PathRiskOptions cells;
+    cells.voxel_cells = true;
+    const PathRisks by_centres = pathRisks(plan, s, kAll, centres);
+    const PathRisks by_cells = pathRisks(plan, s, kAll, cells);
+    for (std::size_t b = 0; b < 2; ++b) {  // the vessel and the pleura
+      SCOPED_TRACE(testing::Message() << "bit " << int(kAll[b]) << " gamma " << gamma);
+      const double exact = bruteForceCellMinimum(plan, s, kAll[b]);
+      const double c = by_cells.clearances[b].clearance_mm;
+      EXPECT_LE(c, exact + 1e-9);
+      EXPECT_GE(c + 0.5 * by_cells.sample_step_mm + (half_diagonal - half_smallest) + 0.02, exact);
+      EXPECT_NEAR(c, std::max(0.0, by_centres.clearances[b].clearance_mm - half_diagonal), 1e-12);
+    }
+  }
+}
+
 TEST(PathRisks, BeyondTheHorizonIsSaidSo) {
   const LabelVolume s = box();
   PathRiskOptions options;
