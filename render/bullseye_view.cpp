@@ -124,6 +124,16 @@ vtkSmartPointer<vtkActor> lumenSideWallActor(const TriangleMesh& mesh, const Tar
   return wall;
 }
 
+// U's valid pieces over their lumen-side triangles, culled as the wall is.
+vtkSmartPointer<vtkActor> lumenSidePiecesActor(const TargetScene& target,
+                                               const BullseyeViewOptions& options,
+                                               double max_distance, vtkCamera& camera) {
+  auto pieces = validPiecesActor(target, options.colours, max_distance, 0.7, 0.3, camera);
+  if (pieces)
+    pieces->GetProperty()->FrontfaceCullingOn();
+  return pieces;
+}
+
 // Layer 1, drawn on top of the wall through the scene's camera.
 vtkSmartPointer<vtkRenderer> makeOverlayRenderer(vtkRenderer& scene) {
   auto overlay = vtkSmartPointer<vtkRenderer>::New();
@@ -255,8 +265,13 @@ RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& ana
 
   const auto scene = makeSceneRenderer(options.background);
   const double max_distance = maxBoundaryDistance(target);
-  if (anatomy.airway_wall && !anatomy.airway_wall->triangles.empty())
+  placeCamera(*scene->GetActiveCamera(), frame);
+  if (anatomy.airway_wall && !anatomy.airway_wall->triangles.empty()) {
     scene->AddActor(lumenSideWallActor(*anatomy.airway_wall, target, options, frame, max_distance));
+    if (auto pieces =
+            lumenSidePiecesActor(target, options, max_distance, *scene->GetActiveCamera()))
+      scene->AddActor(pieces);
+  }
 
   const auto overlay = makeOverlayRenderer(*scene);
   const double line_radius = frame.half_extent * 0.006;
@@ -271,7 +286,6 @@ RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& ana
   }
   addCentreCross(*overlay, frame, has_plan, line_radius);
 
-  placeCamera(*scene->GetActiveCamera(), frame);
   addCaptions(*overlay, target, options, frame.radius, max_distance, height);
   addDirectionLetters(*overlay, frame, height);
   addScaleBar(*overlay, frame, width, height);

@@ -163,6 +163,10 @@ RgbImage renderOverview(const OffscreenContext& context, const AnatomyScene& ana
   // Anatomy between the eye and the framed sphere would hide the plan: clip it.
   camera->SetClippingRange(std::max(1.0, distance - 1.2 * frame_radius),
                            distance + 6.0 * frame_radius);
+  if (anatomy.airway_wall && !anatomy.airway_wall->triangles.empty()) {
+    if (auto pieces = validPiecesActor(target, options.colours, max_distance, 0.35, 0.65, *camera))
+      scene->AddActor(pieces);
+  }
 
   vtkNew<vtkRenderer> overlay;
   overlay->SetLayer(1);

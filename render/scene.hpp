@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -70,7 +71,13 @@ struct TargetScene {
   Eigen::Vector3d insertion_direction = Eigen::Vector3d::UnitZ();  // needle heading at q_1
   std::vector<int> valid_triangles;                                // U, into airway_wall
   std::vector<double> boundary_distance_mm;                        // per valid triangle
-  std::vector<FunnelDisc> funnel;                                  // insertion -> target
+  // The valid pieces of the triangles valid only in part (drawn over them).
+  struct ValidPiece {
+    std::array<Eigen::Vector3d, 3> corners;
+    double boundary_distance_mm = 0.0;
+  };
+  std::vector<ValidPiece> valid_pieces;
+  std::vector<FunnelDisc> funnel;  // insertion -> target
 
   std::vector<HistorySeries> history;
 

@@ -18,8 +18,18 @@ function(bullseye_add_test)
   bullseye_set_warnings(${ARG_NAME})
   gtest_discover_tests(${ARG_NAME}
     WORKING_DIRECTORY "${PROJECT_BINARY_DIR}"
-    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${BULLSEYE_TEST_ENVIRONMENT}"
     DISCOVERY_TIMEOUT 60)
+  # Labels and environment are set on the discovered tests by a file of our own:
+  # gtest_discover_tests' PROPERTIES flattens a list, so "golden;integration" made
+  # "integration" a property name and dropped ENVIRONMENT. CTest reads this file
+  # after the one that adds the tests (and names them in ${ARG_NAME}_TESTS).
+  set(properties_file "${CMAKE_CURRENT_BINARY_DIR}/${ARG_NAME}_properties.cmake")
+  file(WRITE "${properties_file}"
+    "if(${ARG_NAME}_TESTS)\n"
+    "  set_tests_properties(\${${ARG_NAME}_TESTS} PROPERTIES\n"
+    "    LABELS \"${ARG_LABELS}\" ENVIRONMENT \"${BULLSEYE_TEST_ENVIRONMENT}\")\n"
+    "endif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${properties_file}")
 endfunction()
 
 # --- core (pure Eigen) -------------------------------------------------------

@@ -1,5 +1,7 @@
 #include "formats/result_json.hpp"
 
+#include <cmath>
+
 #include "formats/plan_json.hpp"
 #include "formats/versions.hpp"
 #include "version.hpp"
@@ -48,6 +50,21 @@ json evaluationToJson(const PlanEvaluation& e) {
                      {"clearance_mm", s.clearance},
                      {"shrunk", s.shrunk}});
   }
+  // For drawing only: corners to 0.1 um keep results.json small (a piece is ~120 bytes).
+  const auto drawn = [](const Eigen::Vector3d& p) {
+    json out = json::array();
+    for (int i = 0; i < 3; ++i)
+      out.push_back(std::round(p[i] * 1e4) / 1e4);
+    return out;
+  };
+  json pieces = json::array();
+  for (const SurfacePiece& piece : e.surface.valid_pieces) {
+    pieces.push_back(
+        {{"triangle", piece.triangle},
+         {"corners_ras",
+          {drawn(piece.corners[0]), drawn(piece.corners[1]), drawn(piece.corners[2])}},
+         {"boundary_distance_mm", std::round(piece.boundary_distance_mm * 1e4) / 1e4}});
+  }
   json open_edges = json::array();
   for (const auto& edge : e.surface.open_edges)
     open_edges.push_back({edge[0], edge[1]});
@@ -74,6 +91,7 @@ json evaluationToJson(const PlanEvaluation& e) {
       {"valid_triangles", e.surface.valid_triangles},
       {"valid_boundary_distance_mm", e.surface.boundary_distance_mm},
       {"partial_triangles", e.surface.partial_triangles},
+      {"valid_pieces", pieces},
       {"rejected_triangles", e.surface.rejected_triangles},
       {"open_edges", open_edges},
       {"heading_robustness", heading},

@@ -84,6 +84,26 @@ render::TargetScene targetSceneFromJson(const json& t, const std::string& where)
     scene.boundary_distance_mm = e.at("valid_boundary_distance_mm").get<std::vector<double>>();
     if (scene.valid_triangles.size() != scene.boundary_distance_mm.size())
       throw InputError(ew + ": valid_triangles and valid_boundary_distance_mm differ in length");
+    // Results from before the closed wall search have no pieces.
+    const auto pieces = e.find("valid_pieces");
+    if (pieces != e.end() && pieces->is_array()) {
+      for (const json& piece : *pieces) {
+        const json& corners = piece.at("corners_ras");
+        if (!corners.is_array() || corners.size() != 3)
+          throw InputError(ew + ".valid_pieces[].corners_ras: expected three corners");
+        render::TargetScene::ValidPiece v;
+        for (std::size_t k = 0; k < 3; ++k) {
+          const json& c = corners[k];
+          if (!c.is_array() || c.size() != 3 || !c[0].is_number() || !c[1].is_number() ||
+              !c[2].is_number())
+            throw InputError(ew + ".valid_pieces[].corners_ras: expected three numbers a corner");
+          v.corners[k] =
+              Eigen::Vector3d(c[0].get<double>(), c[1].get<double>(), c[2].get<double>());
+        }
+        v.boundary_distance_mm = piece.at("boundary_distance_mm").get<double>();
+        scene.valid_pieces.push_back(v);
+      }
+    }
     const auto rings = e.find("heading_robustness");
     if (rings != e.end() && rings->is_array()) {
       for (const json& h : *rings)

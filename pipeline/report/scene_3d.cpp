@@ -133,6 +133,8 @@ LayerMesh validSurface(const TriangleMesh& wall, const render::TargetScene& targ
   double max_distance = 0.0;
   for (const double d : target.boundary_distance_mm)
     max_distance = std::max(max_distance, d);
+  for (const render::TargetScene::ValidPiece& piece : target.valid_pieces)
+    max_distance = std::max(max_distance, piece.boundary_distance_mm);
   for (std::size_t k = 0; k < target.valid_triangles.size(); ++k) {
     const int t = target.valid_triangles[k];
     if (t < 0 || static_cast<std::size_t>(t) >= wall.triangles.size())
@@ -144,6 +146,19 @@ LayerMesh validSurface(const TriangleMesh& wall, const render::TargetScene& targ
     for (int c = 0; c < 3; ++c) {
       out.indices.push_back(
           out.addVertex(wall.corner(static_cast<std::size_t>(t), c) + lift, origin));
+      out.colours.insert(out.colours.end(), colour.begin(), colour.end());
+    }
+  }
+  // The valid pieces of the triangles valid only in part, lifted as the whole ones.
+  for (const render::TargetScene::ValidPiece& piece : target.valid_pieces) {
+    const auto& [a, b, c] = piece.corners;
+    const Eigen::Vector3d normal = (b - a).cross(c - a);
+    if (!(normal.norm() > 0.0))
+      continue;
+    const Eigen::Vector3d lift = 0.05 * normal.normalized();
+    const std::array<float, 3> colour = robustnessColour(piece.boundary_distance_mm, max_distance);
+    for (const Eigen::Vector3d& corner : piece.corners) {
+      out.indices.push_back(out.addVertex(corner + lift, origin));
       out.colours.insert(out.colours.end(), colour.begin(), colour.end());
     }
   }

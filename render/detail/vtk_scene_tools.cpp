@@ -97,7 +97,48 @@ double maxBoundaryDistance(const TargetScene& target) {
   double m = 0.0;
   for (double d : target.boundary_distance_mm)
     m = std::max(m, d);
+  for (const TargetScene::ValidPiece& piece : target.valid_pieces)
+    m = std::max(m, piece.boundary_distance_mm);
   return m;
+}
+
+vtkSmartPointer<vtkActor> validPiecesActor(const TargetScene& target, const BullseyeColourMap& map,
+                                           double max_mm, double ambient, double diffuse,
+                                           vtkCamera& camera) {
+  if (target.valid_pieces.empty())
+    return nullptr;
+  double eye_xyz[3];
+  double projection[3];
+  camera.GetPosition(eye_xyz);
+  camera.GetDirectionOfProjection(projection);
+  const Eigen::Vector3d eye(eye_xyz[0], eye_xyz[1], eye_xyz[2]);
+  const Eigen::Vector3d toward_camera =
+      -Eigen::Vector3d(projection[0], projection[1], projection[2]);
+  const bool parallel = camera.GetParallelProjection() != 0;
+  const double lift = 1e-3 * camera.GetDistance();
+  const auto lifted = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    const Eigen::Vector3d ray = parallel ? toward_camera : (eye - p).normalized();
+    return p + lift * ray;
+  };
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  vtkNew<vtkCellArray> polys;
+  std::vector<Rgb> colours;
+  colours.reserve(target.valid_pieces.size());
+  for (const TargetScene::ValidPiece& piece : target.valid_pieces) {
+    vtkIdType ids[3];
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Eigen::Vector3d c = lifted(piece.corners[k]);
+      ids[k] = points->InsertNextPoint(c.x(), c.y(), c.z());
+    }
+    polys->InsertNextCell(3, ids);
+    colours.push_back(map.colour(piece.boundary_distance_mm, max_mm));
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetPolys(polys);
+  setCellColours(*poly, colours);
+  return surfaceActor(poly, colours.front(), 1.0, ambient, diffuse);
 }
 
 std::vector<Rgb> wallColours(const TriangleMesh& mesh, const TargetScene& target,

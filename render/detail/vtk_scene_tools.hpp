@@ -11,6 +11,7 @@
 
 #include <vtkActor.h>
 #include <vtkActor2D.h>
+#include <vtkCamera.h>
 #include <vtkLookupTable.h>
 #include <vtkPolyData.h>
 #include <vtkRenderer.h>
@@ -40,7 +41,16 @@ vtkSmartPointer<vtkLookupTable> bullseyeLookupTable(const BullseyeColourMap& map
 // Colours of the airway wall's triangles: `base` everywhere, the bullseye colour on U.
 std::vector<Rgb> wallColours(const TriangleMesh& mesh, const TargetScene& target,
                              const BullseyeColourMap& map, double max_mm, const Rgb& base);
+// Over U's whole triangles and its valid pieces.
 double maxBoundaryDistance(const TargetScene& target);
+// U's valid pieces (of triangles valid only in part) in the bullseye colour, drawn
+// over the grey triangles they lie in: coplanar with them, so each is moved toward
+// `camera` (placed already) along its line of sight, by a thousandth of the camera's
+// distance: in front in the depth buffer, and the same in the picture. Null without
+// pieces.
+vtkSmartPointer<vtkActor> validPiecesActor(const TargetScene& target, const BullseyeColourMap& map,
+                                           double max_mm, double ambient, double diffuse,
+                                           vtkCamera& camera);
 
 // A surface actor with flat colour and the given opacity.
 vtkSmartPointer<vtkActor> surfaceActor(vtkPolyData* poly, const Rgb& colour, double opacity = 1.0,

@@ -181,7 +181,7 @@ class TriangleClassifier {
     bool any_valid = false;
     bool any_invalid = false;
     double valid_area = 0.0;
-    std::vector<std::array<Eigen::Vector3d, 3>> valid_pieces;
+    std::vector<SurfacePiece> valid_pieces;
     std::size_t hint = 0;  // the disc nearest the triangle's last piece
   };
 
@@ -219,7 +219,8 @@ class TriangleClassifier {
     if (test.valid()) {
       outcome.any_valid = true;
       outcome.valid_area += piece_area;
-      outcome.valid_pieces.push_back(piece.corners);
+      outcome.valid_pieces.push_back({triangle_index_, piece.corners,
+                                      std::max(0.0, test.where.radius_mm - test.where.offset_mm)});
       return;
     }
     refineFailed(piece, depth, outcome, nearest, nearest_triangle);
@@ -341,8 +342,8 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
       result.valid_area_mm2 += mesh.area(t);
     } else {
       result.partial_triangles.push_back(triangle);
-      for (const auto& corners : outcome.valid_pieces)
-        result.valid_pieces.push_back({triangle, corners});
+      result.valid_pieces.insert(result.valid_pieces.end(), outcome.valid_pieces.begin(),
+                                 outcome.valid_pieces.end());
       result.valid_area_mm2 += outcome.valid_area;
     }
     const auto& neighbours = adjacency.neighbours(t);

@@ -38,9 +38,12 @@ struct ValidSurfaceOptions {
 };
 
 // A planar piece of one wall triangle (a midpoint subdivision of it).
+// A valid piece of a wall triangle that is not valid whole, with the boundary
+// distance of its centroid (as boundary_distance_mm of a whole triangle).
 struct SurfacePiece {
   int triangle = -1;
   std::array<Eigen::Vector3d, 3> corners;
+  double boundary_distance_mm = 0.0;
 };
 
 // The valid insertion surface U (paper IV-C): the wall reached from the triangle

@@ -98,6 +98,27 @@ TEST(Scene3d, LayersAreTheAnatomyNearThePlanRelativeToTheTarget) {
   EXPECT_EQ(scene["points"]["target"], json::array({0.0, 0.0, 0.0}));
 }
 
+// A triangle valid only in part is drawn by its valid pieces, lifted off the wall as
+// the whole ones are.
+TEST(Scene3d, TheValidPiecesOfPartialTrianglesAreInU) {
+  const render::AnatomyScene anatomy = testing::sceneAnatomy();
+  render::TargetScene target = testing::sceneTarget();
+  const Eigen::Vector3d a(1.0, 1.0, 0.0), b(1.5, 1.0, 0.0), c(1.0, 1.5, 0.0);
+  target.valid_pieces.push_back({{a, b, c}, 0.25});
+  target.valid_pieces.push_back({{b, Eigen::Vector3d(1.5, 1.5, 0.0), c}, 0.5});
+  const json scene = scene3dJson(anatomy, target, {});
+  const json& u = layerNamed(scene, "valid_surface");
+  EXPECT_EQ(u["triangle_count"], 8U) << "six whole triangles and two pieces";
+  const std::vector<float> positions = decoded<float>(u, "positions");
+  const std::vector<std::uint32_t> indices = decoded<std::uint32_t>(u, "indices");
+  ASSERT_EQ(indices.size(), 24U);
+  // The first piece's corners, less the origin (0, 0, 40), lifted 0.05 mm toward +z.
+  const std::uint32_t first = indices[18];
+  EXPECT_NEAR(positions[3 * first + 0], 1.0F, 1e-5);
+  EXPECT_NEAR(positions[3 * first + 1], 1.0F, 1e-5);
+  EXPECT_NEAR(positions[3 * first + 2], -40.0F + 0.05F, 1e-5);
+}
+
 TEST(Scene3d, WithoutAPlanOnlyTheTargetAndTheAnatomyAroundIt) {
   render::TargetScene target = testing::sceneTarget();
   target.plan.reset();

@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <memory>
 
 #include "ingest/phantom.hpp"
@@ -24,6 +26,7 @@ namespace {
 using testing::checkGolden;
 using testing::compareImages;
 using testing::GoldenTolerance;
+using testing::ImageComparison;
 
 constexpr int kSize = 256;
 
@@ -241,6 +244,43 @@ TEST(GoldenProperties, HeadingRingsAreDrawn) {
   };
   EXPECT_LT(ring_pixels(renderBullseye(*w.context, w.inputs.anatomy, w.target)), 20);
   EXPECT_GT(ring_pixels(renderBullseye(*w.context, w.inputs.anatomy, ringed)), 200);
+}
+
+// A triangle valid only in part shows its valid pieces in the bullseye colours over
+// its grey: U drawn as pieces (each triangle of U split at its edge midpoints) looks
+// as U drawn whole in the bullseye and the overview, and (bullseye) unlike the wall
+// without U.
+TEST(GoldenProperties, ValidPiecesAreDrawnOverTheirTriangles) {
+  GoldenWorld& w = world();
+  const TriangleMesh& wall = *w.inputs.anatomy.airway_wall;
+  TargetScene pieced = w.target;
+  pieced.valid_triangles.clear();
+  pieced.boundary_distance_mm.clear();
+  for (std::size_t k = 0; k < w.target.valid_triangles.size(); ++k) {
+    const auto t = static_cast<std::size_t>(w.target.valid_triangles[k]);
+    const Eigen::Vector3d a = wall.corner(t, 0), b = wall.corner(t, 1), c = wall.corner(t, 2);
+    const Eigen::Vector3d ab = 0.5 * (a + b), bc = 0.5 * (b + c), ca = 0.5 * (c + a);
+    for (const auto& corners :
+         {std::array<Eigen::Vector3d, 3>{a, ab, ca}, std::array<Eigen::Vector3d, 3>{ab, b, bc},
+          std::array<Eigen::Vector3d, 3>{ca, bc, c}, std::array<Eigen::Vector3d, 3>{ab, bc, ca}})
+      pieced.valid_pieces.push_back({corners, w.target.boundary_distance_mm[k]});
+  }
+  TargetScene bare = pieced;
+  bare.valid_pieces.clear();
+  const std::function<RgbImage(const TargetScene&)> views[] = {
+      [&](const TargetScene& t) { return renderBullseye(*w.context, w.inputs.anatomy, t); },
+      [&](const TargetScene& t) { return renderOverview(*w.context, w.inputs.anatomy, t); }};
+  for (const auto& render : views) {
+    const RgbImage whole = render(w.target);
+    const RgbImage pieces = render(pieced);
+    const RgbImage none = render(bare);
+    const ImageComparison same = compareImages(whole, pieces);
+    EXPECT_TRUE(same.matches({})) << same.describe();
+    if (&render == &views[0]) {  // the overview shows U too small to tell
+      const ImageComparison differs = compareImages(whole, none);
+      EXPECT_FALSE(differs.matches({})) << "U must show in the view at all";
+    }
+  }
 }
 
 TEST(GoldenProperties, NoPlanDiffersFromThePlanView) {

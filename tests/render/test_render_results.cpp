@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -269,6 +270,39 @@ TEST(RenderResults, ATargetWithoutAPlanStillRenders) {
   const nlohmann::json index =
       renderResults(results, options, fs::path(BULLSEYE_TEST_OUTPUT_DIR) / "render-no-plan");
   EXPECT_EQ(index["targets"][0]["views"].size(), 2U);
+}
+
+// The valid pieces of U's partial triangles travel from the results to the views:
+// the seed-1 phantom plan of nodule-1 has one such triangle.
+TEST(RenderResults, TheValidPiecesOfPartialTrianglesReachTheViews) {
+  const nlohmann::json& results = plannedResults();
+  const RenderInputs inputs = loadRenderInputs(results);
+  std::size_t pieces = 0;
+  for (std::size_t t = 0; t < inputs.targets.size(); ++t) {
+    const nlohmann::json& e = results["targets"][t]["evaluation"];
+    const auto& scene = inputs.targets[t];
+    ASSERT_EQ(scene.valid_pieces.size(), e["valid_pieces"].size());
+    std::set<int> partial(e["partial_triangles"].begin(), e["partial_triangles"].end());
+    EXPECT_EQ(partial.empty(), e["valid_pieces"].empty());
+    for (std::size_t k = 0; k < scene.valid_pieces.size(); ++k) {
+      const nlohmann::json& piece = e["valid_pieces"][k];
+      EXPECT_EQ(partial.count(piece["triangle"].get<int>()), 1U) << "a piece of a partial triangle";
+      EXPECT_EQ(scene.valid_pieces[k].boundary_distance_mm, piece["boundary_distance_mm"]);
+      for (std::size_t c = 0; c < 3; ++c)
+        for (std::size_t i = 0; i < 3; ++i)
+          EXPECT_EQ(scene.valid_pieces[k].corners[c][static_cast<Eigen::Index>(i)],
+                    piece["corners_ras"][c][i].get<double>());
+    }
+    pieces += scene.valid_pieces.size();
+  }
+  EXPECT_GT(pieces, 0U) << "the phantom's plans should have a partial triangle";
+  nlohmann::json broken = results;
+  for (nlohmann::json& t : broken["targets"]) {
+    if (!t["evaluation"]["valid_pieces"].empty())
+      t["evaluation"]["valid_pieces"][0]["corners_ras"].erase(0);
+  }
+  testing::expectInputError([&] { loadRenderInputs(broken); },
+                            {"valid_pieces[].corners_ras", "three corners"});
 }
 
 TEST(RenderResults, BadInputsAreClearErrors) {
