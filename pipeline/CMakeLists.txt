@@ -1,6 +1,8 @@
 # The pipeline, from case files to reports, in rooms (docs/architecture.md). Each room
 # is one static library; dependencies point down this list and never up:
-#   cli (the bullseye command) -> jobs -> report -> ingest -> formats -> bullseye_core
+#   cli (the bullseye command) -> outputs -> jobs, report -> ingest -> formats -> bullseye_core
+# (jobs and report are side by side: neither includes the other). tests/ checks the
+# order of every #include (cmake/CheckRoomIncludes.cmake).
 # ITK types never leave ingest/; VTK rendering stays behind bullseye_render.
 
 find_package(ITK 5.2 REQUIRED COMPONENTS
@@ -29,11 +31,12 @@ add_subdirectory(formats)
 add_subdirectory(ingest)
 add_subdirectory(report)
 add_subdirectory(jobs)
+add_subdirectory(outputs)
 
 # Everything the CLI, the tests and the benchmarks may use, as one name.
 add_library(bullseye_pipeline INTERFACE)
-target_link_libraries(bullseye_pipeline INTERFACE bullseye_jobs bullseye_report bullseye_ingest
-                                                  bullseye_formats)
+target_link_libraries(bullseye_pipeline INTERFACE bullseye_outputs bullseye_jobs bullseye_report
+                                                  bullseye_ingest bullseye_formats)
 add_library(bullseye::pipeline ALIAS bullseye_pipeline)
 
 add_subdirectory(cli)

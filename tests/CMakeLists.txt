@@ -89,6 +89,20 @@ add_test(NAME core_has_no_itk_or_vtk
           -P "${PROJECT_SOURCE_DIR}/cmake/CheckCoreIncludes.cmake")
 set_tests_properties(core_has_no_itk_or_vtk PROPERTIES LABELS unit)
 
+# --- the rooms' order: no include of a room above (docs/architecture.md) --------
+add_test(NAME rooms_keep_their_order
+  COMMAND "${CMAKE_COMMAND}" -DROOT=${PROJECT_SOURCE_DIR}
+          -P "${PROJECT_SOURCE_DIR}/cmake/CheckRoomIncludes.cmake")
+# The check itself: an upward include planted (in memory) into jobs/ must be named.
+add_test(NAME rooms_check_names_an_upward_include
+  COMMAND "${CMAKE_COMMAND}" -DROOT=${PROJECT_SOURCE_DIR}
+          "-DPLANT=pipeline/jobs/experiment.cpp:report/render_results.hpp"
+          -P "${PROJECT_SOURCE_DIR}/cmake/CheckRoomIncludes.cmake")
+set_tests_properties(rooms_keep_their_order rooms_check_names_an_upward_include
+                     PROPERTIES LABELS unit)
+set_tests_properties(rooms_check_names_an_upward_include PROPERTIES
+  PASS_REGULAR_EXPRESSION "experiment.cpp includes report/render_results.hpp: room jobs may not")
+
 if(NOT BULLSEYE_CORE_ONLY)
   find_package(ZLIB REQUIRED)  # test_itk_bridge writes gzip NIfTI files byte by byte
 

@@ -14,8 +14,8 @@
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
 #include "ingest/phantom.hpp"
-#include "jobs/case_outputs.hpp"
 #include "jobs/planning_job.hpp"
+#include "outputs/case_outputs.hpp"
 #include "report/view_anatomy.hpp"
 
 namespace bullseye::cli {

@@ -16,8 +16,8 @@
 #include "formats/staged_output.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
-#include "jobs/case_outputs.hpp"
 #include "jobs/planning_job.hpp"
+#include "outputs/case_outputs.hpp"
 #include "report/view_anatomy.hpp"
 
 namespace bullseye::cli {

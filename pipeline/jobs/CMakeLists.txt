@@ -1,9 +1,9 @@
-# jobs: planning every target of a case and writing its outputs, the paper's
-# experiment.
+# jobs: planning every target of a case, its results and path risks, the paper's
+# experiment. Beside the report, not above it: a case's whole output folder is
+# outputs/.
 bullseye_pipeline_room(bullseye_jobs
   planning_job.cpp
   path_report.cpp
-  case_outputs.cpp
   experiment.cpp
 )
-target_link_libraries(bullseye_jobs PUBLIC bullseye_report bullseye_ingest bullseye_formats)
+target_link_libraries(bullseye_jobs PUBLIC bullseye_ingest bullseye_formats)

@@ -23,7 +23,6 @@
 #include "geometry/random.hpp"
 #include "ingest/environment_cache.hpp"
 #include "parallel_for.hpp"
-#include "report/render_results.hpp"
 #include "sha256.hpp"
 
 namespace bullseye::pipeline {

@@ -1,4 +1,4 @@
-#include "jobs/case_outputs.hpp"
+#include "outputs/case_outputs.hpp"
 
 #include "file_output.hpp"
 #include "report/render_results.hpp"
