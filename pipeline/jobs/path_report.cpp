@@ -13,6 +13,7 @@
 #include "env/grid_index_map.hpp"
 #include "env/structure_mask.hpp"
 #include "formats/plan_json.hpp"
+#include "geometry/angles.hpp"
 #include "planning/path_risks.hpp"
 
 namespace bullseye::pipeline {
@@ -138,7 +139,7 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
   if (wall.triangle >= 0) {
     const double cosine = std::clamp(
         start.heading().dot(built.environment.surface->normal(wall.triangle)), -1.0, 1.0);
-    angle = std::acos(cosine) * 180.0 / M_PI;
+    angle = radiansToDegrees(std::acos(cosine));
   }
   return {{"length_mm", risks.plan_length_mm},
           {"sample_step_mm", risks.sample_step_mm},

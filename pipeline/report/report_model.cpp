@@ -117,7 +117,7 @@ json sectionRows(const json& plan, double& total_length, double& smallest_radius
                     {"heading_ras", vector3(heading, 3)},
                     {"radius_mm", radius},
                     {"length_mm", fixed(length, 2)},
-                    {"gamma_deg", fixed(number(s, "gamma_rad", 0.0) * 180.0 / kPi, 1)}});
+                    {"gamma_deg", fixed(radiansToDegrees(number(s, "gamma_rad", 0.0)), 1)}});
   }
   return rows;
 }
@@ -470,7 +470,7 @@ std::string angleToNormal(const json* direction, const json* normal) {
   }
   if (!(dd > 0.0 && nn > 0.0))
     return "n/a";
-  return fixed(std::acos(std::clamp(dot / std::sqrt(dd * nn), -1.0, 1.0)) * 180.0 / kPi, 1);
+  return fixed(radiansToDegrees(std::acos(std::clamp(dot / std::sqrt(dd * nn), -1.0, 1.0))), 1);
 }
 
 json insertionFacts(const json& evaluation) {

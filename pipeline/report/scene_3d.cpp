@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "geometry/tube_mesh.hpp"
 #include "report/report_images.hpp"
 
 namespace bullseye::pipeline {
@@ -16,8 +17,6 @@ namespace bullseye::pipeline {
 using nlohmann::json;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Triangles as the viewer takes them: positions relative to the origin, indices,
 // and optional per-vertex colours.
@@ -165,35 +164,18 @@ LayerMesh validSurface(const TriangleMesh& wall, const render::TargetScene& targ
   return out;
 }
 
-// Two unit vectors perpendicular to `axis`.
-std::pair<Eigen::Vector3d, Eigen::Vector3d> perpendiculars(const Eigen::Vector3d& axis) {
-  const Eigen::Vector3d helper =
-      std::abs(axis.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d u = axis.cross(helper).normalized();
-  return {u, axis.cross(u).normalized()};
-}
-
-// A tube through rings of (centre, tangent, radius), open at both ends.
-LayerMesh tube(const std::vector<std::tuple<Eigen::Vector3d, Eigen::Vector3d, double>>& rings,
-               int sides, const Eigen::Vector3d& origin) {
+// A tube through `rings`, open at both ends, lofted by the one tube lofting
+// (geometry/tube_mesh.hpp) that the exported meshes and the PNG views use.
+LayerMesh tube(const std::vector<TubeRing>& rings, int sides, const Eigen::Vector3d& origin) {
   LayerMesh out;
   if (rings.size() < 2)
     return out;
-  for (const auto& [centre, tangent, radius] : rings) {
-    const auto [u, v] = perpendiculars(tangent.normalized());
-    for (int k = 0; k < sides; ++k) {
-      const double a = 2.0 * kPi * k / sides;
-      out.addVertex(centre + radius * (std::cos(a) * u + std::sin(a) * v), origin);
-    }
-  }
-  const auto n = static_cast<std::uint32_t>(sides);
-  for (std::uint32_t r = 0; r + 1 < rings.size(); ++r) {
-    for (std::uint32_t k = 0; k < n; ++k) {
-      const std::uint32_t a = r * n + k;
-      const std::uint32_t b = r * n + (k + 1) % n;
-      out.indices.insert(out.indices.end(), {a, b, a + n, b, b + n, a + n});
-    }
-  }
+  const TriangleMesh mesh = tubeMesh(rings, sides, TubeEnds::Open);
+  for (const Eigen::Vector3d& v : mesh.vertices)
+    out.addVertex(v, origin);
+  for (const auto& triangle : mesh.triangles)
+    for (const int corner : triangle)
+      out.indices.push_back(static_cast<std::uint32_t>(corner));
   return out;
 }
 
@@ -223,22 +205,22 @@ json scene3dJson(const render::AnatomyScene& anatomy, const render::TargetScene&
     if (anatomy.airway_wall)
       add("valid_surface", validSurface(*anatomy.airway_wall, target, origin), {1.0, 1.0, 1.0},
           1.0);
-    std::vector<std::tuple<Eigen::Vector3d, Eigen::Vector3d, double>> funnel;
+    std::vector<TubeRing> funnel;
     // At most about 100 rings: the funnel's discs are a voxel apart, far finer than
     // its radius changes.
     const std::size_t stride = std::max<std::size_t>(1, target.funnel.size() / 100);
     for (std::size_t k = 0; k < target.funnel.size(); k += stride) {
       const render::FunnelDisc& disc = target.funnel[k];
-      funnel.emplace_back(disc.centre, disc.tangent, std::max(disc.radius_mm, 1e-3));
+      funnel.push_back({disc.centre, disc.tangent, std::max(disc.radius_mm, 1e-3)});
     }
     if (!target.funnel.empty() && (target.funnel.size() - 1) % stride != 0) {
       const render::FunnelDisc& last = target.funnel.back();
-      funnel.emplace_back(last.centre, last.tangent, std::max(last.radius_mm, 1e-3));
+      funnel.push_back({last.centre, last.tangent, std::max(last.radius_mm, 1e-3)});
     }
     add("funnel", tube(funnel, options.funnel_sides, origin), {0.30, 0.55, 1.00}, 0.25);
-    std::vector<std::tuple<Eigen::Vector3d, Eigen::Vector3d, double>> needle;
+    std::vector<TubeRing> needle;
     for (const PlanSample& s : target.plan->sample(1.0))
-      needle.emplace_back(s.pose.position, s.pose.heading(), 0.5);
+      needle.push_back({s.pose.position, s.pose.heading(), 0.5});
     add("plan", tube(needle, 12, origin), {1.0, 0.85, 0.10}, 1.0);
     const Eigen::Vector3d p1 = target.insertion_point - origin;
     points["insertion"] = {p1.x(), p1.y(), p1.z()};

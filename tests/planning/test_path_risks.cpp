@@ -40,16 +40,22 @@ LabelVolume box() {
   return s;
 }
 
-// The exact minimum over the plan (sampled ten times as densely as any voxel) of the
-// exact distance to every voxel centre with `bit`; 0 inside such a voxel (a voxel is
-// solid, as for the planner's clearance).
-double bruteForceMinimum(const Plan& plan, const LabelVolume& s, std::uint8_t bit) {
+// The RAS centres of every voxel with `bit`.
+std::vector<Eigen::Vector3d> centresWith(const LabelVolume& s, std::uint8_t bit) {
   std::vector<Eigen::Vector3d> centres;
   for (int k = 0; k < s.grid.size.z(); ++k)
     for (int j = 0; j < s.grid.size.y(); ++j)
       for (int i = 0; i < s.grid.size.x(); ++i)
         if ((s.at(i, j, k) & bit) != 0)
           centres.push_back(s.grid.rasFromIndex(Eigen::Vector3d(i, j, k)));
+  return centres;
+}
+
+// The exact minimum over the plan (sampled ten times as densely as any voxel) of the
+// exact distance to every voxel centre with `bit`; 0 inside such a voxel (a voxel is
+// solid, as for the planner's clearance).
+double bruteForceMinimum(const Plan& plan, const LabelVolume& s, std::uint8_t bit) {
+  const std::vector<Eigen::Vector3d> centres = centresWith(s, bit);
   double best = std::numeric_limits<double>::infinity();
   for (const PlanSample& sample : plan.sample(0.02)) {
     const Eigen::Vector3d ijk = s.grid.indexFromRas(sample.pose.position);
@@ -125,12 +131,7 @@ TEST(PathRisks, ClearanceIsALowerBoundWithinHalfAStepOfBruteForce) {
 // The exact minimum over the plan (sampled as densely as bruteForceMinimum) of the
 // distance to the nearest whole voxel cell with `bit` (the grid is axis-aligned).
 double bruteForceCellMinimum(const Plan& plan, const LabelVolume& s, std::uint8_t bit) {
-  std::vector<Eigen::Vector3d> centres;
-  for (int k = 0; k < s.grid.size.z(); ++k)
-    for (int j = 0; j < s.grid.size.y(); ++j)
-      for (int i = 0; i < s.grid.size.x(); ++i)
-        if ((s.at(i, j, k) & bit) != 0)
-          centres.push_back(s.grid.rasFromIndex(Eigen::Vector3d(i, j, k)));
+  const std::vector<Eigen::Vector3d> centres = centresWith(s, bit);
   const Eigen::Vector3d half = 0.5 * s.grid.spacing;
   double best = std::numeric_limits<double>::infinity();
   for (const PlanSample& sample : plan.sample(0.02)) {
