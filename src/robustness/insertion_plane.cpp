@@ -17,13 +17,16 @@ double InsertionPlane::distance(const Eigen::Vector3d& g) const {
   return (project(g) - p1).norm();
 }
 
-double InsertionPlane::segmentDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+double InsertionPlane::nearestOnSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
   const Eigen::Vector3d pa = project(a);
-  const Eigen::Vector3d pb = project(b);
-  const Eigen::Vector3d ab = pb - pa;
+  const Eigen::Vector3d ab = project(b) - pa;
   const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((p1 - pa).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (pa + t * ab - p1).norm();
+  return len2 > 0.0 ? std::clamp((p1 - pa).dot(ab) / len2, 0.0, 1.0) : 0.0;
+}
+
+double InsertionPlane::segmentDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+  // Projection is affine: the projection of a + t (b - a) is a' + t (b' - a').
+  return distance(a + nearestOnSegment(a, b) * (b - a));
 }
 
 }  // namespace bullseye

@@ -15,6 +15,9 @@ struct InsertionPlane {
   // ||g' - p_1||; 1-Lipschitz in g, so a ball of radius r about g holds no point
   // nearer than distance(g) - r.
   double distance(const Eigen::Vector3d& g) const;
+  // The point of the segment [a, b] whose projection is nearest p_1, as its
+  // parameter t in [0, 1] (a + t (b - a)).
+  double nearestOnSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
   // The smallest distance() over the segment [a, b].
   double segmentDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
 };

@@ -39,11 +39,7 @@ RadiusCircle findRadiusCircle(const InsertionSurface& surface, int start_triangl
         if (distance < nearest_open) {
           nearest_open = distance;
           // The edge's nearest point to p_1 in the plane, back on the edge.
-          const Eigen::Vector3d ab = plane.project(b) - plane.project(a);
-          const double len2 = ab.squaredNorm();
-          const double s =
-              len2 > 0.0 ? std::clamp((plane.p1 - plane.project(a)).dot(ab) / len2, 0.0, 1.0) : 0.0;
-          circle.open_edge_point = a + s * (b - a);
+          circle.open_edge_point = a + plane.nearestOnSegment(a, b) * (b - a);
         }
         continue;
       }

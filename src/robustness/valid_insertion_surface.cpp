@@ -106,27 +106,32 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
     // the certificate arcs of disc k's points, which drift across the plan by at most
     // `drift` on the way (docs/funnel.md section 3, "Between disc planes"): they are
     // certified up to disc k's offset less it, and enter turned by up to `turn` more.
+    // With a heading error the arcs are those of the perturbed headings, tilted up to
+    // the heading certificate's spread: they drift by `heading_drift`.
     double drift = 0.0;
     double turn = 0.0;
+    double heading_drift = 0.0;
+    double heading_turn = 0.0;
     if (k < last) {
       const double gap = funnel.samples[k + 1].arc_length - funnel.samples[k].arc_length;
-      const double widest = certificate.tiltBound(k, certificate.disc(k).offset_mm);
-      const double cosine = std::cos(widest);
-      if (!(cosine > 0.0)) {
-        test.inside = false;
-        return test;
-      }
-      turn = gap / (funnel.min_radius_mm * cosine);
-      const double steepest = widest + turn;
-      if (!(steepest < 0.5 * kPi)) {
-        test.inside = false;
-        return test;
-      }
-      drift = gap * std::tan(steepest) + (offset + gap) * gap / funnel.min_radius_mm;
+      const auto across = [&](double widest, double& turned) {
+        const double cosine = std::cos(widest);
+        if (!(cosine > 0.0))
+          return std::numeric_limits<double>::infinity();
+        turned = gap / (funnel.min_radius_mm * cosine);
+        const double steepest = widest + turned;
+        if (!(steepest < 0.5 * kPi))
+          return std::numeric_limits<double>::infinity();
+        return gap * std::tan(steepest) + (offset + gap) * gap / funnel.min_radius_mm;
+      };
+      drift = across(certificate.tiltBound(k, certificate.disc(k).offset_mm), turn);
+      if (heading != nullptr)
+        heading_drift = across(heading->headingSpread(k, heading->disc(k).offset_mm), heading_turn);
     }
     const double reach = offset + drift;
-    if (reach > certificate.disc(k).offset_mm ||
-        (heading != nullptr && reach > heading->disc(k).offset_mm)) {
+    const double heading_reach = offset + heading_drift;
+    if (!(reach <= certificate.disc(k).offset_mm) ||
+        (heading != nullptr && !(heading_reach <= heading->disc(k).offset_mm))) {
       test.inside = false;
       return test;
     }
@@ -135,7 +140,7 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
           std::acos(std::clamp(normal.dot(funnel.samples[k].tangent), -1.0, 1.0));
       faces = to_tangent + certificate.tiltBound(k, reach) + turn <= nominal_angle;
       if (faces && heading != nullptr) {
-        const double spread = heading->headingSpread(k, reach) + turn;
+        const double spread = heading->headingSpread(k, heading_reach) + heading_turn;
         faces = to_tangent + spread <= max_angle &&
                 to_tangent + spread - heading->tolerance() <= nominal_angle;
       }

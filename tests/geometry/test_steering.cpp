@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "geometry/angles.hpp"
@@ -81,6 +82,47 @@ TEST(Steering, CanSteerToAgreesWithTheArcsFeasibility) {
   }
   EXPECT_GT(feasible, 2000);  // both outcomes occur
   EXPECT_LT(feasible, 18000);
+}
+
+// An arc's end tangents are mirror images about its chord, at every point of it: the
+// heading at x is the arrival at p reflected about the chord from x to p. Reflection
+// is an isometry, so the angle between an arc's heading and any direction reflected
+// about the same chord is the same at every point (docs/funnel.md section 3, the
+// heading error carried along an arc between disc planes).
+TEST(Steering, EveryPointOfAnArcSeesItsArrivalMirroredAboutItsChord) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const auto reflect = [](const Eigen::Vector3d& v, const Eigen::Vector3d& chord) {
+    return Eigen::Vector3d(2.0 * v.dot(chord) * chord - v);
+  };
+  int arcs = 0;
+  for (int n = 0; n < 200 && arcs < 50; ++n) {
+    const Eigen::Vector3d heading =
+        Eigen::Vector3d(unit(rng), unit(rng), 1.0 + std::abs(unit(rng))).normalized();
+    const Eigen::Vector3d x_axis = heading.unitOrthogonal();
+    Eigen::Matrix3d rotation;
+    rotation << x_axis, heading.cross(x_axis), heading;
+    const Pose tip(rotation, Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
+    const Eigen::Vector3d point =
+        tip.position + 40.0 * Eigen::Vector3d(unit(rng), unit(rng), 1.5).normalized();
+    const SteeringArc steer = steerToPoint(tip, point);
+    if (!steer.feasible(20.0))
+      continue;
+    ++arcs;
+    const Arc arc = steer.fromPose(tip);
+    const Eigen::Vector3d arrival = arc.end().heading();
+    const Eigen::Vector3d reference = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+    const auto angle = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      return std::atan2(a.cross(b).norm(), a.dot(b));
+    };
+    for (int i = 0; i < 10; ++i) {
+      const Pose at = arc.poseAt(arc.length * i / 10.0);
+      const Eigen::Vector3d chord = (point - at.position).normalized();
+      EXPECT_LT((at.heading() - reflect(arrival, chord)).norm(), 1e-9) << "arc " << arcs;
+      EXPECT_NEAR(angle(at.heading(), reflect(reference, chord)), angle(arrival, reference), 1e-9);
+    }
+  }
+  EXPECT_GE(arcs, 20);
 }
 
 TEST(Steering, CoincidentPointIsAZeroLengthArc) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -9,6 +10,9 @@
 #include "geometry/mesh_refinement.hpp"
 #include "robustness/funnel_growth.hpp"
 #include "robustness/guarantee_check.hpp"
+#include "robustness/heading_certificate.hpp"
+#include "robustness/insertion_plane.hpp"
+#include "robustness/landing_certificate.hpp"
 #include "robustness/plan_evaluation.hpp"
 #include "support/analytic_clearance.hpp"
 #include "support/circle_check.hpp"
@@ -297,6 +301,17 @@ TEST(ValidSurface, ProjectionOntoTheInsertionPlane) {
   const Eigen::Vector3d n1 = Eigen::Vector3d(0, 0, 1);
   EXPECT_TRUE(projectOntoInsertionPlane(Eigen::Vector3d(4, 5, 9), p1, n1)
                   .isApprox(Eigen::Vector3d(4, 5, 3)));
+  // A segment above the plane from (4, 0, 7) to (4, 6, 11): its projection passes
+  // 3 mm from p_1, nearest at y = 2 (a third of the way); beyond either end the ends.
+  const InsertionPlane plane{p1, n1};
+  const Eigen::Vector3d a(4, 0, 7), b(4, 6, 11);
+  EXPECT_NEAR(plane.nearestOnSegment(a, b), 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(plane.segmentDistance(a, b), 3.0, 1e-12);
+  EXPECT_NEAR(plane.nearestOnSegment(Eigen::Vector3d(4, 3, 0), Eigen::Vector3d(4, 6, 0)), 0.0, 0.0);
+  EXPECT_NEAR(plane.segmentDistance(Eigen::Vector3d(4, 3, 0), Eigen::Vector3d(4, 6, 0)),
+              std::hypot(3.0, 1.0), 1e-12);
+  EXPECT_NEAR(plane.nearestOnSegment(b, a), 2.0 / 3.0, 1e-12);
+  EXPECT_EQ(plane.nearestOnSegment(a, a), 0.0) << "a point";
 }
 
 // The guarantee, checked by witnesses built without the funnel code.
@@ -392,6 +407,58 @@ TEST(Guarantee, StartsBetweenDiscPlanesHaveWitnesses) {
                                [&](const WitnessSample& s) { return fromPlanes(s.point) < 0.05; }),
                 between.end());
   ASSERT_GT(between.size(), 400u);
+  const GuaranteeReport report =
+      checkWitnesses(plan, between, *env.surface, *env.clearance, env.needle, options);
+  EXPECT_EQ(report.witnessed, report.sampled);
+}
+
+// The same between disc planes for U(alpha): on the tilted wall, every sampled point
+// of U(2 deg) and of its rim at least 0.05 mm from every disc plane has a witness from
+// each of 16 headings within 2 degrees of its certified heading (disc k's landing).
+TEST(Guarantee, HeadingWitnessesBetweenDiscPlanes) {
+  const double tilt = degreesToRadians(35.0);
+  const auto embed = [tilt](double u, double v) {
+    return Eigen::Vector3d(u, v * std::cos(tilt), v * std::sin(tilt));
+  };
+  const Environment env = environmentWith(testing::gridMesh(25.0, kCell, embed));
+  const Plan plan = straightFrom(Eigen::Vector3d::Zero(), kLength);
+  EvaluationOptions evaluation;
+  evaluation.heading_errors_deg = {2.0};
+  const PlanEvaluation e = evaluatePlan(plan, env, evaluation);
+  ASSERT_EQ(e.heading.size(), 1u);
+  const HeadingRobustness& h = e.heading.front();
+  ASSERT_GT(h.radius.radius_mm, 1.0);
+  LandingCertificate landing(e.funnel);
+  HeadingCertificate heading(landing, degreesToRadians(2.0));
+  GuaranteeCheckOptions options;
+  options.samples = 150;
+  options.rim_samples = 150;
+  options.heading_error_deg = 2.0;
+  options.headings = 16;
+  std::size_t hint = 0;
+  options.certified_heading = [&](const Eigen::Vector3d& point) {
+    hint = locateInFunnel(e.funnel, point, hint).sample;
+    // The disc the point lies at, or the nearest one with a landing (as verify).
+    for (std::size_t step = 0; step < e.funnel.samples.size(); ++step) {
+      for (const std::size_t k : {hint + step, hint >= step ? hint - step : hint})
+        if (k < e.funnel.samples.size() && heading.disc(k).landing >= 0)
+          return heading.certifiedHeading(k, point);
+    }
+    return e.funnel.samples[hint].tangent;
+  };
+  const auto fromPlanes = [&](const Eigen::Vector3d& p) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const FunnelSample& d : e.funnel.samples)
+      nearest = std::min(nearest, std::abs(p.z() - d.centre.z()));
+    return nearest;
+  };
+  const GuaranteeReport all =
+      checkGuarantee(plan, h.surface, *env.surface, *env.clearance, env.needle, options);
+  std::vector<WitnessSample> between;
+  for (const WitnessSample& s : all.samples)
+    if (fromPlanes(s.point) >= 0.05)
+      between.push_back(s);
+  ASSERT_GT(between.size(), 150u);
   const GuaranteeReport report =
       checkWitnesses(plan, between, *env.surface, *env.clearance, env.needle, options);
   EXPECT_EQ(report.witnessed, report.sampled);
