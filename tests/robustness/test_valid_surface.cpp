@@ -43,6 +43,39 @@ Plan straightFrom(const Eigen::Vector3d& start, double length) {
 // the frontier is quantised to the cell size.
 constexpr double kTriangleTolerance = 2.0 * kCell;
 
+// A wall tilted 35 degrees across the straight plans of straightFrom (along z).
+Environment wallTiltedAcrossThePlan() {
+  const double tilt = degreesToRadians(35.0);
+  const auto embed = [tilt](double u, double v) {
+    return Eigen::Vector3d(u, v * std::cos(tilt), v * std::sin(tilt));
+  };
+  return environmentWith(testing::gridMesh(25.0, kCell, embed));
+}
+
+// The distance along a plan along z from a point to the nearest disc plane.
+double fromDiscPlanes(const Funnel& funnel, const Eigen::Vector3d& p) {
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const FunnelSample& d : funnel.samples)
+    nearest = std::min(nearest, std::abs(p.z() - d.centre.z()));
+  return nearest;
+}
+
+// Witness starts at `count` points of the circle `radius` promises about U's p_1.
+std::vector<WitnessSample> circleStarts(const Environment& env, const ValidInsertionSurface& u,
+                                        double radius, int count) {
+  const RadiusCircle circle =
+      findRadiusCircle(*env.surface, u.start_triangle,
+                       InsertionPlane{u.insertion_point, u.insertion_normal}, radius);
+  std::vector<WitnessSample> starts;
+  for (const CirclePoint& p : sampleRadiusCircle(circle, *env.surface, count, 3)) {
+    WitnessSample start;
+    start.point = p.point;
+    start.triangle = p.triangle;
+    starts.push_back(start);
+  }
+  return starts;
+}
+
 // Largest rho in direction psi of the surface chart before `inside` fails (bisection
 // after a coarse march from the centre).
 double boundaryAlong(double psi, const std::function<bool(double, double)>& inside, double limit) {
@@ -371,40 +404,22 @@ TEST(Guarantee, AWitnessMustBeClearBetweenItsSamples) {
 // across a straight plan, the points of U and of its rim, each at least 0.05 mm from
 // every disc plane, all have a witness, and so do points of R's circle.
 TEST(Guarantee, StartsBetweenDiscPlanesHaveWitnesses) {
-  const double tilt = degreesToRadians(35.0);
-  const auto embed = [tilt](double u, double v) {
-    return Eigen::Vector3d(u, v * std::cos(tilt), v * std::sin(tilt));
-  };
-  const Environment env = environmentWith(testing::gridMesh(25.0, kCell, embed));
+  const Environment env = wallTiltedAcrossThePlan();
   const Plan plan = straightFrom(Eigen::Vector3d::Zero(), kLength);
   const PlanEvaluation e = evaluatePlan(plan, env);
   ASSERT_GT(e.radius.radius_mm, 2.0);
-  // The distance along the plan (z) from a point to the nearest disc plane.
-  const auto fromPlanes = [&](const Eigen::Vector3d& p) {
-    double nearest = std::numeric_limits<double>::infinity();
-    for (const FunnelSample& d : e.funnel.samples)
-      nearest = std::min(nearest, std::abs(p.z() - d.centre.z()));
-    return nearest;
-  };
   GuaranteeCheckOptions options;
   options.samples = 200;
   options.rim_samples = 200;
   const GuaranteeReport u =
       checkGuarantee(plan, e.surface, *env.surface, *env.clearance, env.needle, options);
-  std::vector<WitnessSample> between;
-  const RadiusCircle circle = findRadiusCircle(
-      *env.surface, e.surface.start_triangle,
-      InsertionPlane{e.surface.insertion_point, e.surface.insertion_normal}, e.radius.radius_mm);
-  for (const CirclePoint& p : sampleRadiusCircle(circle, *env.surface, 300, 3)) {
-    WitnessSample start;
-    start.point = p.point;
-    start.triangle = p.triangle;
-    between.push_back(start);
-  }
+  std::vector<WitnessSample> between = circleStarts(env, e.surface, e.radius.radius_mm, 300);
   for (const WitnessSample& s : u.samples)
     between.push_back(s);
   between.erase(std::remove_if(between.begin(), between.end(),
-                               [&](const WitnessSample& s) { return fromPlanes(s.point) < 0.05; }),
+                               [&](const WitnessSample& s) {
+                                 return fromDiscPlanes(e.funnel, s.point) < 0.05;
+                               }),
                 between.end());
   ASSERT_GT(between.size(), 400u);
   const GuaranteeReport report =
@@ -413,14 +428,11 @@ TEST(Guarantee, StartsBetweenDiscPlanesHaveWitnesses) {
 }
 
 // The same between disc planes for U(alpha): on the tilted wall, every sampled point
-// of U(2 deg) and of its rim at least 0.05 mm from every disc plane has a witness from
-// each of 16 headings within 2 degrees of its certified heading (disc k's landing).
+// of R(2 deg)'s circle, of U(2 deg) and of its rim at least 0.05 mm from every disc
+// plane has a witness from each of 16 headings within 2 degrees of its certified
+// heading (disc k's landing).
 TEST(Guarantee, HeadingWitnessesBetweenDiscPlanes) {
-  const double tilt = degreesToRadians(35.0);
-  const auto embed = [tilt](double u, double v) {
-    return Eigen::Vector3d(u, v * std::cos(tilt), v * std::sin(tilt));
-  };
-  const Environment env = environmentWith(testing::gridMesh(25.0, kCell, embed));
+  const Environment env = wallTiltedAcrossThePlan();
   const Plan plan = straightFrom(Eigen::Vector3d::Zero(), kLength);
   EvaluationOptions evaluation;
   evaluation.heading_errors_deg = {2.0};
@@ -446,19 +458,19 @@ TEST(Guarantee, HeadingWitnessesBetweenDiscPlanes) {
     }
     return e.funnel.samples[hint].tangent;
   };
-  const auto fromPlanes = [&](const Eigen::Vector3d& p) {
-    double nearest = std::numeric_limits<double>::infinity();
-    for (const FunnelSample& d : e.funnel.samples)
-      nearest = std::min(nearest, std::abs(p.z() - d.centre.z()));
-    return nearest;
-  };
   const GuaranteeReport all =
       checkGuarantee(plan, h.surface, *env.surface, *env.clearance, env.needle, options);
+  // And the circle R(2 deg) promises: every wall point in it, not only U(alpha)'s.
   std::vector<WitnessSample> between;
-  for (const WitnessSample& s : all.samples)
-    if (fromPlanes(s.point) >= 0.05)
+  for (const WitnessSample& s : circleStarts(env, h.surface, h.radius.radius_mm, 300))
+    if (fromDiscPlanes(e.funnel, s.point) >= 0.05)
       between.push_back(s);
-  ASSERT_GT(between.size(), 150u);
+  const std::size_t on_circle = between.size();
+  ASSERT_GT(on_circle, 150u);
+  for (const WitnessSample& s : all.samples)
+    if (fromDiscPlanes(e.funnel, s.point) >= 0.05)
+      between.push_back(s);
+  ASSERT_GT(between.size(), on_circle + 150u);
   const GuaranteeReport report =
       checkWitnesses(plan, between, *env.surface, *env.clearance, env.needle, options);
   EXPECT_EQ(report.witnessed, report.sampled);
