@@ -143,6 +143,7 @@ if(NOT BULLSEYE_CORE_ONLY)
       pipeline/test_case_file.cpp
       pipeline/test_image_io.cpp
       pipeline/test_plan_json.cpp
+      pipeline/test_results_document.cpp
       pipeline/test_phantom.cpp
       pipeline/test_environment_builder.cpp
       pipeline/test_airway_surface.cpp

@@ -53,7 +53,7 @@ void runRender(const RenderCommandOptions& o) {
   options.inputs.case_file = o.case_file;
   options.force = o.force;
   options.inputs.environment = o.cache.options();
-  const nlohmann::json index = pipeline::renderResults(results, options, o.out);
+  const nlohmann::json index = pipeline::renderResults(results, options, o.out, o.result);
   for (const auto& problem : index["cache_problems"])
     std::cerr << "bullseye: warning: environment cache: " << problem.get<std::string>() << '\n';
   std::size_t files = 0;

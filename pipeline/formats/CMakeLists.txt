@@ -9,6 +9,7 @@ bullseye_pipeline_room(bullseye_formats
   plan_json.cpp
   versions.cpp
   result_json.cpp
+  results_document.cpp
   mesh_io.cpp
   exports.cpp
   exports_meshes.cpp

@@ -5,7 +5,7 @@
 
 #include "errors.hpp"
 #include "formats/file_names.hpp"
-#include "formats/plan_json.hpp"
+#include "formats/results_document.hpp"
 #include "formats/staged_output.hpp"
 #include "geometry/tube_mesh.hpp"
 
@@ -19,16 +19,6 @@ namespace {
 constexpr const char* kMarkupsSchema =
     "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/"
     "Schema/markups-schema-v1.0.3.json#";
-
-bool vector3(const json& j, const char* key, Eigen::Vector3d& v) {
-  if (!j.is_object() || !j.contains(key))
-    return false;
-  const json& a = j[key];
-  if (!a.is_array() || a.size() != 3 || !a[0].is_number() || !a[1].is_number() || !a[2].is_number())
-    return false;
-  v = {a[0].get<double>(), a[1].get<double>(), a[2].get<double>()};
-  return true;
-}
 
 // Plan points every `step` mm plus every section joint and the end, no duplicates.
 std::vector<Eigen::Vector3d> planPoints(const Plan& plan, double step) {
@@ -87,47 +77,37 @@ json markupsDocument(const std::string& type, const std::string& name,
 }
 
 std::vector<fs::path> writeExports(const fs::path& dir, const json& results,
-                                   const TriangleMesh* airway) {
-  if (!results.is_object() || results.value("format", std::string()) != "bullseye-results/1")
-    throw InputError("results.json: format: expected \"bullseye-results/1\"");
-  if (!results.contains("targets") || !results["targets"].is_array())
-    throw InputError("results.json: targets: missing or not a list");
+                                   const TriangleMesh* airway, const std::string& source) {
+  const ResultsDocument document = readResultsDocument(results, source);
   fs::create_directories(dir);
   std::vector<fs::path> written;
   if (airway && !airway->triangles.empty()) {
     writeMeshFile(dir / "airway.ply", *airway);
     written.push_back(dir / "airway.ply");
   }
-  const double needle_radius =
-      0.5 * results.value("needle", json::object()).value("diameter_mm", 1.0);
+  const double needle_radius = 0.5 * document.needle.diameter_mm.value_or(1.0);
   std::vector<std::string> names;
-  for (const json& target : results["targets"])
-    names.push_back(target.value("name", "target-" + std::to_string(names.size() + 1)));
+  for (const TargetRecord& target : document.targets)
+    names.push_back(target.name);
   const std::vector<std::string> stems = uniqueFileStems(names);
-  std::size_t index = 0;
-  for (const json& target : results["targets"]) {
-    ++index;
-    const std::string& name = names[index - 1];
-    const std::string& stem = stems[index - 1];
-    const std::string where = "results.json: targets[" + std::to_string(index - 1) + "]";
+  for (std::size_t index = 0; index < document.targets.size(); ++index) {
+    const TargetRecord& target = document.targets[index];
+    const std::string& name = target.name;
+    const std::string& stem = stems[index];
 
-    std::vector<MarkupPoint> points;
-    Eigen::Vector3d p;
-    if (vector3(target, "target_ras", p))
-      points.push_back({name + " target", "biopsy target, RAS mm", p});
-    const json evaluation = target.value("evaluation", json());
-    if (vector3(evaluation, "insertion_point_ras", p))
-      points.push_back({name + " insertion", "planned insertion point p_1, RAS mm", p});
-    if (!points.empty()) {
-      const fs::path file = dir / (stem + ".points.mrk.json");
-      writeJson(file, markupsDocument("Fiducial", name + " points", points, {1.0, 0.5, 0.0}));
-      written.push_back(file);
-    }
+    std::vector<MarkupPoint> points = {
+        {name + " target", "biopsy target, RAS mm", target.target_ras}};
+    if (target.evaluation)
+      points.push_back({name + " insertion", "planned insertion point p_1, RAS mm",
+                        target.evaluation->insertion_point});
+    const fs::path points_file = dir / (stem + ".points.mrk.json");
+    writeJson(points_file, markupsDocument("Fiducial", name + " points", points, {1.0, 0.5, 0.0}));
+    written.push_back(points_file);
 
-    if (!target.contains("plan") || !target["plan"].is_object())
+    if (!target.plan)
       continue;
-    const PlanFile plan = planFromJson(target["plan"], where + ".plan", 0.05);
-    const std::vector<Eigen::Vector3d> centreline = planPoints(plan.plan, 2.0);
+    const Plan& plan = target.plan->plan;
+    const std::vector<Eigen::Vector3d> centreline = planPoints(plan, 2.0);
     std::vector<MarkupPoint> curve;
     for (std::size_t i = 0; i < centreline.size(); ++i)
       curve.push_back({name + " plan " + std::to_string(i + 1), "", centreline[i]});
@@ -137,38 +117,32 @@ std::vector<fs::path> writeExports(const fs::path& dir, const json& results,
 
     if (centreline.size() >= 2) {
       const fs::path tube = dir / (stem + ".plan-tube.ply");
-      writeMeshFile(tube, tubeMesh(tubeRingsThrough(planPoints(plan.plan, 1.0), {needle_radius}),
-                                   12, TubeEnds::Capped));
+      writeMeshFile(tube, tubeMesh(tubeRingsThrough(planPoints(plan, 1.0), {needle_radius}), 12,
+                                   TubeEnds::Capped));
       written.push_back(tube);
     }
+    if (!target.evaluation)
+      continue;
 
     // The funnel: its discs (every ~1 mm), radius kept above zero so no ring collapses.
-    if (evaluation.is_object() && evaluation.contains("funnel") &&
-        evaluation["funnel"].contains("discs") && evaluation["funnel"]["discs"].is_array()) {
-      std::vector<Eigen::Vector3d> centres;
-      std::vector<double> radii;
-      const json& discs = evaluation["funnel"]["discs"];
-      for (std::size_t i = 0; i < discs.size(); ++i) {
-        Eigen::Vector3d c;
-        if (!vector3(discs[i], "centre_ras", c))
-          throw InputError(where + ".evaluation.funnel.discs[" + std::to_string(i) +
-                           "].centre_ras: expected three numbers");
-        const bool last = i + 1 == discs.size();
-        if (!centres.empty() && (c - centres.back()).norm() < (last ? 1e-3 : 1.0))
-          continue;
-        centres.push_back(c);
-        radii.push_back(std::max(discs[i].value("radius_mm", 0.0), 0.02));
-      }
-      if (centres.size() >= 2) {
-        const fs::path funnel = dir / (stem + ".funnel.ply");
-        writeMeshFile(funnel, tubeMesh(tubeRingsThrough(centres, radii), 24, TubeEnds::Capped));
-        written.push_back(funnel);
-      }
+    const std::vector<FunnelDiscRecord>& discs = target.evaluation->discs;
+    std::vector<Eigen::Vector3d> centres;
+    std::vector<double> radii;
+    for (std::size_t i = 0; i < discs.size(); ++i) {
+      const bool last = i + 1 == discs.size();
+      if (!centres.empty() && (discs[i].centre - centres.back()).norm() < (last ? 1e-3 : 1.0))
+        continue;
+      centres.push_back(discs[i].centre);
+      radii.push_back(std::max(discs[i].radius_mm, 0.02));
+    }
+    if (centres.size() >= 2) {
+      const fs::path funnel = dir / (stem + ".funnel.ply");
+      writeMeshFile(funnel, tubeMesh(tubeRingsThrough(centres, radii), 24, TubeEnds::Capped));
+      written.push_back(funnel);
     }
 
-    if (airway && evaluation.is_object() && evaluation.contains("valid_triangles") &&
-        !evaluation["valid_triangles"].empty()) {
-      const ColouredMesh u = validSurfaceMesh(*airway, evaluation);
+    if (airway && !target.evaluation->valid_triangles.empty()) {
+      const ColouredMesh u = validSurfaceMesh(*airway, *target.evaluation, target.where);
       const fs::path file = dir / (stem + ".valid-surface.ply");
       writeMeshFile(file, u.mesh, u.colours);
       written.push_back(file);

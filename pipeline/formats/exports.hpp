@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "formats/results_document.hpp"
 #include "geometry/plan.hpp"
 #include "geometry/triangle_mesh.hpp"
 
@@ -25,11 +26,12 @@ namespace bullseye::pipeline {
 // headers say SPACE=RAS, which 3D Slicer reads as the frame (it assumes LPS
 // otherwise). <target> is the target name with characters other than letters,
 // digits, '-' and '_' replaced by '_' (made unique when two names collide).
-// Returns every file written. Throws InputError for results that are not
-// bullseye-results/1 or a plan that does not parse.
+// Returns every file written. Throws InputError naming `source` and the field for
+// results that do not read as bullseye-results/1 (readResultsDocument).
 std::vector<std::filesystem::path> writeExports(const std::filesystem::path& dir,
                                                 const nlohmann::json& results,
-                                                const TriangleMesh* airway);
+                                                const TriangleMesh* airway,
+                                                const std::string& source = "results.json");
 
 // --- pieces (for tests and other writers) --------------------------------------
 
@@ -53,7 +55,9 @@ struct ColouredMesh {
 // U cut out of the airway mesh (results' valid_triangles), vertices coloured by
 // their distance from the insertion point p_1 in the plane normal to n_1, relative
 // to R: green at p_1 turning yellow at R (the guaranteed disc), orange beyond.
-ColouredMesh validSurfaceMesh(const TriangleMesh& airway, const nlohmann::json& evaluation);
+// Throws InputError "<where>.evaluation.valid_triangles: ..." for an id outside `airway`.
+ColouredMesh validSurfaceMesh(const TriangleMesh& airway, const EvaluationRecord& evaluation,
+                              const std::string& where = "results.json: targets[?]");
 
 // .stl (binary), .ply (binary; ASCII with per-vertex colours when given) or .glb (glTF 2.0),
 // through assimp, written beside the destination first and then renamed.

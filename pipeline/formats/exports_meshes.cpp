@@ -18,15 +18,8 @@
 namespace bullseye::pipeline {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 
 namespace {
-
-Eigen::Vector3d vector3(const json& v, const std::string& field) {
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
-    throw InputError("results.json: " + field + ": expected three numbers");
-  return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
-}
 
 // An aiScene owning one triangle mesh (and the one material glTF needs).
 std::unique_ptr<aiScene> makeScene(const TriangleMesh& mesh, const std::vector<Rgb>& colours) {
@@ -101,28 +94,23 @@ void markSpaceRas(std::string& bytes, const std::string& ext) {
 
 }  // namespace
 
-ColouredMesh validSurfaceMesh(const TriangleMesh& airway, const json& evaluation) {
+ColouredMesh validSurfaceMesh(const TriangleMesh& airway, const EvaluationRecord& evaluation,
+                              const std::string& where) {
   ColouredMesh out;
-  if (!evaluation.is_object() || !evaluation.contains("valid_triangles") ||
-      !evaluation["valid_triangles"].is_array())
-    throw InputError("results.json: evaluation.valid_triangles: missing or not a list");
-  const Eigen::Vector3d p1 =
-      vector3(evaluation.value("insertion_point_ras", json()), "evaluation.insertion_point_ras");
-  Eigen::Vector3d n1 =
-      vector3(evaluation.value("insertion_normal_ras", json()), "evaluation.insertion_normal_ras");
+  const Eigen::Vector3d p1 = evaluation.insertion_point;
+  Eigen::Vector3d n1 = evaluation.insertion_normal;
   if (n1.norm() > 0.0)
     n1.normalize();
-  const double r = evaluation.value("robustness_radius_mm", 0.0);
+  const double r = evaluation.radius_mm;
   std::unordered_map<int, int> remap;
-  for (const json& id : evaluation["valid_triangles"]) {
-    if (!id.is_number_integer() || id.get<long>() < 0 ||
-        static_cast<std::size_t>(id.get<long>()) >= airway.triangles.size())
-      throw InputError("results.json: evaluation.valid_triangles: triangle " + id.dump() +
+  for (const int id : evaluation.valid_triangles) {
+    if (static_cast<std::size_t>(id) >= airway.triangles.size())
+      throw InputError(where + ".evaluation.valid_triangles: triangle " + std::to_string(id) +
                        " is not in the airway mesh (" + std::to_string(airway.triangles.size()) +
                        " triangles)");
     std::array<int, 3> t{};
     for (int k = 0; k < 3; ++k) {
-      const int old = airway.triangles[id.get<std::size_t>()][static_cast<std::size_t>(k)];
+      const int old = airway.triangles[static_cast<std::size_t>(id)][static_cast<std::size_t>(k)];
       const auto [it, inserted] = remap.emplace(old, static_cast<int>(out.mesh.vertices.size()));
       if (inserted)
         out.mesh.vertices.push_back(airway.vertices[static_cast<std::size_t>(old)]);

@@ -1,9 +1,11 @@
 #include "formats/result_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "formats/plan_json.hpp"
 #include "formats/versions.hpp"
+#include "geometry/angles.hpp"
 #include "version.hpp"
 
 namespace bullseye::pipeline {
@@ -77,13 +79,21 @@ json evaluationToJson(const PlanEvaluation& e) {
                        {"valid_triangles", h.surface.valid_triangles},
                        {"partial_triangles", h.surface.partial_triangles}});
   }
+  const Eigen::Vector3d direction = e.funnel.atInsertion().tangent;
+  // Between the heading at p_1 and n_1; none where the search found no wall.
+  const double norms = direction.norm() * e.surface.insertion_normal.norm();
+  const json angle = norms > 0.0
+                         ? json(radiansToDegrees(std::acos(std::clamp(
+                               direction.dot(e.surface.insertion_normal) / norms, -1.0, 1.0))))
+                         : json(nullptr);
   return {
       {"robustness_radius_mm", e.radius.radius_mm},
       {"radius_limited_by", toString(e.radius.limited_by)},
       {"limiting_triangle", e.radius.limiting_triangle},
       {"insertion_point_ras", toJson(e.surface.insertion_point)},
       {"insertion_normal_ras", toJson(e.surface.insertion_normal)},
-      {"insertion_direction_ras", toJson(e.funnel.atInsertion().tangent)},
+      {"insertion_direction_ras", toJson(direction)},
+      {"insertion_angle_deg", angle},
       {"start_triangle", e.surface.start_triangle},
       {"start_offset_mm", e.surface.start_offset_mm},
       {"funnel_radius_at_insertion_mm", e.funnel.atInsertion().radius},

@@ -4,6 +4,7 @@
 bullseye_pipeline_room(bullseye_jobs
   planning_job.cpp
   path_report.cpp
+  result_check.cpp
   experiment.cpp
 )
 target_link_libraries(bullseye_jobs PUBLIC bullseye_ingest bullseye_formats)

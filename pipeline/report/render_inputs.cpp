@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "errors.hpp"
-#include "formats/plan_json.hpp"
+#include "formats/results_document.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
 #include "ingest/environment_cache.hpp"
@@ -23,20 +23,6 @@ using nlohmann::json;
 
 namespace {
 
-Eigen::Vector3d vectorField(const json& parent, const char* key, const std::string& where) {
-  const auto it = parent.find(key);
-  if (it == parent.end() || !it->is_array() || it->size() != 3)
-    throw InputError(where + "." + key + ": expected three numbers");
-  Eigen::Vector3d v;
-  for (int i = 0; i < 3; ++i) {
-    const json& x = (*it)[static_cast<std::size_t>(i)];
-    if (!x.is_number())
-      throw InputError(where + "." + key + ": expected three numbers");
-    v[i] = x.get<double>();
-  }
-  return v;
-}
-
 template <typename T>
 std::shared_ptr<const T> share(T value) {
   return std::make_shared<const T>(std::move(value));
@@ -44,105 +30,54 @@ std::shared_ptr<const T> share(T value) {
 
 }  // namespace
 
-render::TargetScene targetSceneFromJson(const json& t, const std::string& where) {
-  if (!t.is_object())
-    throw InputError(where + ": expected an object");
+render::TargetScene targetSceneFromRecord(const TargetRecord& t) {
   render::TargetScene scene;
-  scene.name = t.value("name", std::string("target"));
-  scene.target = vectorField(t, "target_ras", where);
-  scene.status = t.value("status", std::string());
-  try {
-    const auto history = t.find("history");
-    if (history != t.end() && history->is_array()) {
-      render::HistorySeries series;
-      series.label = scene.name;
-      for (const json& h : *history)
-        series.points.emplace_back(h.at("seconds").get<double>(),
-                                   h.at("best_radius_mm").get<double>());
-      // The best R holds until the search ends.
-      const double end = t.value("seconds", 0.0);
-      if (!series.points.empty() && end > series.points.back().first)
-        series.points.emplace_back(end, series.points.back().second);
-      scene.history.push_back(std::move(series));
-    }
-  } catch (const json::exception& e) {
-    throw InputError(where + ".history: " + e.what());
+  scene.name = t.name;
+  scene.target = t.target_ras;
+  scene.status = t.status;
+  if (!t.history.empty()) {
+    render::HistorySeries series;
+    series.label = scene.name;
+    for (const HistoryRecord& h : t.history)
+      series.points.emplace_back(h.seconds, h.best_radius_mm);
+    // The best R holds until the search ends.
+    const double end = t.seconds.value_or(0.0);
+    if (end > series.points.back().first)
+      series.points.emplace_back(end, series.points.back().second);
+    scene.history.push_back(std::move(series));
   }
-  const auto plan = t.find("plan");
-  const auto evaluation = t.find("evaluation");
-  if (plan == t.end() || plan->is_null() || evaluation == t.end() || evaluation->is_null())
+  if (!t.plan || !t.evaluation)
     return scene;
-  scene.plan = planFromJson(*plan, where + ".plan").plan;
-  const json& e = *evaluation;
-  const std::string ew = where + ".evaluation";
-  try {
-    scene.robustness_radius_mm = e.at("robustness_radius_mm").get<double>();
-    scene.insertion_point = vectorField(e, "insertion_point_ras", ew);
-    scene.insertion_normal = vectorField(e, "insertion_normal_ras", ew);
-    scene.insertion_direction = vectorField(e, "insertion_direction_ras", ew);
-    scene.valid_triangles = e.at("valid_triangles").get<std::vector<int>>();
-    scene.boundary_distance_mm = e.at("valid_boundary_distance_mm").get<std::vector<double>>();
-    if (scene.valid_triangles.size() != scene.boundary_distance_mm.size())
-      throw InputError(ew + ": valid_triangles and valid_boundary_distance_mm differ in length");
-    // Results from before the closed wall search have no pieces.
-    const auto pieces = e.find("valid_pieces");
-    if (pieces != e.end() && pieces->is_array()) {
-      for (const json& piece : *pieces) {
-        const json& corners = piece.at("corners_ras");
-        if (!corners.is_array() || corners.size() != 3)
-          throw InputError(ew + ".valid_pieces[].corners_ras: expected three corners");
-        render::TargetScene::ValidPiece v;
-        for (std::size_t k = 0; k < 3; ++k) {
-          const json& c = corners[k];
-          if (!c.is_array() || c.size() != 3 || !c[0].is_number() || !c[1].is_number() ||
-              !c[2].is_number())
-            throw InputError(ew + ".valid_pieces[].corners_ras: expected three numbers a corner");
-          v.corners[k] =
-              Eigen::Vector3d(c[0].get<double>(), c[1].get<double>(), c[2].get<double>());
-        }
-        v.boundary_distance_mm = piece.at("boundary_distance_mm").get<double>();
-        scene.valid_pieces.push_back(v);
-      }
-    }
-    const auto rings = e.find("heading_robustness");
-    if (rings != e.end() && rings->is_array()) {
-      for (const json& h : *rings)
-        scene.heading_rings.push_back(
-            {h.at("heading_error_deg").get<double>(), h.at("robustness_radius_mm").get<double>()});
-    }
-    for (const json& d : e.at("funnel").at("discs")) {
-      render::FunnelDisc disc;
-      disc.centre = vectorField(d, "centre_ras", ew + ".funnel.discs[]");
-      disc.tangent = vectorField(d, "tangent", ew + ".funnel.discs[]");
-      disc.radius_mm = d.at("radius_mm").get<double>();
-      scene.funnel.push_back(disc);
-    }
-  } catch (const json::exception& ex) {
-    throw InputError(ew + ": " + ex.what());
-  }
+  scene.plan = t.plan->plan;
+  const EvaluationRecord& e = *t.evaluation;
+  scene.robustness_radius_mm = e.radius_mm;
+  scene.insertion_point = e.insertion_point;
+  scene.insertion_normal = e.insertion_normal;
+  scene.insertion_direction = e.insertion_direction;
+  scene.valid_triangles = e.valid_triangles;
+  scene.boundary_distance_mm = e.boundary_distance_mm;
+  for (const ValidPieceRecord& piece : e.valid_pieces)
+    scene.valid_pieces.push_back({piece.corners, piece.boundary_distance_mm});
+  for (const HeadingRecord& h : e.heading)
+    scene.heading_rings.push_back({h.heading_error_deg, h.radius_mm});
+  for (const FunnelDiscRecord& d : e.discs)
+    scene.funnel.push_back({d.centre, d.tangent, d.radius_mm});
   return scene;
 }
 
 RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& options,
                               const std::string& source) {
   const auto start = std::chrono::steady_clock::now();
-  if (!results.is_object() || results.value("format", std::string()) != "bullseye-results/1")
-    throw InputError(source + ": format: expected \"bullseye-results/1\"");
+  const ResultsDocument document = readResultsDocument(results, source);
   RenderInputs inputs;
-  const auto targets = results.find("targets");
-  if (targets == results.end() || !targets->is_array())
-    throw InputError(source + ": targets: expected an array");
-  for (std::size_t i = 0; i < targets->size(); ++i) {
-    inputs.targets.push_back(
-        targetSceneFromJson((*targets)[i], source + ": targets[" + std::to_string(i) + "]"));
-  }
+  for (const TargetRecord& t : document.targets)
+    inputs.targets.push_back(targetSceneFromRecord(t));
 
   std::filesystem::path case_path = options.case_file;
   if (case_path.empty()) {
-    const auto it = results.find("case_file");
-    if (it == results.end() || !it->is_string())
+    if (document.case_file.empty())
       throw InputError(source + ": case_file: missing (pass the case file explicitly)");
-    case_path = it->get<std::string>();
+    case_path = document.case_file;
   }
   const CaseFile case_file = loadCaseFile(case_path);
   // The insertion surface exactly as the planner built it: U's ids index it.
@@ -155,16 +90,12 @@ RenderInputs loadRenderInputs(const json& results, const RenderInputOptions& opt
   }
   // U's triangle ids only mean something on the surface the planner saw: another
   // case, or another version's mesh, would colour the wrong wall.
-  const json* environment = results.contains("environment") ? &results["environment"] : nullptr;
-  if (environment != nullptr && environment->contains("surface_triangles")) {
-    const json& recorded = (*environment)["surface_triangles"];
-    if (!recorded.is_number_unsigned() ||
-        recorded.get<std::uint64_t>() != surface->triangleCount()) {
-      throw InputError(source + ": environment.surface_triangles: " + recorded.dump() +
-                       ", but the insertion surface of " + case_path.string() + " has " +
-                       std::to_string(surface->triangleCount()) +
-                       " triangles (another case, or another version of bullseye?)");
-    }
+  const std::optional<std::size_t> recorded = document.environment.surface_triangles;
+  if (recorded && *recorded != surface->triangleCount()) {
+    throw InputError(source + ": environment.surface_triangles: " + std::to_string(*recorded) +
+                     ", but the insertion surface of " + case_path.string() + " has " +
+                     std::to_string(surface->triangleCount()) +
+                     " triangles (another case, or another version of bullseye?)");
   }
   inputs.anatomy.airway_wall = std::shared_ptr<const TriangleMesh>(surface, &surface->mesh());
 

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "env/insertion_surface.hpp"
+#include "formats/results_document.hpp"
 #include "ingest/environment_builder.hpp"
 #include "scene.hpp"
 
@@ -53,7 +54,7 @@ struct RenderInputs {
 RenderInputs loadRenderInputs(const nlohmann::json& results, const RenderInputOptions& options = {},
                               const std::string& source = "results.json");
 
-// One entry of results["targets"] as a scene (no anatomy needed).
-render::TargetScene targetSceneFromJson(const nlohmann::json& target, const std::string& where);
+// One target of a results document as a scene (no anatomy needed).
+render::TargetScene targetSceneFromRecord(const TargetRecord& target);
 
 }  // namespace bullseye::pipeline

@@ -107,7 +107,7 @@ json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
 }
 
 json renderResults(const json& results, const RenderOptions& options,
-                   const std::filesystem::path& dir) {
+                   const std::filesystem::path& dir, const std::string& source) {
   RenderOptions effective = options;
   const bool needs_volumes =
       std::find(options.views.begin(), options.views.end(), "slices") != options.views.end();
@@ -115,7 +115,7 @@ json renderResults(const json& results, const RenderOptions& options,
       std::find(options.views.begin(), options.views.end(), "overview") != options.views.end();
   effective.inputs.load_volumes = options.inputs.load_volumes && needs_volumes;
   effective.inputs.build_meshes = options.inputs.build_meshes && needs_meshes;
-  const RenderInputs inputs = loadRenderInputs(results, effective.inputs);
+  const RenderInputs inputs = loadRenderInputs(results, effective.inputs, source);
   return renderInputs(inputs, effective, dir);
 }
 

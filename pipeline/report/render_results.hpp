@@ -41,7 +41,8 @@ struct RenderOptions {
 // Throws InputError for a bad result or case, render::RenderError when no GL context
 // can be made.
 nlohmann::json renderResults(const nlohmann::json& results, const RenderOptions& options,
-                             const std::filesystem::path& dir);
+                             const std::filesystem::path& dir,
+                             const std::string& source = "results.json");
 // The same for inputs already in memory.
 nlohmann::json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
                             const std::filesystem::path& dir);

@@ -6,10 +6,12 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "errors.hpp"
+#include "formats/results_document.hpp"
 #include "geometry/angles.hpp"
 #include "report/report.hpp"
 
@@ -30,35 +32,14 @@ std::string fixed(double value, int digits) {
   return text;
 }
 
-bool isNumber(const json& j, const char* key) {
-  return j.is_object() && j.contains(key) && j[key].is_number();
-}
-double number(const json& j, const char* key, double fallback) {
-  return isNumber(j, key) ? j[key].get<double>() : fallback;
-}
-std::string text(const json& j, const char* key, const std::string& fallback = "") {
-  if (!j.is_object() || !j.contains(key))
-    return fallback;
-  const json& v = j[key];
-  if (v.is_string())
-    return v.get<std::string>();
-  if (v.is_null())
-    return fallback;
-  return v.dump();
+// A measured number with its precision, or a dash where the results have none.
+std::string fixedOrDash(const std::optional<double>& value, int digits) {
+  return value ? fixed(*value, digits) : "—";
 }
 
-bool isVector3(const json& v) {
-  return v.is_array() && v.size() == 3 && v[0].is_number() && v[1].is_number() && v[2].is_number();
-}
-std::string vector3(const json& v, int digits) {
-  if (!isVector3(v))
-    return "n/a";
-  return "(" + fixed(v[0].get<double>(), digits) + ", " + fixed(v[1].get<double>(), digits) + ", " +
-         fixed(v[2].get<double>(), digits) + ")";
-}
-
-const json* object(const json& j, const char* key) {
-  return j.is_object() && j.contains(key) && j[key].is_object() ? &j[key] : nullptr;
+std::string vector3(const Eigen::Vector3d& v, int digits) {
+  return "(" + fixed(v.x(), digits) + ", " + fixed(v.y(), digits) + ", " + fixed(v.z(), digits) +
+         ")";
 }
 
 std::string statusWords(const std::string& status) {
@@ -73,51 +54,35 @@ std::string statusWords(const std::string& status) {
 
 // The per-target facts the summary and the detail share.
 struct TargetFacts {
-  const json* target = nullptr;
-  std::size_t index = 0;
+  const TargetRecord* target = nullptr;
   bool has_plan = false;
   bool has_evaluation = false;
   double radius = -std::numeric_limits<double>::infinity();
-  std::string name;
+  const std::string& name() const { return target->name; }
 };
 
-json sectionRows(const json& plan, double& total_length, double& smallest_radius,
+json sectionRows(const Plan& plan, double& total_length, double& smallest_radius,
                  bool& any_curved) {
   json rows = json::array();
   total_length = 0.0;
   smallest_radius = std::numeric_limits<double>::infinity();
   any_curved = false;
-  if (!plan.is_object() || !plan.contains("sections") || !plan["sections"].is_array())
-    return rows;
   int i = 0;
-  for (const json& s : plan["sections"]) {
+  for (const Arc& arc : plan.sections()) {
     ++i;
-    const double length = number(s, "length_mm", 0.0);
-    total_length += length;
+    total_length += arc.length;
     std::string radius = "straight";
-    if (isNumber(s, "radius_mm")) {
-      const double r = s["radius_mm"].get<double>();
-      smallest_radius = std::min(smallest_radius, r);
+    if (!arc.isStraight()) {
+      smallest_radius = std::min(smallest_radius, arc.radius);
       any_curved = true;
-      radius = fixed(r, 1);
-    }
-    json start = nullptr, heading = nullptr;
-    if (s.contains("pose") && s["pose"].is_array() && s["pose"].size() >= 3) {
-      const json& m = s["pose"];
-      bool ok = true;
-      for (int row = 0; row < 3; ++row)
-        ok = ok && m[row].is_array() && m[row].size() == 4;
-      if (ok) {
-        start = json::array({m[0][3], m[1][3], m[2][3]});
-        heading = json::array({m[0][2], m[1][2], m[2][2]});
-      }
+      radius = fixed(arc.radius, 1);
     }
     rows.push_back({{"index", std::to_string(i)},
-                    {"start_ras", vector3(start, 2)},
-                    {"heading_ras", vector3(heading, 3)},
+                    {"start_ras", vector3(arc.start.position, 2)},
+                    {"heading_ras", vector3(arc.start.heading(), 3)},
                     {"radius_mm", radius},
-                    {"length_mm", fixed(length, 2)},
-                    {"gamma_deg", fixed(radiansToDegrees(number(s, "gamma_rad", 0.0)), 1)}});
+                    {"length_mm", fixed(arc.length, 2)},
+                    {"gamma_deg", fixed(radiansToDegrees(arc.gamma), 1)}});
   }
   return rows;
 }
@@ -158,126 +123,96 @@ json imageList(const ReportImages& images, const std::string& target) {
   return list;
 }
 
-// Absent or mistyped sections read as empty, so one missing part never hides the rest.
-const json& objectOrEmpty(const json& j, const char* key) {
-  static const json empty = json::object();
-  const json* found = object(j, key);
-  return found ? *found : empty;
-}
-
-const json* member(const json& j, const char* key) {
-  return j.contains(key) ? &j[key] : nullptr;
-}
-
-// A measured number with its precision, or a dash where the results have none.
-std::string fixedOrDash(const json& j, const char* key, int digits) {
-  return isNumber(j, key) ? fixed(j[key].get<double>(), digits) : "—";
-}
-
 // Strings as they are; anything else as its JSON text.
 std::string valueText(const json& value) {
   return value.is_string() ? value.get<std::string>() : value.dump();
 }
 
-json keyValueRows(const json& entries, const char* key_field, const char* value_field) {
-  json rows = json::array();
-  for (const auto& [key, value] : entries.items())
-    rows.push_back({{key_field, key}, {value_field, valueText(value)}});
-  return rows;
-}
-
-void requireResultsDocument(const json& results, const std::string& source) {
-  if (!results.is_object())
-    throw InputError(source + ": not a JSON object");
-  if (text(results, "format") != "bullseye-results/1")
-    throw InputError(source + ": format: expected \"bullseye-results/1\", got " +
-                     (results.contains("format") ? results["format"].dump() : "nothing"));
-  if (!results.contains("targets") || !results["targets"].is_array())
-    throw InputError(source + ": targets: missing or not a list");
+std::string textOr(const std::string& text, const std::string& fallback) {
+  return text.empty() ? fallback : text;
 }
 
 // Which case this is and which build of bullseye planned it.
-void addCaseAndSoftware(json& model, const json& results) {
-  const json& software = objectOrEmpty(results, "software");
-  model["case_id"] = text(results, "case_id", "(no case id)");
-  model["case_file"] = text(results, "case_file", "n/a");
-  model["created_utc"] = text(results, "created_utc", "n/a");
-  model["software_version"] = text(software, "version", "unknown");
-  model["software_commit"] = text(software, "commit", "unknown");
-  const json libraries = keyValueRows(objectOrEmpty(software, "libraries"), "name", "version");
-  model["libraries"] = libraries;
+void addCaseAndSoftware(json& model, const ResultsDocument& results) {
+  model["case_id"] = textOr(results.case_id, "(no case id)");
+  model["case_file"] = textOr(results.case_file, "n/a");
+  model["created_utc"] = textOr(results.created_utc, "n/a");
+  model["software_version"] = textOr(results.software.version, "unknown");
+  model["software_commit"] = textOr(results.software.commit, "unknown");
+  json libraries = json::array();
+  for (const auto& [name, version] : results.software.libraries)
+    libraries.push_back({{"name", name}, {"version", version}});
   model["has_libraries"] = !libraries.empty();
+  model["libraries"] = std::move(libraries);
 }
 
 // The placement error to expect at hand-off: the case's, else the report's default.
-double placementTolerance(const json& results, const ReportOptions& options) {
-  return number(results, "placement_tolerance_mm", options.placement_tolerance_mm);
+double placementTolerance(const ResultsDocument& results, const ReportOptions& options) {
+  return results.placement_tolerance_mm.value_or(options.placement_tolerance_mm);
 }
 
 // The needle, the planner settings and the thresholds the warnings use.
-void addPlanningSettings(json& model, const json& results, const ReportOptions& options) {
-  const json& needle = objectOrEmpty(results, "needle");
-  const json& planning = objectOrEmpty(results, "options");
-  model["needle"] = {{"r_min_mm", fixed(number(needle, "r_min_mm", NAN), 1)},
-                     {"max_length_mm", fixed(number(needle, "max_length_mm", NAN), 1)},
-                     {"diameter_mm", fixed(number(needle, "diameter_mm", NAN), 2)},
-                     {"safety_margin_mm", fixed(number(results, "safety_margin_mm", 0.0), 2)}};
-  // Older results predate the choice: their obstacles were voxel centres.
-  const std::string voxel_model =
-      text(objectOrEmpty(results, "environment"), "obstacle_voxel_model", "centre");
-  model["obstacle_model"] = voxel_model == "cube"
-                                ? "voxel cells (each obstacle voxel as its whole cell)"
-                                : "voxel centres (the paper's)";
-  model["distances_to"] = voxel_model == "cube" ? "the nearest voxel cell, as a lower bound"
-                                                : "the nearest voxel centre";
-  model["options"] = keyValueRows(planning, "key", "value");
-  model["planner"] = text(planning, "planner", "n/a");
-  model["evaluator"] = text(planning, "evaluator", "n/a");
-  model["budget_s"] = fixed(number(planning, "budget_s", NAN), 1);
+void addPlanningSettings(json& model, const ResultsDocument& results,
+                         const ReportOptions& options) {
+  const ResultsNeedle& needle = results.needle;
+  model["needle"] = {{"r_min_mm", fixed(needle.r_min_mm.value_or(NAN), 1)},
+                     {"max_length_mm", fixed(needle.max_length_mm.value_or(NAN), 1)},
+                     {"diameter_mm", fixed(needle.diameter_mm.value_or(NAN), 2)},
+                     {"safety_margin_mm", fixed(results.safety_margin_mm, 2)}};
+  const bool cells = results.environment.obstacle_voxel_model == "cube";
+  model["obstacle_model"] =
+      cells ? "voxel cells (each obstacle voxel as its whole cell)" : "voxel centres (the paper's)";
+  model["distances_to"] =
+      cells ? "the nearest voxel cell, as a lower bound" : "the nearest voxel centre";
+  json rows = json::array();
+  if (results.options) {
+    const json recorded = planOptionsJson(*results.options);
+    for (const auto& [key, value] : recorded.items())
+      rows.push_back({{"key", key}, {"value", valueText(value)}});
+    model["planner"] = valueText(recorded["planner"]);
+    model["evaluator"] = valueText(recorded["evaluator"]);
+    model["budget_s"] = fixed(results.options->budget_s, 1);
+  } else {
+    model["planner"] = "n/a";
+    model["evaluator"] = "n/a";
+    model["budget_s"] = "n/a";
+  }
+  model["options"] = std::move(rows);
   model["thresholds"] = {{"placement_tolerance_mm", fixed(placementTolerance(results, options), 2)},
                          {"low_clearance_mm", fixed(options.low_clearance_mm, 2)}};
   // The path warnings' thresholds (results.json warning_thresholds; 0 is off).
-  const json& path = objectOrEmpty(results, "warning_thresholds");
+  const ResultsWarningThresholds& path = results.warning_thresholds;
   std::string path_warnings;
-  if (number(path, "vessel_clearance_mm", 0.0) > 0.0)
-    path_warnings +=
-        ", vessel clearance < " + fixed(number(path, "vessel_clearance_mm", 0.0), 1) + " mm";
-  if (number(path, "pleura_distance_mm", 0.0) > 0.0)
-    path_warnings += ", target within " + fixed(number(path, "pleura_distance_mm", 0.0), 1) +
-                     " mm of the pleura";
-  if (path.contains("fissure_crossing") && path["fissure_crossing"].is_boolean() &&
-      path["fissure_crossing"].get<bool>())
+  if (path.vessel_clearance_mm > 0.0)
+    path_warnings += ", vessel clearance < " + fixed(path.vessel_clearance_mm, 1) + " mm";
+  if (path.pleura_distance_mm > 0.0)
+    path_warnings += ", target within " + fixed(path.pleura_distance_mm, 1) + " mm of the pleura";
+  if (path.fissure_crossing)
     path_warnings += ", a fissure crossed";
   model["thresholds"]["path_warnings"] = path_warnings;
 }
 
-TargetFacts readTargetFacts(const json& target, std::size_t index, const std::string& source) {
-  if (!target.is_object())
-    throw InputError(source + ": targets[" + std::to_string(index) + "]: not an object");
+TargetFacts readTargetFacts(const TargetRecord& target) {
   TargetFacts f;
   f.target = &target;
-  f.index = index;
-  f.name = text(target, "name", "target " + std::to_string(f.index + 1));
-  f.has_plan = target.contains("plan") && target["plan"].is_object();
-  f.has_evaluation = target.contains("evaluation") && target["evaluation"].is_object();
+  f.has_plan = target.plan.has_value();
+  f.has_evaluation = target.evaluation.has_value();
   if (f.has_plan && f.has_evaluation)
-    f.radius =
-        number(target["evaluation"], "robustness_radius_mm", number(target, "best_radius_mm", 0.0));
+    f.radius = target.evaluation->radius_mm;
   return f;
 }
 
 // The clinician reads the most robust plan first; targets without a plan come last, by name.
-std::vector<TargetFacts> targetsMostRobustFirst(const json& targets, const std::string& source) {
+std::vector<TargetFacts> targetsMostRobustFirst(const std::vector<TargetRecord>& targets) {
   std::vector<TargetFacts> facts;
-  std::size_t index = 0;
-  for (const json& t : targets)
-    facts.push_back(readTargetFacts(t, index++, source));
+  for (const TargetRecord& t : targets)
+    facts.push_back(readTargetFacts(t));
   std::stable_sort(facts.begin(), facts.end(), [](const TargetFacts& a, const TargetFacts& b) {
     if (a.has_plan != b.has_plan)
       return a.has_plan;
     if (a.has_plan && a.radius != b.radius)
       return a.radius > b.radius;
-    return a.name < b.name;
+    return a.name() < b.name();
   });
   return facts;
 }
@@ -285,46 +220,41 @@ std::vector<TargetFacts> targetsMostRobustFirst(const json& targets, const std::
 // What the report derives from one target's plan and evaluation: its warnings, its
 // summary row and its detail all read these same numbers.
 struct TargetMeasures {
-  const json* evaluation = nullptr;  // an empty object when the target has none
-  const json* funnel = nullptr;
-  json sections;
+  json sections = json::array();
   double length_mm = 0.0;
   double smallest_radius_mm = 0.0;
   bool any_curved = false;
-  bool has_clearance = false;
-  double clearance_mm = NAN;
-  std::string status;
+  std::optional<double> clearance_mm;
+  bool plan_collides = false;
 };
 
 TargetMeasures measureTarget(const TargetFacts& f) {
-  const json& t = *f.target;
+  const TargetRecord& t = *f.target;
   TargetMeasures m;
-  m.evaluation = &objectOrEmpty(t, "evaluation");
-  m.funnel = object(*m.evaluation, "funnel");
-  m.sections =
-      sectionRows(objectOrEmpty(t, "plan"), m.length_mm, m.smallest_radius_mm, m.any_curved);
-  m.has_clearance = m.funnel && isNumber(*m.funnel, "min_plan_clearance_mm");
-  if (m.has_clearance)
-    m.clearance_mm = (*m.funnel)["min_plan_clearance_mm"].get<double>();
-  m.status = text(t, "status", "unknown");
+  if (t.plan)
+    m.sections = sectionRows(t.plan->plan, m.length_mm, m.smallest_radius_mm, m.any_curved);
+  if (t.evaluation) {
+    m.clearance_mm = t.evaluation->min_plan_clearance_mm;
+    m.plan_collides = t.evaluation->plan_collides;
+  }
   return m;
 }
 
 json targetWarnings(const TargetFacts& f, const TargetMeasures& m, double needle_radius_mm,
                     double tolerance_mm, const ReportOptions& options) {
+  const TargetRecord& t = *f.target;
   json warnings = json::array();
   const auto warn = [&warnings](const std::string& message) {
     warnings.push_back({{"text", message}});
   };
-  const std::string problem = text(*f.target, "target_problem", "");
-  if (!f.has_plan && !problem.empty()) {
-    warn("Not planned: " + problem +
+  if (!f.has_plan && !t.target_problem.empty()) {
+    warn("Not planned: " + t.target_problem +
          ". Check the target's position against the vessels, or plan it with another needle "
          "or safety margin.");
     return warnings;
   }
   if (!f.has_plan) {
-    warn("No plan found (" + statusWords(m.status) +
+    warn("No plan found (" + statusWords(t.status) +
          "): this target cannot be reached with these needle and planner settings in the time "
          "given.");
     return warnings;  // the plan's own warnings mean nothing without a plan
@@ -337,28 +267,22 @@ json targetWarnings(const TargetFacts& f, const TargetMeasures& m, double needle
          " mm placement error to expect at hand-off; the needle must enter within R of the "
          "planned start point.");
   }
-  if (m.has_clearance && m.clearance_mm < options.low_clearance_mm) {
-    warn("Small clearance: the plan passes " + fixed(m.clearance_mm, 2) +
+  if (m.clearance_mm && *m.clearance_mm < options.low_clearance_mm) {
+    warn("Small clearance: the plan passes " + fixed(*m.clearance_mm, 2) +
          " mm from an obstacle (vessel or pleura), below " + fixed(options.low_clearance_mm, 2) +
          " mm.");
   }
-  if (m.funnel && m.funnel->value("plan_collides", false)) {
+  if (m.plan_collides) {
     warn("The plan comes closer to an obstacle than the needle radius (" +
          fixed(needle_radius_mm, 2) + " mm).");
   }
   // The path's own warnings (results.json targets[i].warnings); the placement
   // tolerance's is said above.
-  const json* path_warnings = member(*f.target, "warnings");
-  if (path_warnings && path_warnings->is_array()) {
-    for (const json& w : *path_warnings) {
-      if (w.is_object() && text(w, "code", "") != "below_placement_tolerance" &&
-          !text(w, "reason", "").empty()) {
-        const std::string reason = text(w, "reason", "");
-        warn(
-            std::string(1, static_cast<char>(std::toupper(static_cast<unsigned char>(reason[0])))) +
-            reason.substr(1) + ".");
-      }
-    }
+  for (const WarningRecord& w : t.warnings) {
+    if (w.code != "below_placement_tolerance" && !w.reason.empty())
+      warn(
+          std::string(1, static_cast<char>(std::toupper(static_cast<unsigned char>(w.reason[0])))) +
+          w.reason.substr(1) + ".");
   }
   return warnings;
 }
@@ -373,164 +297,120 @@ struct PathFacts {
   std::string fissure_crossings_where;
   std::string depth_mm = "—";
   std::string target_across_fissure = "—";
-  std::string insertion_angle_deg = "—";
 };
 
-PathFacts pathFacts(const json& target) {
+PathFacts pathFacts(const TargetRecord& target) {
   PathFacts p;
-  const json* path = member(target, "path");
-  if (!path || !path->is_object())
+  if (!target.path)
     return p;
+  const PathRecord& path = *target.path;
   p.has_path = true;
-  const json* clearances = member(*path, "clearances");
-  if (clearances && clearances->is_array()) {
-    for (const json& c : *clearances) {
-      if (!c.is_object())
-        continue;
-      const std::string structure = text(c, "structure", "");
-      std::string value = "not segmented";
-      std::string where = "—";
-      if (isNumber(c, "clearance_mm")) {
-        value = fixed(c["clearance_mm"].get<double>(), 2);
-        where = fixedOrDash(c, "at_mm", 1);
-      } else if (isNumber(c, "more_than_mm")) {
-        value = "> " + fixed(c["more_than_mm"].get<double>(), 1);
-      }
-      if (structure == "vessels")
-        p.vessel_clearance_mm = value;
-      std::string label = structure == "extra_obstacles" ? "extra obstacles"
-                          : structure == "pleura"        ? "pleura (outside the lung)"
-                                                         : structure;
-      if (structure == "vessels" && isNumber(c, "min_diameter_mm") &&
-          c["min_diameter_mm"].get<double>() > 0.0)  // thinner ones were not obstacles
-        label = "vessels of " + fixed(c["min_diameter_mm"].get<double>(), 1) + " mm and wider";
-      p.clearances.push_back({{"structure", label},
-                              {"clearance_mm", value},
-                              {"at_mm", where},
-                              {"obstacle", c.value("obstacle", false) ? "yes" : "no"}});
+  for (const ClearanceRecord& c : path.clearances) {
+    std::string value = "not segmented";
+    std::string where = "—";
+    if (c.clearance_mm) {
+      value = fixed(*c.clearance_mm, 2);
+      where = fixedOrDash(c.at_mm, 1);
+    } else if (c.more_than_mm) {
+      value = "> " + fixed(*c.more_than_mm, 1);
     }
+    if (c.structure == "vessels")
+      p.vessel_clearance_mm = value;
+    std::string label = c.structure == "extra_obstacles" ? "extra obstacles"
+                        : c.structure == "pleura"        ? "pleura (outside the lung)"
+                                                         : c.structure;
+    if (c.structure == "vessels" && c.min_diameter_mm.value_or(0.0) > 0.0)
+      label = "vessels of " + fixed(*c.min_diameter_mm, 1) + " mm and wider";  // thinner: free
+    p.clearances.push_back({{"structure", label},
+                            {"clearance_mm", value},
+                            {"at_mm", where},
+                            {"obstacle", c.obstacle ? "yes" : "no"}});
   }
-  const json* crossings = member(*path, "fissure_crossings");
-  if (path->value("fissures_segmented", false) && crossings && crossings->is_array()) {
-    p.fissure_crossings = std::to_string(crossings->size());
-    for (const json& c : *crossings)
-      if (isNumber(c, "at_mm"))
-        p.fissure_crossings_where += (p.fissure_crossings_where.empty() ? "" : ", ") +
-                                     fixed(c["at_mm"].get<double>(), 1) + " mm";
+  if (path.fissures_segmented) {
+    p.fissure_crossings = std::to_string(path.fissure_crossings_at_mm.size());
+    for (const double at : path.fissure_crossings_at_mm)
+      p.fissure_crossings_where +=
+          (p.fissure_crossings_where.empty() ? "" : ", ") + fixed(at, 1) + " mm";
   } else {
     p.fissure_crossings = "not segmented";
   }
-  p.depth_mm = fixedOrDash(*path, "parenchyma_depth_mm", 1);
-  const json* across = member(*path, "target_across_fissure");
-  if (across && across->is_boolean())
-    p.target_across_fissure = across->get<bool>() ? "yes" : "no";
-  p.insertion_angle_deg = fixedOrDash(*path, "insertion_angle_deg", 1);
+  p.depth_mm = fixedOrDash(path.parenchyma_depth_mm, 1);
+  if (path.target_across_fissure)
+    p.target_across_fissure = *path.target_across_fissure ? "yes" : "no";
   return p;
-}
-
-std::string targetRas(const json& target, int digits) {
-  return vector3(target.contains("target_ras") ? target["target_ras"] : json(), digits);
 }
 
 json summaryRow(const TargetFacts& f, const TargetMeasures& m, const std::string& anchor,
                 const json& warnings, double tolerance_mm) {
-  const json& t = *f.target;
+  const TargetRecord& t = *f.target;
   const std::string min_radius_text =
       !f.has_plan ? "—" : (m.any_curved ? fixed(m.smallest_radius_mm, 1) : "straight");
-  return {{"name", f.name},
+  const bool scored = f.has_evaluation && f.has_plan;
+  const PathFacts path = pathFacts(t);
+  return {{"name", f.name()},
           {"anchor", anchor},
-          {"target_ras", targetRas(t, 1)},
-          {"status", statusWords(m.status)},
-          {"radius_mm", f.has_evaluation && f.has_plan ? fixed(f.radius, 2) : "—"},
-          {"reaches_tolerance",
-           !(f.has_evaluation && f.has_plan) ? "—" : (f.radius >= tolerance_mm ? "yes" : "no")},
-          {"valid_area_mm2", fixedOrDash(*m.evaluation, "valid_area_mm2", 1)},
+          {"target_ras", vector3(t.target_ras, 1)},
+          {"status", statusWords(t.status)},
+          {"radius_mm", scored ? fixed(f.radius, 2) : "—"},
+          {"reaches_tolerance", !scored ? "—" : (f.radius >= tolerance_mm ? "yes" : "no")},
+          {"valid_area_mm2",
+           fixedOrDash(t.evaluation ? t.evaluation->valid_area_mm2 : std::nullopt, 1)},
           {"length_mm", f.has_plan ? fixed(m.length_mm, 1) : "—"},
           {"min_radius_mm", min_radius_text},
-          {"min_clearance_mm", m.has_clearance ? fixed(m.clearance_mm, 2) : "—"},
-          {"vessel_clearance_mm", pathFacts(t).vessel_clearance_mm},
-          {"fissure_crossings", pathFacts(t).fissure_crossings},
-          {"pleura_distance_mm", fixedOrDash(t, "target_pleura_distance_mm", 1)},
-          {"seconds", fixedOrDash(t, "seconds", 1)},
+          {"min_clearance_mm", fixedOrDash(m.clearance_mm, 2)},
+          {"vessel_clearance_mm", path.vessel_clearance_mm},
+          {"fissure_crossings", path.fissure_crossings},
+          {"pleura_distance_mm", fixedOrDash(t.target_pleura_distance_mm, 1)},
+          {"seconds", fixedOrDash(t.seconds, 1)},
           {"has_warnings", !warnings.empty()},
           {"warning_count", std::to_string(warnings.size())}};
 }
 
-// Degrees between the insertion direction and the surface normal, or "n/a".
-std::string angleToNormal(const json* direction, const json* normal) {
-  if (!direction || !normal || !isVector3(*direction) || !isVector3(*normal))
-    return "n/a";
-  double dot = 0.0, dd = 0.0, nn = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    const double d = (*direction)[k].get<double>();
-    const double n = (*normal)[k].get<double>();
-    dot += d * n;
-    dd += d * d;
-    nn += n * n;
-  }
-  if (!(dd > 0.0 && nn > 0.0))
-    return "n/a";
-  return fixed(radiansToDegrees(std::acos(std::clamp(dot / std::sqrt(dd * nn), -1.0, 1.0))), 1);
-}
-
-json insertionFacts(const json& evaluation) {
-  const json* point = member(evaluation, "insertion_point_ras");
-  const json* direction = member(evaluation, "insertion_direction_ras");
-  const json* normal = member(evaluation, "insertion_normal_ras");
-  const json* triangles = member(evaluation, "valid_triangles");
-  return {{"point_ras", point ? vector3(*point, 2) : "n/a"},
-          {"direction_ras", direction ? vector3(*direction, 4) : "n/a"},
-          {"normal_ras", normal ? vector3(*normal, 4) : "n/a"},
-          {"angle_to_normal_deg", angleToNormal(direction, normal)},
-          {"radius_limited_by", statusWords(text(evaluation, "radius_limited_by", "unknown"))},
-          {"valid_triangles", triangles && triangles->is_array() ? std::to_string(triangles->size())
-                                                                 : std::string("—")},
-          {"funnel_radius_at_insertion_mm",
-           fixedOrDash(evaluation, "funnel_radius_at_insertion_mm", 2)}};
+json insertionFacts(const EvaluationRecord& e) {
+  return {{"point_ras", vector3(e.insertion_point, 2)},
+          {"direction_ras", vector3(e.insertion_direction, 4)},
+          {"normal_ras", vector3(e.insertion_normal, 4)},
+          {"angle_to_normal_deg", fixedOrDash(e.insertion_angle_deg, 1)},
+          {"radius_limited_by", statusWords(e.radius_limited_by)},
+          {"valid_triangles", std::to_string(e.valid_triangles.size())},
+          {"funnel_radius_at_insertion_mm", fixedOrDash(e.funnel_radius_at_insertion_mm, 2)}};
 }
 
 // R(alpha) for each heading error evaluated, R itself first (alpha = 0).
-json headingRows(const json& evaluation) {
+json headingRows(const EvaluationRecord& e) {
   json rows = json::array();
   rows.push_back({{"heading_error_deg", "0"},
-                  {"radius_mm", fixedOrDash(evaluation, "robustness_radius_mm", 2)},
-                  {"valid_area_mm2", fixedOrDash(evaluation, "valid_area_mm2", 1)}});
-  const json* entries = member(evaluation, "heading_robustness");
-  if (entries == nullptr || !entries->is_array())
-    return rows;
-  for (const json& h : *entries) {
-    if (!h.is_object())
-      continue;
-    rows.push_back({{"heading_error_deg", fixedOrDash(h, "heading_error_deg", 1)},
-                    {"radius_mm", fixedOrDash(h, "robustness_radius_mm", 2)},
-                    {"valid_area_mm2", fixedOrDash(h, "valid_area_mm2", 1)}});
-  }
+                  {"radius_mm", fixed(e.radius_mm, 2)},
+                  {"valid_area_mm2", fixedOrDash(e.valid_area_mm2, 1)}});
+  for (const HeadingRecord& h : e.heading)
+    rows.push_back({{"heading_error_deg", fixed(h.heading_error_deg, 1)},
+                    {"radius_mm", fixed(h.radius_mm, 2)},
+                    {"valid_area_mm2", fixedOrDash(h.valid_area_mm2, 1)}});
   return rows;
 }
 
 // The summary row plus everything the target's own section shows.
 json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m,
                   const json& warnings, const ReportImages& images) {
-  const json& t = *f.target;
+  const TargetRecord& t = *f.target;
   json detail = row;
   detail["warnings"] = warnings;
   detail["has_plan"] = f.has_plan;
   detail["has_evaluation"] = f.has_evaluation;
   detail["sections"] = m.sections;
-  detail["plans_found"] = text(t, "plans_found", "0");
-  detail["first_plan_seconds"] = fixedOrDash(t, "first_plan_seconds", 3);
-  detail["target_ras_precise"] = targetRas(t, 2);
-  detail["target_source"] = text(t, "target_source", "");
-  detail["has_target_source"] = !detail["target_source"].get<std::string>().empty();
-  detail["target_clearance_mm"] = fixedOrDash(t, "target_clearance_mm", 2);
-  detail["insertion_airway_width_mm"] = fixedOrDash(t, "insertion_airway_width_mm", 1);
-  detail["ceiling_mm"] = fixedOrDash(t, "ceiling_mm", 2);
+  detail["plans_found"] = std::to_string(t.plans_found.value_or(0));
+  detail["first_plan_seconds"] = fixedOrDash(t.first_plan_seconds, 3);
+  detail["target_ras_precise"] = vector3(t.target_ras, 2);
+  detail["target_source"] = t.target_source;
+  detail["has_target_source"] = !t.target_source.empty();
+  detail["target_clearance_mm"] = fixedOrDash(t.target_clearance_mm, 2);
+  detail["insertion_airway_width_mm"] = fixedOrDash(t.insertion_airway_width_mm, 1);
+  detail["ceiling_mm"] = fixedOrDash(t.ceiling_mm, 2);
   detail["radius_over_ceiling_percent"] =
-      isNumber(t, "radius_over_ceiling") ? fixed(100.0 * t["radius_over_ceiling"].get<double>(), 0)
-                                         : std::string("—");
-  if (f.has_evaluation) {
-    detail["insertion"] = insertionFacts(*m.evaluation);
-    detail["heading_rows"] = headingRows(*m.evaluation);
+      t.radius_over_ceiling ? fixed(100.0 * *t.radius_over_ceiling, 0) : std::string("—");
+  if (t.evaluation) {
+    detail["insertion"] = insertionFacts(*t.evaluation);
+    detail["heading_rows"] = headingRows(*t.evaluation);
     detail["has_heading_errors"] = detail["heading_rows"].size() > 1;
   }
   const PathFacts path = pathFacts(t);
@@ -540,10 +420,9 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
                     {"fissure_crossings_where", path.fissure_crossings_where},
                     {"has_fissure_crossings_where", !path.fissure_crossings_where.empty()},
                     {"depth_mm", path.depth_mm},
-                    {"target_across_fissure", path.target_across_fissure},
-                    {"insertion_angle_deg", path.insertion_angle_deg}};
-  detail["images"] = imageList(images, f.name);
-  const auto scene = images.scenes.find(f.name);
+                    {"target_across_fissure", path.target_across_fissure}};
+  detail["images"] = imageList(images, f.name());
+  const auto scene = images.scenes.find(f.name());
   detail["has_scene"] = scene != images.scenes.end() && reportHas3dViewer();
   detail["no_viewer"] = scene != images.scenes.end() && !reportHas3dViewer();
   if (detail["has_scene"].get<bool>()) {
@@ -555,7 +434,8 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
         {"valid_surface", "U"},    {"funnel", "funnel"},   {"plan", "plan"}};
     if (parsed.is_object() && parsed.contains("layers") && parsed["layers"].is_array()) {
       for (const json& layer : parsed["layers"]) {
-        const std::string name = text(layer, "name", "");
+        const std::string name =
+            layer.is_object() ? layer.value("name", std::string()) : std::string();
         const auto label = kLabels.find(name);
         layers.push_back(
             {{"name", name}, {"label", label != kLabels.end() ? label->second : name}});
@@ -600,16 +480,15 @@ void addTargetSections(json& model, const std::vector<TargetFacts>& facts, doubl
 
 json buildReportModel(const json& results, const ReportImages& images, const ReportOptions& options,
                       const std::string& source) {
-  requireResultsDocument(results, source);
+  const ResultsDocument document = readResultsDocument(results, source);
   json model;
-  addCaseAndSoftware(model, results);
-  addPlanningSettings(model, results, options);
+  addCaseAndSoftware(model, document);
+  addPlanningSettings(model, document, options);
   model["images_note"] = images.note;
   model["has_images_note"] = !images.note.empty();
-  const std::vector<TargetFacts> facts = targetsMostRobustFirst(results["targets"], source);
-  const double needle_radius_mm =
-      0.5 * number(objectOrEmpty(results, "needle"), "diameter_mm", 0.0);
-  addTargetSections(model, facts, needle_radius_mm, placementTolerance(results, options), images,
+  const std::vector<TargetFacts> facts = targetsMostRobustFirst(document.targets);
+  const double needle_radius_mm = 0.5 * document.needle.diameter_mm.value_or(0.0);
+  addTargetSections(model, facts, needle_radius_mm, placementTolerance(document, options), images,
                     options);
   return model;
 }

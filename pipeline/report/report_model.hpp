@@ -18,8 +18,8 @@ struct ReportOptions {
 // of strings (numbers already formatted with their units), booleans, objects and
 // lists, which the template renders with escaping {{ }} only. Targets are ordered
 // most robust first (largest R; targets without a plan last, by name).
-// Throws bullseye::InputError "<source>: <field>: <problem>" for a results document
-// that is not bullseye-results/1.
+// Reads `results` through readResultsDocument: throws bullseye::InputError
+// "<source>: <key path>: <problem>" for the first field that breaks the format.
 nlohmann::json buildReportModel(const nlohmann::json& results, const ReportImages& images,
                                 const ReportOptions& options = {},
                                 const std::string& source = "results.json");

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "robustness/valid_insertion_surface.hpp"
+
 namespace bullseye {
 
 namespace {
@@ -279,6 +281,18 @@ Eigen::Vector3d HeadingCertificate::certifiedHeading(std::size_t k, const Eigen:
   const FunnelSample& to = funnel().samples[static_cast<std::size_t>(d.landing)];
   const Eigen::Vector3d chord = (to.centre - y).normalized();
   return arrivalHeading(to.tangent, chord).normalized();
+}
+
+Eigen::Vector3d HeadingCertificate::certifiedHeadingNear(const Eigen::Vector3d& point,
+                                                         std::size_t& hint) {
+  const std::vector<FunnelSample>& samples = funnel().samples;
+  hint = locateInFunnel(funnel(), point, hint).sample;
+  for (std::size_t step = 0; step < samples.size(); ++step) {
+    for (const std::size_t k : {hint + step, hint >= step ? hint - step : hint})
+      if (k < samples.size() && disc(k).landing >= 0)
+        return certifiedHeading(k, point);
+  }
+  return samples[hint].tangent;
 }
 
 }  // namespace bullseye

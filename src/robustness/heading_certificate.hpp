@@ -44,6 +44,10 @@ class HeadingCertificate {
   double headingSpread(std::size_t k, double offset);
   // h_J(y) for a point y in disc k's plane within disc(k).offset_mm; requires a landing.
   Eigen::Vector3d certifiedHeading(std::size_t k, const Eigen::Vector3d& y);
+  // The certified heading for a wall point anywhere: that of the disc it lies at, or
+  // of the nearest disc beside it with a landing; the disc's tangent where none has
+  // one. `hint` is the last disc found (start at 0), for points met in order.
+  Eigen::Vector3d certifiedHeadingNear(const Eigen::Vector3d& point, std::size_t& hint);
   // tau_j: every heading within it of the plan's at disc centre j has a path to the
   // target by single arcs between plan points (the plan itself at 0), radians.
   double planTolerance(std::size_t j);

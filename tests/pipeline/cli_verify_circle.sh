@@ -35,4 +35,25 @@ code=$?
 [ "$code" -eq 1 ] || fail "an inflated R passed verify (exit $code): $(cat inflated.txt)"
 grep -q "R covers a point that is not certified: (.*) RAS mm, .* mm from p1" inflated.txt ||
   fail "the uncertified point is not named: $(cat inflated.txt)"
+# A hand-damaged entry (issue 32): verify and render end with one line naming the
+# file, the target and the key, exit 2, and write nothing.
+python3 - out/results.json damaged.json <<'PY' || fail "cannot edit the result"
+import json, sys
+result = json.load(open(sys.argv[1]))
+result["targets"][0]["evaluation"]["heading_robustness"][1]["robustness_radius_mm"] = "wide"
+json.dump(result, open(sys.argv[2], "w"))
+PY
+expected="damaged.json: targets[nodule-1].evaluation.heading_robustness[1].robustness_radius_mm: must be a number"
+for command in verify render; do
+  if [ "$command" = render ]; then
+    "$bullseye" render damaged.json --out damaged-renders > damaged.out 2> damaged.err
+  else
+    "$bullseye" verify damaged.json > damaged.out 2> damaged.err
+  fi
+  code=$?
+  [ "$code" -eq 2 ] || fail "$command of a damaged result: exit $code: $(cat damaged.err)"
+  [ "$(wc -l < damaged.err)" -eq 1 ] || fail "$command: not one line: $(cat damaged.err)"
+  grep -qF "$expected" damaged.err || fail "$command: the key is not named: $(cat damaged.err)"
+done
+[ ! -e damaged-renders ] || fail "render left output for a damaged result"
 echo "cli_verify_circle: ok"

@@ -88,8 +88,10 @@ TEST(Exports, MeshesRoundTripThroughAssimp) {
 TEST(Exports, ValidSurfaceKeepsColoursPerVertex) {
   testing::TempDir dir("exports-u");
   const TriangleMesh grid = testing::gridTestMesh();
-  const json target = testing::sampleTarget("t", 3.0, 2.0);
-  const ColouredMesh u = validSurfaceMesh(grid, target["evaluation"]);
+  const ResultsDocument results = readResultsDocument(testing::sampleResults(), "r.json");
+  const TargetRecord& target = results.targets.back();  // "middle", R 3 mm
+  ASSERT_TRUE(target.evaluation);
+  const ColouredMesh u = validSurfaceMesh(grid, *target.evaluation, target.where);
   EXPECT_EQ(u.mesh.triangles.size(), 20u);
   ASSERT_EQ(u.colours.size(), u.mesh.vertices.size());
   writeMeshFile(dir / "u.ply", u.mesh, u.colours);
@@ -106,9 +108,10 @@ TEST(Exports, ValidSurfaceKeepsColoursPerVertex) {
     EXPECT_NEAR(m->mColors[0][i].r * 255.0f, u.colours[i][0], 1.0f);
     EXPECT_NEAR(m->mColors[0][i].g * 255.0f, u.colours[i][1], 1.0f);
   }
-  json bad = target["evaluation"];
-  bad["valid_triangles"].push_back(100000);
-  testing::expectInputError([&] { validSurfaceMesh(grid, bad); }, {"valid_triangles", "100000"});
+  EvaluationRecord bad = *target.evaluation;
+  bad.valid_triangles.push_back(100000);
+  testing::expectInputError([&] { validSurfaceMesh(grid, bad, target.where); },
+                            {"r.json: targets[middle].evaluation.valid_triangles", "100000"});
 }
 
 TEST(Exports, WritesMarkupsAndMeshesForEveryPlannedTarget) {

@@ -4,16 +4,18 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <sstream>
 
 #ifdef BULLSEYE_HAVE_NANOFLANN
 #include "env/kdtree_clearance.hpp"
 #endif
+#include "formats/results_document.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
 #include "ingest/image_io.hpp"
 #include "jobs/planning_job.hpp"
+#include "jobs/result_check.hpp"
 #include "pipeline_test_support.hpp"
-#include "robustness/guarantee_check.hpp"
 
 namespace bullseye::pipeline {
 namespace {
@@ -51,23 +53,33 @@ TEST_P(MedRadPlanning, PlansAndTheGuaranteeHolds) {
     ASSERT_TRUE(t.search.best_plan) << t.target.name << ": " << toString(t.search.status);
     EXPECT_NO_THROW(t.search.best_plan->validate(env.environment.needle,
                                                  PlanTolerances{1e-6, 1e-6, 1e-6, 1e-6}));
-    const GuaranteeReport report = checkGuarantee(
-        *t.search.best_plan, t.search.best_evaluation->surface, *oracle.environment.surface,
-        *oracle.environment.clearance, oracle.environment.needle, GuaranteeCheckOptions{});
     std::cout << "Patient" << GetParam() << " " << t.target.name
               << ": R = " << t.search.best_radius_mm << " mm, " << t.search.plans_found
-              << " plans, witnesses " << report.witnessed << "/" << report.sampled << "\n";
-    EXPECT_GT(report.sampled, 0u) << t.target.name << ": no point of U was checked";
-    EXPECT_EQ(report.witnessed, report.sampled) << t.target.name;
+              << " plans\n";
   }
   EXPECT_GE(planned, 1u) << "every target of the patient was refused";
+
+  // What `bullseye verify` checks, with its settings, on the results as written: U
+  // and R recomputed, witnesses from U and from the whole circle of R and of each
+  // R(alpha), against the exact clearance.
+  const nlohmann::json results = resultsJson(c, env, o, outcomes);
+  std::ostringstream log;
+  const ResultCheck check = checkResults(readResultsDocument(results, "results.json"), env, oracle,
+                                         ResultCheckOptions{}, log);
+  std::cout << log.str();
+  for (const TargetCheck& t : check.targets) {
+    EXPECT_TRUE(t.passed()) << t.name;
+    if (t.planned) {
+      EXPECT_GT(t.sampled, 0u) << t.name << ": no point of U was checked";
+    }
+  }
+  EXPECT_EQ(check.failures(), 0);
 
   // Issue 16 on real anatomy: each structure's clearance against the exact distance
   // to its label map as read from the file (a k-d tree over the whole map, no crop,
   // no structure mask), and the fissure crossings against where that distance
   // comes within a voxel's circumradius.
 #ifdef BULLSEYE_HAVE_NANOFLANN
-  const nlohmann::json results = resultsJson(c, env, o, outcomes);
   const KdTreeClearance vessels(readLabelVolume(c.vessels.file));
   const KdTreeClearance fissures(readLabelVolume(c.fissures->file));
   const double circumradius = 0.5 * env.structures->grid.spacing.norm();

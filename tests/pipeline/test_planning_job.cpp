@@ -8,12 +8,14 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
 
 #include "env/wall_potential.hpp"
 #include "formats/plan_json.hpp"
+#include "formats/results_document.hpp"
 #include "geometry/angles.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
@@ -21,6 +23,7 @@
 #include "ingest/phantom.hpp"
 #include "ingest/surface_tools.hpp"
 #include "jobs/planning_job.hpp"
+#include "jobs/result_check.hpp"
 #include "outputs/case_outputs.hpp"
 #include "pipeline_test_support.hpp"
 #include "robustness/guarantee_check.hpp"
@@ -348,6 +351,71 @@ TEST_F(PhantomPlanning, ATargetTooCloseToAVesselIsReportedAndTheOthersArePlanned
   }
   EXPECT_TRUE(warned) << t["warnings"].dump();
   EXPECT_EQ(results["summary"]["planned"], outcomes.size() - 1);
+}
+
+// The one reader of results.json gives back what the planner found, and verify's check
+// of it (the same function, the same settings) passes on the planner's own result.
+TEST_F(PhantomPlanning, TheResultsDocumentReadsBackWhatThePlannerFound) {
+  const PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800);
+  const auto outcomes = planTargets(*env_, o);
+  const ResultsDocument d = readResultsDocument(resultsJson(*case_, *env_, o, outcomes), "r.json");
+  ASSERT_EQ(d.targets.size(), outcomes.size());
+  ASSERT_TRUE(d.options);
+  EXPECT_EQ(d.options->max_iterations, 800);
+  EXPECT_EQ(d.environment.surface_triangles, env_->environment.surface->triangleCount());
+  EXPECT_EQ(d.environment.obstacle_voxel_model, "cube");
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    SCOPED_TRACE(outcomes[i].target.name);
+    const TargetRecord& t = d.targets[i];
+    const TargetSearchResult& search = outcomes[i].search;
+    EXPECT_EQ(t.name, outcomes[i].target.name);
+    EXPECT_EQ(t.target_ras, outcomes[i].target.ras);
+    ASSERT_TRUE(t.plan && t.evaluation && search.best_evaluation);
+    const PlanEvaluation& e = *search.best_evaluation;
+    EXPECT_EQ(t.plan->plan.sections().size(), search.best_plan->sections().size());
+    EXPECT_NEAR(t.plan->plan.totalLength(), search.best_plan->totalLength(), 1e-9);
+    EXPECT_EQ(t.evaluation->radius_mm, e.radius.radius_mm);
+    EXPECT_EQ(t.evaluation->valid_triangles, e.surface.valid_triangles);
+    EXPECT_EQ(t.evaluation->partial_triangles, e.surface.partial_triangles);
+    EXPECT_EQ(t.evaluation->valid_pieces.size(), e.surface.valid_pieces.size());
+    EXPECT_EQ(t.evaluation->insertion_point, e.surface.insertion_point);
+    EXPECT_EQ(t.evaluation->discs.size(), e.funnel.samples.size());
+    ASSERT_EQ(t.evaluation->heading.size(), e.heading.size());
+    for (std::size_t k = 0; k < e.heading.size(); ++k) {
+      EXPECT_EQ(t.evaluation->heading[k].radius_mm, e.heading[k].radius.radius_mm);
+      EXPECT_EQ(t.evaluation->heading[k].valid_triangles, e.heading[k].surface.valid_triangles);
+    }
+    // The angle the report prints once: between the insertion direction and n_1.
+    ASSERT_TRUE(t.evaluation->insertion_angle_deg);
+    const double cosine =
+        e.funnel.atInsertion().tangent.normalized().dot(e.surface.insertion_normal.normalized());
+    EXPECT_NEAR(*t.evaluation->insertion_angle_deg, radiansToDegrees(std::acos(cosine)), 1e-9);
+    EXPECT_LE(*t.evaluation->insertion_angle_deg,
+              o.evaluation.surface.max_insertion_angle_deg + 1e-6);
+  }
+  ResultCheckOptions settings;
+  settings.samples = 40;
+  settings.rim_samples = 20;
+  settings.circle_samples = 60;
+  std::ostringstream log;
+  const ResultCheck check = checkResults(d, *env_, *oracle_, settings, log);
+  ASSERT_EQ(check.targets.size(), outcomes.size());
+  for (const TargetCheck& t : check.targets) {
+    EXPECT_TRUE(t.planned) << t.name;
+    EXPECT_TRUE(t.consistent && t.witnessed && t.circle && t.headings) << t.name << "\n"
+                                                                       << log.str();
+  }
+  EXPECT_EQ(check.failures(), 0) << log.str();
+  // An R raised in the file: not what the plan gives, and its circle covers wall
+  // that is not certified.
+  ResultsDocument inflated = d;
+  inflated.targets.resize(1);
+  inflated.targets[0].evaluation->radius_mm += 8.0;
+  std::ostringstream inflated_log;
+  const ResultCheck failed = checkResults(inflated, *env_, *oracle_, settings, inflated_log);
+  EXPECT_FALSE(failed.targets[0].consistent);
+  EXPECT_FALSE(failed.targets[0].circle) << inflated_log.str();
+  EXPECT_EQ(failed.failures(), 1);
 }
 
 TEST_F(PhantomPlanning, PathRisksMatchTheLabelMapsAndWarnAtTheirThresholds) {

@@ -302,7 +302,8 @@ TEST(RenderResults, TheValidPiecesOfPartialTrianglesReachTheViews) {
       t["evaluation"]["valid_pieces"][0]["corners_ras"].erase(0);
   }
   testing::expectInputError([&] { loadRenderInputs(broken); },
-                            {"valid_pieces[].corners_ras", "three corners"});
+                            {"results.json: targets[",
+                             "].evaluation.valid_pieces[0].corners_ras: must be three corners"});
 }
 
 TEST(RenderResults, BadInputsAreClearErrors) {

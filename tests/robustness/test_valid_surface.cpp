@@ -449,14 +449,7 @@ TEST(Guarantee, HeadingWitnessesBetweenDiscPlanes) {
   options.headings = 16;
   std::size_t hint = 0;
   options.certified_heading = [&](const Eigen::Vector3d& point) {
-    hint = locateInFunnel(e.funnel, point, hint).sample;
-    // The disc the point lies at, or the nearest one with a landing (as verify).
-    for (std::size_t step = 0; step < e.funnel.samples.size(); ++step) {
-      for (const std::size_t k : {hint + step, hint >= step ? hint - step : hint})
-        if (k < e.funnel.samples.size() && heading.disc(k).landing >= 0)
-          return heading.certifiedHeading(k, point);
-    }
-    return e.funnel.samples[hint].tangent;
+    return heading.certifiedHeadingNear(point, hint);  // as verify
   };
   const GuaranteeReport all =
       checkGuarantee(plan, h.surface, *env.surface, *env.clearance, env.needle, options);
