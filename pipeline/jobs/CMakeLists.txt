@@ -5,5 +5,9 @@ bullseye_pipeline_room(bullseye_jobs
   planning_job.cpp
   path_report.cpp
   experiment.cpp
+  experiment_grid.cpp
+  experiment_records.cpp
+  experiment_summary.cpp
+  experiment_merge.cpp
 )
 target_link_libraries(bullseye_jobs PUBLIC bullseye_ingest bullseye_formats)
