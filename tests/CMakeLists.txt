@@ -156,7 +156,7 @@ if(NOT BULLSEYE_CORE_ONLY)
     SOURCES pipeline/test_planning_job.cpp
     LIBS bullseye_pipeline)
   bullseye_add_test(NAME test_experiment LABELS integration
-    SOURCES pipeline/test_experiment.cpp
+    SOURCES pipeline/test_experiment.cpp pipeline/test_experiment_parts.cpp
     LIBS bullseye_pipeline)
   bullseye_add_test(NAME test_medrad_planning LABELS "integration;slow"
     SOURCES pipeline/test_medrad_planning.cpp
