@@ -6,5 +6,9 @@ bullseye_pipeline_room(bullseye_jobs
   path_report.cpp
   result_check.cpp
   experiment.cpp
+  experiment_grid.cpp
+  experiment_records.cpp
+  experiment_summary.cpp
+  experiment_merge.cpp
 )
 target_link_libraries(bullseye_jobs PUBLIC bullseye_ingest bullseye_formats)
