@@ -13,8 +13,12 @@ add_executable(bullseye
   command_verify.cpp
   command_render.cpp
   command_demo.cpp
+  versions.cpp
 )
-target_link_libraries(bullseye PRIVATE bullseye_pipeline CLI11::CLI11 spdlog::spdlog)
+# versions.cpp asks ITK, VTK and the others for their version numbers only.
+target_include_directories(bullseye SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_link_libraries(bullseye PRIVATE bullseye_pipeline CLI11::CLI11 spdlog::spdlog
+  ITKCommon VTK::CommonCore assimp::assimp yaml-cpp)
 bullseye_set_warnings(bullseye)
 # One stable place for the command in every build tree: build/bin/bullseye.
 set_target_properties(bullseye PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -9,6 +9,7 @@
 #include "cli/cache_flags.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
+#include "cli/versions.hpp"
 #include "errors.hpp"
 #include "formats/staged_output.hpp"
 #include "ingest/case_file.hpp"
@@ -61,6 +62,7 @@ int runDemo(const DemoCommandOptions& o) {
   options.threads = o.threads;
   options.seed = o.seed;
   pipeline::CaseOutputOptions outputs;
+  outputs.libraries = libraryVersions();
   outputs.environment = o.cache.options();
   outputs.image_size = o.image_size;
   outputs.staging_dir = staging;

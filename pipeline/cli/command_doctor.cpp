@@ -4,7 +4,7 @@
 #include <string>
 
 #include "cli/commands.hpp"
-#include "formats/versions.hpp"
+#include "cli/versions.hpp"
 #include "report/render_check.hpp"
 #include "version.hpp"
 
@@ -20,7 +20,7 @@ struct DoctorOptions {
 
 void runDoctor(const DoctorOptions& options) {
   std::cout << "bullseye " << softwareVersion() << " (" << softwareCommit() << ")\n";
-  for (const auto& [name, version] : pipeline::libraryVersions()) {
+  for (const auto& [name, version] : libraryVersions()) {
     std::cout << "  " << name << ' ' << version << '\n';
   }
   const std::filesystem::path out(options.out);

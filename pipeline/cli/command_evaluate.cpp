@@ -5,6 +5,7 @@
 
 #include "cli/cache_flags.hpp"
 #include "cli/commands.hpp"
+#include "cli/versions.hpp"
 #include "errors.hpp"
 #include "formats/plan_json.hpp"
 #include "formats/result_json.hpp"
@@ -52,7 +53,7 @@ void runEvaluate(const EvaluateOptions& o) {
       {"plan", pipeline::planToJson(plan.plan, needle, plan.target_ras)},
       {"evaluation", pipeline::evaluationToJson(evaluation)}};
   std::vector<pipeline::TargetOutcome> none;
-  nlohmann::json result = pipeline::resultsJson(case_file, env, options, none);
+  nlohmann::json result = pipeline::resultsJson(case_file, env, options, none, libraryVersions());
   result["targets"] = nlohmann::json::array({target});
   pipeline::summarizeTargets(result);
   const std::filesystem::path out(o.out);

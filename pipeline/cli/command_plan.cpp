@@ -12,6 +12,7 @@
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
 #include "cli/plan_flags.hpp"
+#include "cli/versions.hpp"
 #include "errors.hpp"
 #include "formats/staged_output.hpp"
 #include "ingest/case_file.hpp"
@@ -82,6 +83,7 @@ int runPlan(const PlanCommandOptions& o) {
   if (!o.quiet)
     std::cerr << "Loading " << case_file.source.string() << " ...\n";
   pipeline::CaseOutputOptions outputs;
+  outputs.libraries = libraryVersions();
   outputs.environment = o.cache.options();
   outputs.render = !o.no_render;
   outputs.report = !o.no_report;

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "formats/plan_json.hpp"
-#include "formats/versions.hpp"
 #include "geometry/angles.hpp"
 #include "version.hpp"
 
@@ -30,9 +29,9 @@ std::string toString(RadiusLimit limit) {
   return "unknown";
 }
 
-json softwareJson() {
+json softwareJson(const LibraryVersions& library_versions) {
   json libraries = json::object();
-  for (const auto& [name, version] : libraryVersions())
+  for (const auto& [name, version] : library_versions)
     libraries[name] = version;
   return {{"name", "bullseye"},
           {"version", softwareVersion()},

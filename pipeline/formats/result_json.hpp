@@ -1,6 +1,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -23,7 +25,11 @@ nlohmann::json searchToJson(const TargetSearchResult& result, const NeedleParame
 
 std::string toString(RadiusLimit limit);
 
+// Name and version of each library a build was made with; the command knows them
+// (cli/versions.hpp) and hands them down.
+using LibraryVersions = std::vector<std::pair<std::string, std::string>>;
+
 // Software identity and library versions, written into every result.
-nlohmann::json softwareJson();
+nlohmann::json softwareJson(const LibraryVersions& libraries);
 
 }  // namespace bullseye::pipeline

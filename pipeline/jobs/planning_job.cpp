@@ -101,7 +101,8 @@ json airwayWidthAtStartOrNull(const Environment& environment, const TargetSearch
 }
 
 json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
-                 const PlanJobOptions& options, const std::vector<TargetOutcome>& outcomes) {
+                 const PlanJobOptions& options, const std::vector<TargetOutcome>& outcomes,
+                 const LibraryVersions& libraries) {
   const NeedleParameters& needle = built.environment.needle;
   // Each target's record on its own thread, as the targets are planned: the path
   // risks (a distance query per structure around the plan) are 0.1-0.2 s a target
@@ -145,7 +146,7 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
       {"case_id", case_file.case_id},
       {"case_file", std::filesystem::absolute(case_file.source).string()},
       {"created_utc", stamp},
-      {"software", softwareJson()},
+      {"software", softwareJson(libraries)},
       {"options", planOptionsJson(options)},
       {"needle",
        {{"r_min_mm", needle.min_radius_mm},

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "formats/plan_options.hpp"
+#include "formats/result_json.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/environment_builder.hpp"
 
@@ -56,10 +57,12 @@ int writePlanFiles(const std::filesystem::path& folder, const BuiltEnvironment& 
 nlohmann::json airwayWidthAtStartOrNull(const Environment& environment,
                                         const TargetSearchResult& search);
 
-// results.json ("bullseye-results/1", docs/results-format.md).
+// results.json ("bullseye-results/1", docs/results-format.md); `libraries` go into
+// its software section (the command's, cli/versions.hpp).
 nlohmann::json resultsJson(const CaseFile& case_file, const BuiltEnvironment& environment,
                            const PlanJobOptions& options,
-                           const std::vector<TargetOutcome>& outcomes);
+                           const std::vector<TargetOutcome>& outcomes,
+                           const LibraryVersions& libraries = {});
 
 // Marks every target of `results` with whether its R reaches
 // results["placement_tolerance_mm"] (a plan is needed), and counts targets, planned

@@ -76,7 +76,8 @@ CaseOutputSummary writeCaseOutputs(const std::filesystem::path& folder, const Ca
   };
   CaseOutputSummary summary;
   summary.unplanned = writePlanFiles(folder, environment, outcomes);
-  summary.results = resultsJson(case_file, environment, options, outcomes);
+  summary.results =
+      resultsJson(case_file, environment, options, outcomes, output_options.libraries);
   if (!output_options.staging_dir.empty() && !output_options.final_dir.empty()) {
     relocatePaths(summary.results, output_options.staging_dir.string(),
                   output_options.final_dir.string());

@@ -17,9 +17,10 @@ namespace bullseye::pipeline {
 class ViewAnatomyPrefetch;
 
 struct CaseOutputOptions {
-  bool render = true;     // FOLDER/renders/ (PNG views + index.json)
-  bool report = true;     // FOLDER/report.html and FOLDER/exports/
-  int image_size = 1024;  // width and height of each rendered view, pixels
+  bool render = true;         // FOLDER/renders/ (PNG views + index.json)
+  bool report = true;         // FOLDER/report.html and FOLDER/exports/
+  int image_size = 1024;      // width and height of each rendered view, pixels
+  LibraryVersions libraries;  // what results.json says bullseye was built with
   // How the environment was built: the views read their anatomy from its cache.
   EnvironmentBuildOptions environment;
   // Where the results name a path under `staging_dir`, they name it under

@@ -14,6 +14,11 @@ cd "$work" || fail "cannot enter $work"
 "$bullseye" plan phantom/case.yaml --out out --iterations 2000 --threads 1 --seed 1 \
   --no-render --no-report --quiet > /dev/null || fail "plan"
 
+# The command hands its libraries' versions down into the results (issue 32).
+for library in Eigen ITK VTK assimp; do
+  grep -q "\"$library\": \"[0-9]" out/results.json || fail "results.json lacks $library's version"
+done
+
 "$bullseye" verify out/results.json --samples 40 --rim-samples 20 --circle-samples 150 \
   > verify.txt 2>&1 || fail "verify of the planner's own result: $(cat verify.txt)"
 grep -q "nodule-1: R .* (recomputed: same U and R)" verify.txt || fail "no R line: $(cat verify.txt)"

@@ -1,4 +1,4 @@
-#include "formats/versions.hpp"
+#include "cli/versions.hpp"
 
 #include <assimp/version.h>
 #include <itkVersion.h>
@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-namespace bullseye::pipeline {
+namespace bullseye::cli {
 
 namespace {
 std::string dotted(int major, int minor, int patch) {
@@ -16,7 +16,7 @@ std::string dotted(int major, int minor, int patch) {
 }
 }  // namespace
 
-std::vector<std::pair<std::string, std::string>> libraryVersions() {
+pipeline::LibraryVersions libraryVersions() {
   return {
       {"Eigen", dotted(EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},
       {"ITK", itk::Version::GetITKVersion()},
@@ -30,4 +30,4 @@ std::vector<std::pair<std::string, std::string>> libraryVersions() {
   };
 }
 
-}  // namespace bullseye::pipeline
+}  // namespace bullseye::cli
