@@ -42,7 +42,7 @@ const MedRad& medrad() {
     options.direct_connections = false;  // the trees' plans, as this benchmark has always scored
     auto planner =
         makePlanner(PlannerKind::Rrt,
-                    PlanningProblem{env, m.env->targets.front().ras, 90.0, {}, nullptr}, options);
+                    PlanningProblem{env, m.env->targets.front().ras, {}, {}, nullptr}, options);
     planner->solve(Termination::iterations(20000), [&](const FoundPlan& p) {
       if (m.plans.size() < 64)
         m.plans.push_back(p.plan);

@@ -13,6 +13,7 @@
 #include "detail/vtk_offscreen_window.hpp"
 #include "detail/vtk_scene_tools.hpp"
 #include "geometry/angles.hpp"
+#include "palette.hpp"
 #include "views.hpp"
 
 namespace bullseye::render {
@@ -33,8 +34,8 @@ double niceLength(double limit) {
   return best;
 }
 
-const Rgb kWhite = {1.0, 1.0, 1.0};
-const Rgb kLightGrey = {0.85, 0.85, 0.85};
+const Rgb kWhite = palette::kTextOnDark;
+const Rgb kLightGrey = palette::kQuietTextOnDark;
 
 // Where the view looks and how much it shows. The shorter image side shows
 // +-half_extent.
@@ -168,7 +169,7 @@ void addCentreCross(vtkRenderer& overlay, const BullseyeFrame& frame, bool has_p
   const Eigen::Vector3d& up = frame.up;
   const Eigen::Vector3d& screen_right = frame.screen_right;
   const double arm = frame.half_extent * 0.06;
-  const Rgb cross_colour = has_plan ? kWhite : Rgb{1.0, 0.6, 0.1};
+  const Rgb cross_colour = has_plan ? kWhite : palette::kNoPlanMark;
   overlay.AddActor(tubeActor({centre - arm * screen_right, centre + arm * screen_right},
                              line_radius, cross_colour, false, true));
   overlay.AddActor(

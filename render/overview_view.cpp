@@ -14,6 +14,7 @@
 #include "detail/vtk_offscreen_window.hpp"
 #include "detail/vtk_scene_tools.hpp"
 #include "geometry/angles.hpp"
+#include "palette.hpp"
 #include "views.hpp"
 
 namespace bullseye::render {
@@ -22,12 +23,12 @@ using namespace detail;
 
 namespace {
 
-const Rgb kLungColour = {0.55, 0.58, 0.62};
-const Rgb kAirwayColour = {0.95, 0.80, 0.20};
-const Rgb kVesselColour = {0.55, 0.04, 0.07};
-const Rgb kTargetColour = {1.0, 0.42, 0.72};
-const Rgb kPlanColour = {0.1, 0.75, 0.2};
-const Rgb kFunnelColour = {0.15, 0.35, 0.9};
+const Rgb kLungColour = palette::kLung;
+const Rgb kAirwayColour = palette::kAirway;
+const Rgb kVesselColour = palette::kVessels;
+const Rgb kTargetColour = palette::kTarget;
+const Rgb kPlanColour = palette::kPlan;
+const Rgb kFunnelColour = palette::kFunnel;
 
 struct CameraBasis {
   Eigen::Vector3d direction;  // of projection, eye -> focal point
@@ -50,9 +51,9 @@ vtkSmartPointer<vtkRenderer> orientationMarker(const CameraBasis& basis, int wid
     Eigen::Vector3d axis;
     Rgb colour;
     const char* label;
-  } axes[3] = {{Eigen::Vector3d::UnitX(), {0.85, 0.15, 0.15}, "R"},
-               {Eigen::Vector3d::UnitY(), {0.15, 0.65, 0.2}, "A"},
-               {Eigen::Vector3d::UnitZ(), {0.2, 0.3, 0.9}, "S"}};
+  } axes[3] = {{Eigen::Vector3d::UnitX(), palette::kAxisRight, "R"},
+               {Eigen::Vector3d::UnitY(), palette::kAxisAnterior, "A"},
+               {Eigen::Vector3d::UnitZ(), palette::kAxisSuperior, "S"}};
   const int font = fontPx(height, 0.03);
   for (const auto& a : axes) {
     corner->AddActor(tubeActor({Eigen::Vector3d::Zero(), a.axis}, 0.07, a.colour));
@@ -171,8 +172,8 @@ RgbImage renderOverview(const OffscreenContext& context, const AnatomyScene& ana
   vtkNew<vtkRenderer> overlay;
   overlay->SetLayer(1);
   overlay->InteractiveOff();
-  const Rgb dark = {0.1, 0.1, 0.1};
-  const Rgb grey = {0.3, 0.3, 0.3};
+  const Rgb dark = palette::kTextOnLight;
+  const Rgb grey = palette::kQuietTextOnLight;
   const int big = fontPx(height, 0.036);
   const int small = fontPx(height, 0.021);
   std::string caption = target.name;

@@ -19,6 +19,7 @@
 #include "detail/vtk_offscreen_window.hpp"
 #include "detail/vtk_scene_tools.hpp"
 #include "geometry/angles.hpp"
+#include "palette.hpp"
 #include "views.hpp"
 
 namespace bullseye::render {
@@ -277,9 +278,9 @@ RgbImage renderSlices(const OffscreenContext& context, const AnatomyScene& anato
   // Text on a layer above the picture.
   vtkNew<vtkRenderer> renderer;
   renderer->SetLayer(1);
-  const Rgb white = {1.0, 1.0, 1.0};
-  const Rgb light = {0.8, 0.8, 0.8};
-  const Rgb yellow = {1.0, 0.85, 0.2};
+  const Rgb white = palette::kTextOnDark;
+  const Rgb light = palette::kSecondaryTextOnDark;
+  const Rgb yellow = palette::kHighlightTextOnDark;
   const int small = fontPx(height, row ? 0.04 : 0.02);
   const int letters = fontPx(height, row ? 0.045 : 0.024);
   std::string caption = target.name + "  slices through the target";

@@ -5,6 +5,7 @@
 
 #include "image.hpp"
 #include "offscreen_context.hpp"
+#include "palette.hpp"
 #include "scene.hpp"
 
 namespace bullseye::render {
@@ -18,9 +19,9 @@ namespace bullseye::render {
 // Sequential bullseye colour map: distance to the funnel boundary 0 (pale yellow,
 // the edge of U) to `max` (dark blue, most robust).
 struct BullseyeColourMap {
-  std::array<double, 3> low = {1.0, 1.0, 0.85};     // at 0 mm
-  std::array<double, 3> mid = {0.25, 0.71, 0.77};   // at half the range
-  std::array<double, 3> high = {0.03, 0.11, 0.35};  // at the largest distance
+  std::array<double, 3> low = palette::kRobustnessLow;    // at 0 mm
+  std::array<double, 3> mid = palette::kRobustnessMid;    // at half the range
+  std::array<double, 3> high = palette::kRobustnessHigh;  // at the largest distance
   std::array<double, 3> colour(double distance_mm, double max_mm) const;
 };
 
@@ -30,10 +31,10 @@ struct BullseyeViewOptions {
   BullseyeColourMap colours;
   double extent_factor = 3.5;  // half the shown width = max(factor * R, min_half_extent)
   double min_half_extent_mm = 10.0;
-  std::array<double, 3> wall_colour = {0.72, 0.72, 0.72};
-  std::array<double, 3> circle_colour = {0.85, 0.1, 0.45};
-  std::array<double, 3> ring_colour = {0.95, 0.75, 0.2};  // R(alpha), heading errors
-  std::array<double, 3> background = {0.06, 0.06, 0.08};
+  std::array<double, 3> wall_colour = palette::kWall;
+  std::array<double, 3> circle_colour = palette::kRadiusCircle;
+  std::array<double, 3> ring_colour = palette::kHeadingRing;  // R(alpha), heading errors
+  std::array<double, 3> background = palette::kDarkBackground;
 };
 RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& anatomy,
                         const TargetScene& target, const BullseyeViewOptions& options = {});
@@ -50,7 +51,7 @@ struct OverviewViewOptions {
   double no_plan_frame_radius_mm = 60.0;  // around the target when there is no plan
   double plan_tube_radius_mm = 0.6;
   double target_radius_mm = 2.5;
-  std::array<double, 3> background = {1.0, 1.0, 1.0};
+  std::array<double, 3> background = palette::kLightBackground;
 };
 RgbImage renderOverview(const OffscreenContext& context, const AnatomyScene& anatomy,
                         const TargetScene& target, const OverviewViewOptions& options = {});

@@ -103,6 +103,26 @@ set_tests_properties(rooms_keep_their_order rooms_check_names_an_upward_include
 set_tests_properties(rooms_check_names_an_upward_include PROPERTIES
   PASS_REGULAR_EXPRESSION "experiment.cpp includes report/render_results.hpp: room jobs may not")
 
+# --- one of each: pi, the palette, the insertion limits, the results format's name
+add_test(NAME one_of_each_stays_one
+  COMMAND "${CMAKE_COMMAND}" -DROOT=${PROJECT_SOURCE_DIR}
+          -P "${PROJECT_SOURCE_DIR}/cmake/CheckOneOfEach.cmake")
+# The check itself: a colour and a pi planted (in memory) into the views must be named.
+add_test(NAME one_of_each_names_a_second_colour
+  COMMAND "${CMAKE_COMMAND}" -DROOT=${PROJECT_SOURCE_DIR}
+          "-DPLANT=render/bullseye_view.cpp:const Rgb kOrange = {1.0, 0.55, 0.0};"
+          -P "${PROJECT_SOURCE_DIR}/cmake/CheckOneOfEach.cmake")
+add_test(NAME one_of_each_names_a_second_pi
+  COMMAND "${CMAKE_COMMAND}" -DROOT=${PROJECT_SOURCE_DIR}
+          "-DPLANT=pipeline/jobs/path_report.cpp:const double half_turn = M_PI;"
+          -P "${PROJECT_SOURCE_DIR}/cmake/CheckOneOfEach.cmake")
+set_tests_properties(one_of_each_stays_one one_of_each_names_a_second_colour
+                     one_of_each_names_a_second_pi PROPERTIES LABELS unit)
+set_tests_properties(one_of_each_names_a_second_colour PROPERTIES
+  PASS_REGULAR_EXPRESSION "render/bullseye_view.cpp:[0-9]+: a second colour")
+set_tests_properties(one_of_each_names_a_second_pi PROPERTIES
+  PASS_REGULAR_EXPRESSION "pipeline/jobs/path_report.cpp:[0-9]+: a second pi")
+
 if(NOT BULLSEYE_CORE_ONLY)
   find_package(ZLIB REQUIRED)  # test_itk_bridge writes gzip NIfTI files byte by byte
 

@@ -8,6 +8,7 @@
 #include "formats/results_document.hpp"
 #include "formats/staged_output.hpp"
 #include "geometry/tube_mesh.hpp"
+#include "palette.hpp"
 
 namespace bullseye::pipeline {
 
@@ -101,7 +102,8 @@ std::vector<fs::path> writeExports(const fs::path& dir, const json& results,
       points.push_back({name + " insertion", "planned insertion point p_1, RAS mm",
                         target.evaluation->insertion_point});
     const fs::path points_file = dir / (stem + ".points.mrk.json");
-    writeJson(points_file, markupsDocument("Fiducial", name + " points", points, {1.0, 0.5, 0.0}));
+    writeJson(points_file,
+              markupsDocument("Fiducial", name + " points", points, palette::kMarkupPoints));
     written.push_back(points_file);
 
     if (!target.plan)
@@ -112,7 +114,7 @@ std::vector<fs::path> writeExports(const fs::path& dir, const json& results,
     for (std::size_t i = 0; i < centreline.size(); ++i)
       curve.push_back({name + " plan " + std::to_string(i + 1), "", centreline[i]});
     const fs::path curve_file = dir / (stem + ".plan.mrk.json");
-    writeJson(curve_file, markupsDocument("Curve", name + " plan", curve, {0.1, 0.4, 1.0}));
+    writeJson(curve_file, markupsDocument("Curve", name + " plan", curve, palette::kMarkupPlan));
     written.push_back(curve_file);
 
     if (centreline.size() >= 2) {

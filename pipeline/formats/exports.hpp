@@ -52,9 +52,9 @@ struct ColouredMesh {
   std::vector<Rgb> colours;  // per vertex; empty = no colours
 };
 
-// U cut out of the airway mesh (results' valid_triangles), vertices coloured by
-// their distance from the insertion point p_1 in the plane normal to n_1, relative
-// to R: green at p_1 turning yellow at R (the guaranteed disc), orange beyond.
+// U cut out of the airway mesh (results' valid_triangles), each vertex coloured with
+// the bullseye view's map (palette.hpp) by the mean boundary distance of its
+// triangles in U: pale at the funnel boundary, deep at the most robust part.
 // Throws InputError "<where>.evaluation.valid_triangles: ..." for an id outside `airway`.
 ColouredMesh validSurfaceMesh(const TriangleMesh& airway, const EvaluationRecord& evaluation,
                               const std::string& where = "results.json: targets[?]");

@@ -14,6 +14,7 @@
 #include "errors.hpp"
 #include "formats/exports.hpp"
 #include "formats/staged_output.hpp"
+#include "palette.hpp"
 
 namespace bullseye::pipeline {
 
@@ -97,39 +98,40 @@ void markSpaceRas(std::string& bytes, const std::string& ext) {
 ColouredMesh validSurfaceMesh(const TriangleMesh& airway, const EvaluationRecord& evaluation,
                               const std::string& where) {
   ColouredMesh out;
-  const Eigen::Vector3d p1 = evaluation.insertion_point;
-  Eigen::Vector3d n1 = evaluation.insertion_normal;
-  if (n1.norm() > 0.0)
-    n1.normalize();
-  const double r = evaluation.radius_mm;
   std::unordered_map<int, int> remap;
-  for (const int id : evaluation.valid_triangles) {
+  std::vector<double> distance_sum;  // per vertex: its triangles' boundary distances
+  std::vector<int> triangle_count;
+  double max_distance = 0.0;
+  for (std::size_t k = 0; k < evaluation.valid_triangles.size(); ++k) {
+    const int id = evaluation.valid_triangles[k];
     if (static_cast<std::size_t>(id) >= airway.triangles.size())
       throw InputError(where + ".evaluation.valid_triangles: triangle " + std::to_string(id) +
                        " is not in the airway mesh (" + std::to_string(airway.triangles.size()) +
                        " triangles)");
+    const double distance = evaluation.boundary_distance_mm[k];
+    max_distance = std::max(max_distance, distance);
     std::array<int, 3> t{};
-    for (int k = 0; k < 3; ++k) {
-      const int old = airway.triangles[static_cast<std::size_t>(id)][static_cast<std::size_t>(k)];
+    for (int c = 0; c < 3; ++c) {
+      const int old = airway.triangles[static_cast<std::size_t>(id)][static_cast<std::size_t>(c)];
       const auto [it, inserted] = remap.emplace(old, static_cast<int>(out.mesh.vertices.size()));
-      if (inserted)
+      if (inserted) {
         out.mesh.vertices.push_back(airway.vertices[static_cast<std::size_t>(old)]);
-      t[static_cast<std::size_t>(k)] = it->second;
+        distance_sum.push_back(0.0);
+        triangle_count.push_back(0);
+      }
+      distance_sum[static_cast<std::size_t>(it->second)] += distance;
+      ++triangle_count[static_cast<std::size_t>(it->second)];
+      t[static_cast<std::size_t>(c)] = it->second;
     }
     out.mesh.triangles.push_back(t);
   }
   out.colours.reserve(out.mesh.vertices.size());
-  for (const Eigen::Vector3d& v : out.mesh.vertices) {
-    const Eigen::Vector3d d = v - p1;
-    const double in_plane = (d - d.dot(n1) * n1).norm();
-    const double t = r > 0.0 ? in_plane / r : 2.0;
-    Rgb c;
-    if (t <= 1.0) {  // green -> yellow inside the guaranteed disc
-      c = {static_cast<std::uint8_t>(40 + 215 * t), 200, 60};
-    } else {  // orange beyond R
-      c = {245, 140, 30};
-    }
-    out.colours.push_back(c);
+  for (std::size_t v = 0; v < out.mesh.vertices.size(); ++v) {
+    const palette::Colour c =
+        palette::robustness(distance_sum[v] / triangle_count[v], max_distance);
+    out.colours.push_back({static_cast<std::uint8_t>(std::lround(255.0 * c[0])),
+                           static_cast<std::uint8_t>(std::lround(255.0 * c[1])),
+                           static_cast<std::uint8_t>(std::lround(255.0 * c[2]))});
   }
   return out;
 }

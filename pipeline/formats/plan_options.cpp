@@ -140,14 +140,20 @@ std::vector<PlanOption> declare() {
   all.push_back(numeric(
       Kind::Number, "max_insertion_angle_deg", 1.0, 90.0, false,
       "largest angle between the needle and the airway wall's normal at the start, degrees",
-      [](PlanJobOptions& o, double v) { o.evaluation.surface.max_insertion_angle_deg = v; },
-      [](const PlanJobOptions& o) { return json(o.evaluation.surface.max_insertion_angle_deg); }));
+      [](PlanJobOptions& o, double v) {
+        o.evaluation.surface.insertion.max_insertion_angle_deg = v;
+      },
+      [](const PlanJobOptions& o) {
+        return json(o.evaluation.surface.insertion.max_insertion_angle_deg);
+      }));
   all.push_back(numeric(
       Kind::Number, "aiming_max_angle_deg", 1.0, 90.0, false,
       "the aiming device's cone: it sets needle headings within this angle of the airway "
       "wall's normal, so every plan starts and every certified heading lies in it, degrees",
-      [](PlanJobOptions& o, double v) { o.evaluation.surface.aiming_max_angle_deg = v; },
-      [](const PlanJobOptions& o) { return json(o.evaluation.surface.aiming_max_angle_deg); }));
+      [](PlanJobOptions& o, double v) { o.evaluation.surface.insertion.aiming_max_angle_deg = v; },
+      [](const PlanJobOptions& o) {
+        return json(o.evaluation.surface.insertion.aiming_max_angle_deg);
+      }));
   all.push_back(numeric(
       Kind::Number, "heading_tolerance_deg", 0.0, 20.0, false,
       "heading error the search plans for: it keeps the plan with the largest R(alpha), the "

@@ -75,8 +75,7 @@ TargetSearchResult searchOnce(const std::shared_ptr<const Environment>& env, con
   o.budget_s = options.budget_s;
   PlannerOptions planner_options = o.planner_options;
   planner_options.seed = seed;
-  PlanningProblem problem{
-      env, target.ras, o.evaluation.surface.nominalHeadingLimitDeg(), {}, potential};
+  PlanningProblem problem{env, target.ras, o.evaluation.surface.insertion, {}, potential};
   auto planner = makePlanner(o.planner, problem, planner_options);
   auto evaluator = makeEvaluator(o, env, target.ras, planner_options);
   return runAnytimeSearch(*planner, *evaluator,

@@ -12,6 +12,7 @@
 #include "formats/file_names.hpp"
 #include "formats/plan_json.hpp"
 #include "formats/result_json.hpp"
+#include "formats/results_document.hpp"
 #include "geometry/random.hpp"
 #include "jobs/path_report.hpp"
 #include "parallel_for.hpp"
@@ -35,7 +36,7 @@ std::unique_ptr<RobustnessEvaluator> makeEvaluator(const PlanJobOptions& o,
     return std::make_unique<FunnelEvaluator>(env, o.evaluation);
   SamplingEvaluationOptions sampling = o.sampling;
   sampling.search_budget_s = std::min(sampling.search_budget_s, o.budget_s);
-  sampling.max_insertion_angle_deg = o.evaluation.surface.nominalHeadingLimitDeg();
+  sampling.insertion = o.evaluation.surface.insertion;
   return std::make_unique<SamplingEvaluator>(env, target, o.planner, planner, sampling);
 }
 
@@ -70,8 +71,7 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
     }
     PlannerOptions planner_options = options.planner_options;
     planner_options.seed = Random::derive(options.seed, i);
-    PlanningProblem problem{
-        env, target.ras, options.evaluation.surface.nominalHeadingLimitDeg(), {}, potential};
+    PlanningProblem problem{env, target.ras, options.evaluation.surface.insertion, {}, potential};
     auto planner = makePlanner(options.planner, problem, planner_options);
     auto evaluator = makeEvaluator(options, env, target.ras, planner_options);
     const long iterations =
@@ -139,7 +139,7 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   json results = {
-      {"format", "bullseye-results/1"},
+      {"format", kResultsFormat},
       {"coordinate_system", "RAS"},
       {"units", "mm"},
       {"research_use_only", true},

@@ -21,7 +21,7 @@ namespace {
 // region it finds the certificate recovers, and what each costs.
 void reportMonteCarlo(const std::string& name, const EvaluationRecord& claimed,
                       const PlanEvaluation& again, const Plan& plan, const BuiltEnvironment& env,
-                      GuaranteeCheckOptions options, double max_insertion_angle_deg,
+                      GuaranteeCheckOptions options, const InsertionLimits& perturbed,
                       const HeadingMonteCarloOptions& mc, std::ostream& log) {
   std::vector<std::tuple<double, double, double>> certified = {
       {0.0, claimed.radius_mm, claimed.valid_area_mm2.value_or(again.surface.valid_area_mm2)}};
@@ -33,7 +33,7 @@ void reportMonteCarlo(const std::string& name, const EvaluationRecord& claimed,
     const double certificate_ms =
         alpha > 0.0 ? again.heading_ms / heading_count : again.search_ms + again.metric_ms;
     if (alpha > 0.0)
-      options.max_insertion_angle_deg = max_insertion_angle_deg;
+      options.insertion = perturbed;
     const HeadingMonteCarloResult r = estimateHeadingRegion(
         plan, again.surface, *env.environment.surface, *env.environment.clearance,
         env.environment.needle, alpha, options, mc);
@@ -106,7 +106,6 @@ bool verifyHeadingErrors(const std::string& name, const EvaluationRecord& claime
                          const PlanEvaluation& again, const Plan& plan, const BuiltEnvironment& env,
                          GuaranteeCheckOptions options, const ValidSurfaceOptions& surface_options,
                          int circle_samples, std::ostream& log) {
-  const double max_insertion_angle_deg = surface_options.max_insertion_angle_deg;
   // A result from before heading errors were evaluated has none to check.
   bool ok = true;
   LandingCertificate landing(again.funnel);
@@ -131,7 +130,7 @@ bool verifyHeadingErrors(const std::string& name, const EvaluationRecord& claime
     HeadingCertificate heading(landing, degreesToRadians(alpha));
     std::size_t hint = 0;
     options.heading_error_deg = alpha;
-    options.max_insertion_angle_deg = max_insertion_angle_deg;
+    options.insertion = surface_options.insertion.perturbed();
     options.certified_heading = [&](const Eigen::Vector3d& point) {
       return heading.certifiedHeadingNear(point, hint);
     };
@@ -226,8 +225,7 @@ ResultCheck checkResults(const ResultsDocument& results, const BuiltEnvironment&
     options.seed = o.seed;
     // Without a heading error the needle enters with the certified heading, which
     // the aiming device's cone bounds too.
-    options.max_insertion_angle_deg = evaluation.surface.nominalHeadingLimitDeg();
-    options.aiming_max_angle_deg = evaluation.surface.nominalHeadingLimitDeg();
+    options.insertion = evaluation.surface.insertion.nominalOnly();
     options.safety_margin_mm = results.safety_margin_mm;
     options.extension_mm = evaluation.funnel.extension_mm;
     const GuaranteeReport report =
@@ -256,7 +254,7 @@ ResultCheck checkResults(const ResultsDocument& results, const BuiltEnvironment&
                                      evaluation.surface, o.circle_samples, log);
     if (o.monte_carlo)
       reportMonteCarlo(target.name, claimed, again, plan, exact, options,
-                       evaluation.surface.max_insertion_angle_deg, o.monte_carlo_options, log);
+                       evaluation.surface.insertion.perturbed(), o.monte_carlo_options, log);
   }
   return check;
 }

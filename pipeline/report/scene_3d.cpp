@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "geometry/tube_mesh.hpp"
+#include "palette.hpp"
 #include "report/report_images.hpp"
 
 namespace bullseye::pipeline {
@@ -118,12 +119,11 @@ LayerMesh cropNear(const TriangleMesh& mesh, const std::vector<Eigen::Vector3d>&
   return out;
 }
 
-// The bullseye view's ramp: from the funnel boundary (orange) to the most robust
-// part of U (deep green).
+// The bullseye view's map (the one palette): pale at the funnel boundary, deep at the
+// most robust part of U.
 std::array<float, 3> robustnessColour(double distance, double max_distance) {
-  const double t = max_distance > 0.0 ? std::clamp(distance / max_distance, 0.0, 1.0) : 1.0;
-  return {static_cast<float>(0.95 - 0.85 * t), static_cast<float>(0.55 + 0.15 * t),
-          static_cast<float>(0.15 + 0.15 * t)};
+  const palette::Colour c = palette::robustness(distance, max_distance);
+  return {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])};
 }
 
 LayerMesh validSurface(const TriangleMesh& wall, const render::TargetScene& target,
@@ -193,12 +193,12 @@ json scene3dJson(const render::AnatomyScene& anatomy, const render::TargetScene&
   };
   if (anatomy.airway_wall)
     add("airway", cropNear(*anatomy.airway_wall, path, options.airway_radius_mm, origin),
-        {0.85, 0.78, 0.70}, 1.0);
+        palette::kWall, 1.0);
   if (anatomy.vessels)
     add("vessels", cropNear(*anatomy.vessels, path, options.vessel_radius_mm, origin),
-        {0.80, 0.15, 0.15}, 1.0);
+        palette::kVessels, 1.0);
   if (anatomy.lung)
-    add("lung", cropNear(*anatomy.lung, path, options.lung_radius_mm, origin), {0.55, 0.70, 0.90},
+    add("lung", cropNear(*anatomy.lung, path, options.lung_radius_mm, origin), palette::kLung,
         0.18);
   json points = {{"target", {0.0, 0.0, 0.0}}};
   if (target.hasPlan()) {
@@ -217,11 +217,11 @@ json scene3dJson(const render::AnatomyScene& anatomy, const render::TargetScene&
       const render::FunnelDisc& last = target.funnel.back();
       funnel.push_back({last.centre, last.tangent, std::max(last.radius_mm, 1e-3)});
     }
-    add("funnel", tube(funnel, options.funnel_sides, origin), {0.30, 0.55, 1.00}, 0.25);
+    add("funnel", tube(funnel, options.funnel_sides, origin), palette::kFunnel, 0.25);
     std::vector<TubeRing> needle;
     for (const PlanSample& s : target.plan->sample(1.0))
       needle.push_back({s.pose.position, s.pose.heading(), 0.5});
-    add("plan", tube(needle, 12, origin), {1.0, 0.85, 0.10}, 1.0);
+    add("plan", tube(needle, 12, origin), palette::kPlan, 1.0);
     const Eigen::Vector3d p1 = target.insertion_point - origin;
     points["insertion"] = {p1.x(), p1.y(), p1.z()};
   }

@@ -21,17 +21,12 @@
 
 #include "geometry/frames.hpp"
 #include "geometry/tube_mesh.hpp"
+#include "palette.hpp"
 
 namespace bullseye::render {
 
 std::array<double, 3> BullseyeColourMap::colour(double distance_mm, double max_mm) const {
-  const double t = max_mm > 0.0 ? std::clamp(distance_mm / max_mm, 0.0, 1.0) : 1.0;
-  std::array<double, 3> out{};
-  for (std::size_t c = 0; c < 3; ++c) {
-    out[c] = t < 0.5 ? low[c] + (mid[c] - low[c]) * (t / 0.5)
-                     : mid[c] + (high[c] - mid[c]) * ((t - 0.5) / 0.5);
-  }
-  return out;
+  return palette::ramp(max_mm > 0.0 ? distance_mm / max_mm : 1.0, low, mid, high);
 }
 
 namespace detail {

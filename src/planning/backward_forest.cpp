@@ -37,7 +37,7 @@ BackwardForest::BackwardForest(const PlanningProblem& problem, const PlannerOpti
   if (!(options.max_step_mm > 0.0))
     throw std::invalid_argument("planner max_step_mm must be positive (got " +
                                 std::to_string(options.max_step_mm) + ")");
-  min_insertion_cosine_ = std::cos(degreesToRadians(problem_.max_insertion_angle_deg)) - 1e-12;
+  min_insertion_cosine_ = std::cos(degreesToRadians(problem_.insertion.nominalDeg())) - 1e-12;
 
   const Environment& env = *problem_.environment;
   if (!env.isFree(problem_.target)) {

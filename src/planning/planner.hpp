@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "env/environment.hpp"
+#include "env/insertion_limits.hpp"
 #include "geometry/plan.hpp"
 
 namespace bullseye {
@@ -19,7 +20,7 @@ namespace bullseye {
 struct PlanningProblem {
   std::shared_ptr<const Environment> environment;
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  // RAS mm
-  double max_insertion_angle_deg = 90.0;             // insertion heading vs surface normal
+  InsertionLimits insertion;  // the plan's heading at the wall: its nominal cone
   // When non-empty, only these surface triangles are goals: goal samples are drawn
   // from them and nodes that cannot reach them are pruned (the sampling evaluation).
   // Empty: every triangle within the needle's reach.

@@ -54,8 +54,7 @@ RobustnessEvaluator::Score SamplingEvaluator::score(const Plan& plan, double ela
   if (eligible.empty())
     return score;
 
-  PlanningProblem problem{environment_, target_, options_.max_insertion_angle_deg, eligible,
-                          nullptr};
+  PlanningProblem problem{environment_, target_, options_.insertion, eligible, nullptr};
   PlannerOptions options = planner_options_;
   options.goal_bias = options_.goal_bias;
   // The baseline re-plans to every eligible triangle alike, as the paper's does;

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "env/insertion_limits.hpp"
 #include "planning/anytime_search.hpp"
 
 namespace bullseye {
@@ -19,7 +20,7 @@ struct SamplingEvaluationOptions {
   // The rules the funnel evaluation uses, so the comparison is fair: a plan may enter
   // a triangle at most this far from its normal, and R is capped at p_1's clearance
   // less the needle radius (and safety margin).
-  double max_insertion_angle_deg = 90.0;
+  InsertionLimits insertion;
 };
 
 // The sampling-based robustness evaluation of the paper's section V, the baseline

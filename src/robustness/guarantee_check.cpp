@@ -150,7 +150,7 @@ class WitnessSearch {
         // either side of it: the planner's slab rule (Environment::isFree).
         required_(clearanceCoveringReach(needle.radius_mm() + options.safety_margin_mm, 0.5 * step_,
                                          needle.min_radius_mm)),
-        min_cosine_(std::cos(degreesToRadians(options.max_insertion_angle_deg)) - 1e-12),
+        min_cosine_(std::cos(degreesToRadians(options.insertion.max_insertion_angle_deg)) - 1e-12),
         length_(nominal.totalLength()),
         nominal_samples_(nominal.sample(step_)),
         suffix_clearance_(clearanceToTarget(nominal_samples_, oracle)),
@@ -173,7 +173,8 @@ class WitnessSearch {
     const Eigen::Matrix3d frame = frameWithHeading(nominal);
     const double alpha = degreesToRadians(options.heading_error_deg);
     bool all = true;
-    if (nominal.dot(normal) < std::cos(degreesToRadians(options.aiming_max_angle_deg)) - 1e-12) {
+    if (nominal.dot(normal) <
+        std::cos(degreesToRadians(options.insertion.aiming_max_angle_deg)) - 1e-12) {
       ++sample.rejected.insertion_angle;  // outside the aiming device's cone
       all = false;
     }
@@ -462,9 +463,9 @@ HeadingMonteCarloResult estimateHeadingRegion(
   const auto start = std::chrono::steady_clock::now();
   const WitnessSearch search(nominal, surface, oracle, needle, witness_options);
   const double min_cosine =
-      std::cos(degreesToRadians(witness_options.max_insertion_angle_deg)) - 1e-12;
+      std::cos(degreesToRadians(witness_options.insertion.max_insertion_angle_deg)) - 1e-12;
   const double aiming_cosine =
-      std::cos(degreesToRadians(witness_options.aiming_max_angle_deg)) - 1e-12;
+      std::cos(degreesToRadians(witness_options.insertion.aiming_max_angle_deg)) - 1e-12;
   const double alpha = degreesToRadians(heading_error_deg);
   Random random(options.seed);
   const TriangleMesh& mesh = surface.mesh();

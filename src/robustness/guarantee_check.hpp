@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "env/clearance_field.hpp"
+#include "env/insertion_limits.hpp"
 #include "env/insertion_surface.hpp"
 #include "geometry/plan.hpp"
 #include "robustness/valid_insertion_surface.hpp"
@@ -19,7 +20,10 @@ struct GuaranteeCheckOptions {
   // Joins may also be on the straight line before q_1 (the funnel's extension), up to
   // this far back and never past the needle length the plan leaves.
   double extension_mm = 10.0;
-  double max_insertion_angle_deg = 90.0;
+  // Witnesses enter the wall within insertion.max_insertion_angle_deg of its normal;
+  // the certified heading itself must lie within insertion.aiming_max_angle_deg (the
+  // aiming device's cone).
+  InsertionLimits insertion;
   double safety_margin_mm = 0.0;
   // Heading errors (U(alpha)): with heading_error_deg > 0, each sampled point also
   // needs a witness from each of `headings` headings within that angle of
@@ -27,9 +31,6 @@ struct GuaranteeCheckOptions {
   // witnessed only when every one has.
   double heading_error_deg = 0.0;
   int headings = 8;
-  // The certified heading itself must lie within this angle of the normal (the
-  // aiming device's cone); the perturbed ones within max_insertion_angle_deg.
-  double aiming_max_angle_deg = 90.0;
   std::function<Eigen::Vector3d(const Eigen::Vector3d& point)> certified_heading;
 };
 

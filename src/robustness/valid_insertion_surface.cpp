@@ -20,10 +20,6 @@ double squaredDistanceToSample(const Funnel& funnel, std::size_t i, const Eigen:
 
 }  // namespace
 
-double ValidSurfaceOptions::nominalHeadingLimitDeg() const {
-  return std::min(max_insertion_angle_deg, aiming_max_angle_deg);
-}
-
 FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point,
                               std::size_t hint) {
   const std::size_t n = funnel.samples.size();
@@ -95,8 +91,8 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
     ++last;
   first = first > 0 ? first - 1 : first;  // one spacing more either side
   last = last + 1 < funnel.samples.size() ? last + 1 : last;
-  const double max_angle = degreesToRadians(options.max_insertion_angle_deg) + 1e-12;
-  const double nominal_angle = degreesToRadians(options.nominalHeadingLimitDeg()) + 1e-12;
+  const double max_angle = degreesToRadians(options.insertion.max_insertion_angle_deg) + 1e-12;
+  const double nominal_angle = degreesToRadians(options.insertion.nominalDeg()) + 1e-12;
   // The offset grows by at most r_t^2 / r_min between neighbouring discs' planes.
   const double offset = farthest + enclosing_radius * enclosing_radius / funnel.min_radius_mm;
   test.inside = true;

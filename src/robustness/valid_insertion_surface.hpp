@@ -4,6 +4,7 @@
 #include <limits>
 #include <vector>
 
+#include "env/insertion_limits.hpp"
 #include "env/insertion_surface.hpp"
 #include "robustness/funnel.hpp"
 #include "robustness/heading_certificate.hpp"
@@ -12,14 +13,10 @@
 namespace bullseye {
 
 struct ValidSurfaceOptions {
-  // A point can be entered when the heading the funnel certifies there is within
-  // this angle of its triangle's normal (paper IV-C: 90 degrees); with a heading
-  // error, every heading within it of the certified one.
-  double max_insertion_angle_deg = 90.0;
-  // The aiming device sets headings within this angle of the wall normal: the
-  // certified heading must lie in that cone (docs/funnel.md section 8). 90 degrees
-  // with the default insertion angle: any heading into the wall (the paper's).
-  double aiming_max_angle_deg = 90.0;
+  // A point can be entered when the heading the funnel certifies there lies in the
+  // nominal cone of its triangle's normal; with a heading error, every heading within
+  // it of the certified one within max_insertion_angle_deg.
+  InsertionLimits insertion;
 
   // A triangle that fails classifyPatch whole is split into four (edge midpoints),
   // and each piece that fails again, until the failing pieces are at most this
@@ -32,9 +29,6 @@ struct ValidSurfaceOptions {
   // way: wall reached only through a triangle beyond R lies outside its circle).
   double refine_beyond_radius_mm = std::numeric_limits<double>::infinity();
   int max_depth = 16;  // 4^depth pieces at most per triangle
-
-  // The cone the certified (nominal) heading must lie in, degrees.
-  double nominalHeadingLimitDeg() const;
 };
 
 // A planar piece of one wall triangle (a midpoint subdivision of it).

@@ -9,6 +9,7 @@
 #include "formats/exports.hpp"
 #include "formats/mesh_io.hpp"
 #include "geometry/tube_mesh.hpp"
+#include "palette.hpp"
 #include "pipeline_test_support.hpp"
 #include "test_report_support.hpp"
 
@@ -94,6 +95,11 @@ TEST(Exports, ValidSurfaceKeepsColoursPerVertex) {
   const ColouredMesh u = validSurfaceMesh(grid, *target.evaluation, target.where);
   EXPECT_EQ(u.mesh.triangles.size(), 20u);
   ASSERT_EQ(u.colours.size(), u.mesh.vertices.size());
+  // Every triangle of the sample's U is 1 mm from the funnel boundary, the most robust:
+  // the deep end of the bullseye map.
+  for (const Rgb& c : u.colours)
+    for (std::size_t k = 0; k < 3; ++k)
+      EXPECT_EQ(c[k], std::lround(255.0 * palette::kRobustnessHigh[k]));
   writeMeshFile(dir / "u.ply", u.mesh, u.colours);
   expectSameCounts(dir / "u.ply", u.mesh);
   Assimp::Importer importer;

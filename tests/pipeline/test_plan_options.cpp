@@ -64,12 +64,12 @@ TEST(PlanOptions, ACaseFileSetsEveryOption) {
   EXPECT_FALSE(o.planner_options.direct_connections);
   EXPECT_EQ(o.planner_options.new_tree_probability, 0.1);
   EXPECT_EQ(o.planner_options.max_step_mm, 4.5);
-  EXPECT_EQ(o.evaluation.surface.max_insertion_angle_deg, 60.0);
+  EXPECT_EQ(o.evaluation.surface.insertion.max_insertion_angle_deg, 60.0);
   EXPECT_EQ(o.evaluation.funnel.extension_mm, 7.0);
   EXPECT_EQ(o.evaluation.funnel.step_mm, 0.25);
   EXPECT_EQ(o.evaluation.scored_heading_error_deg, 1.5);
-  EXPECT_EQ(o.evaluation.surface.aiming_max_angle_deg, 45.0);
-  EXPECT_EQ(o.evaluation.surface.nominalHeadingLimitDeg(), 45.0);
+  EXPECT_EQ(o.evaluation.surface.insertion.aiming_max_angle_deg, 45.0);
+  EXPECT_EQ(o.evaluation.surface.insertion.nominalDeg(), 45.0);
   EXPECT_EQ(o.evaluation.heading_errors_deg, (std::vector<double>{3.0, 0.0}));
   EXPECT_EQ(PlanJobOptions{}.evaluation.heading_errors_deg, (std::vector<double>{2.0, 5.0}));
   // results.json records them all, and verify reads the same values back.

@@ -391,7 +391,7 @@ TEST_F(PhantomPlanning, TheResultsDocumentReadsBackWhatThePlannerFound) {
         e.funnel.atInsertion().tangent.normalized().dot(e.surface.insertion_normal.normalized());
     EXPECT_NEAR(*t.evaluation->insertion_angle_deg, radiansToDegrees(std::acos(cosine)), 1e-9);
     EXPECT_LE(*t.evaluation->insertion_angle_deg,
-              o.evaluation.surface.max_insertion_angle_deg + 1e-6);
+              o.evaluation.surface.insertion.max_insertion_angle_deg + 1e-6);
   }
   ResultCheckOptions settings;
   settings.samples = 40;
@@ -453,7 +453,7 @@ TEST_F(PhantomPlanning, PathRisksMatchTheLabelMapsAndWarnAtTheirThresholds) {
     EXPECT_LE(t["path"]["parenchyma_depth_mm"].get<double>(), plan.totalLength() + 1e-9);
     const double angle = t["path"]["insertion_angle_deg"].get<double>();
     EXPECT_GE(angle, 0.0);
-    EXPECT_LE(angle, o.evaluation.surface.max_insertion_angle_deg + 1e-6);
+    EXPECT_LE(angle, o.evaluation.surface.insertion.max_insertion_angle_deg + 1e-6);
     // The target's distance to the pleura: the nearest voxel outside the lung map.
     double pleura = std::numeric_limits<double>::infinity();
     for (int k = 0; k < lung.grid.size.z(); ++k)

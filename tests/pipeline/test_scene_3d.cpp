@@ -1,3 +1,4 @@
+#include "palette.hpp"
 #include "report/scene_3d.hpp"
 
 #include <gtest/gtest.h>
@@ -84,14 +85,23 @@ TEST(Scene3d, LayersAreTheAnatomyNearThePlanRelativeToTheTarget) {
     ASSERT_LT(i, positions.size() / 3);
     EXPECT_NEAR(positions[3 * i + 2], -40.0F, 1e-5) << "the wall z = 0, 40 mm below the target";
   }
-  // U: its six triangles, coloured per vertex, from the boundary (orange) to the
-  // most robust (green).
+  // U: its six triangles (boundary distances 0, 0.5, ... 2.5 mm), coloured per vertex
+  // with the bullseye view's map: pale at the boundary, deep at the most robust.
   const json& u = layerNamed(scene, "valid_surface");
   EXPECT_EQ(u["triangle_count"], 6U);
   const std::vector<float> colours = decoded<float>(u, "colours");
   ASSERT_EQ(colours.size(), 6U * 3U * 3U);
-  EXPECT_GT(colours[0], colours[1]) << "at the boundary: more red than green";
-  EXPECT_LT(colours[colours.size() - 3], colours[colours.size() - 2]) << "inside: green";
+  for (std::size_t k = 0; k < 6; ++k) {
+    const palette::Colour expected_colour = palette::robustness(0.5 * static_cast<double>(k), 2.5);
+    for (std::size_t c = 0; c < 3; ++c)
+      EXPECT_FLOAT_EQ(colours[9 * k + c], static_cast<float>(expected_colour[c])) << k;
+  }
+  for (std::size_t c = 0; c < 3; ++c) {
+    EXPECT_NEAR(palette::robustness(0.0, 2.5)[c], palette::kRobustnessLow[c], 1e-12);
+    EXPECT_NEAR(palette::robustness(2.5, 2.5)[c], palette::kRobustnessHigh[c], 1e-12);
+  }
+  EXPECT_EQ(layerNamed(scene, "airway")["colour"], json(palette::kWall));
+  EXPECT_EQ(layerNamed(scene, "vessels")["colour"], json(palette::kVessels));
   // The plan and the insertion point.
   EXPECT_GT(layerNamed(scene, "plan")["triangle_count"].get<int>(), 0);
   EXPECT_EQ(scene["points"]["insertion"], json::array({0.0, 0.0, -40.0}));

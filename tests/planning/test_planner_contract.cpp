@@ -44,7 +44,7 @@ class PlannerContract : public ::testing::TestWithParam<PlannerKind> {};
 
 TEST_P(PlannerContract, EveryPlanIsValid) {
   const auto env = wallWithVessels();
-  PlanningProblem problem{env, kTarget, 90.0, {}, nullptr};
+  PlanningProblem problem{env, kTarget, {}, {}, nullptr};
   PlannerOptions options;
   options.seed = 7;
   auto planner = makePlanner(GetParam(), problem, options);
@@ -71,7 +71,7 @@ TEST_P(PlannerContract, EveryPlanIsValid) {
 
 TEST_P(PlannerContract, SameSeedSamePlans) {
   const auto env = wallWithVessels();
-  PlanningProblem problem{env, kTarget, 90.0, {}, nullptr};
+  PlanningProblem problem{env, kTarget, {}, {}, nullptr};
   PlannerOptions options;
   options.seed = 11;
   auto run = [&] {
@@ -111,7 +111,7 @@ TEST_P(PlannerContract, EnclosedTargetTimesOutCleanly) {
   env->clearance = std::make_shared<Shell>();
   env->surface = std::make_shared<InsertionSurface>(testing::flatWall(60.0, 1.0));
   auto planner =
-      makePlanner(GetParam(), PlanningProblem{env, kTarget, 90.0, {}, nullptr}, PlannerOptions{});
+      makePlanner(GetParam(), PlanningProblem{env, kTarget, {}, {}, nullptr}, PlannerOptions{});
   int plans = 0;
   EXPECT_EQ(planner->solve(Termination::iterations(1500), [&](const FoundPlan&) { ++plans; }),
             PlannerStatus::Timeout);
@@ -121,7 +121,7 @@ TEST_P(PlannerContract, EnclosedTargetTimesOutCleanly) {
 TEST_P(PlannerContract, TargetInsideAnObstacleIsInvalid) {
   const auto env = wallWithVessels();
   auto planner =
-      makePlanner(GetParam(), PlanningProblem{env, Eigen::Vector3d(0, 0, 25), 90.0, {}, nullptr},
+      makePlanner(GetParam(), PlanningProblem{env, Eigen::Vector3d(0, 0, 25), {}, {}, nullptr},
                   PlannerOptions{});
   EXPECT_EQ(planner->solve(Termination::iterations(10), [](const FoundPlan&) {}),
             PlannerStatus::InvalidTarget);
@@ -130,7 +130,7 @@ TEST_P(PlannerContract, TargetInsideAnObstacleIsInvalid) {
 TEST_P(PlannerContract, TargetOutOfReachIsUnreachable) {
   const auto env = wallWithVessels();
   auto planner =
-      makePlanner(GetParam(), PlanningProblem{env, Eigen::Vector3d(0, 0, 200), 90.0, {}, nullptr},
+      makePlanner(GetParam(), PlanningProblem{env, Eigen::Vector3d(0, 0, 200), {}, {}, nullptr},
                   PlannerOptions{});
   EXPECT_EQ(planner->solve(Termination::iterations(10), [](const FoundPlan&) {}),
             PlannerStatus::Unreachable);
@@ -140,7 +140,7 @@ TEST_P(PlannerContract, AnytimeSearchKeepsTheMostRobustPlan) {
   const auto env = wallWithVessels();
   PlannerOptions options;
   options.seed = 5;
-  auto planner = makePlanner(GetParam(), PlanningProblem{env, kTarget, 90.0, {}, nullptr}, options);
+  auto planner = makePlanner(GetParam(), PlanningProblem{env, kTarget, {}, {}, nullptr}, options);
   FunnelEvaluator evaluator(env, EvaluationOptions{});
   const TargetSearchResult result =
       runAnytimeSearch(*planner, evaluator, Termination::iterations(3000));
@@ -167,7 +167,7 @@ INSTANTIATE_TEST_SUITE_P(BothPlanners, PlannerContract,
 // new trees still report their first connection.
 TEST(AoRrt, PlansGetShorterWithinEachTree) {
   const auto env = wallWithVessels();
-  auto planner = makePlanner(PlannerKind::AoRrt, PlanningProblem{env, kTarget, 90.0, {}, nullptr},
+  auto planner = makePlanner(PlannerKind::AoRrt, PlanningProblem{env, kTarget, {}, {}, nullptr},
                              PlannerOptions{});
   std::map<int, std::vector<double>> lengths;
   long direct = 0;
@@ -214,7 +214,7 @@ TEST(DirectConnections, FindTheStraightPlanWhoseFunnelGrowsFastest) {
     options.seed = 3;
     options.direct_connections = direct;
     auto planner =
-        makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, 90.0, foot, nullptr}, options);
+        makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, {}, foot, nullptr}, options);
     FunnelEvaluator evaluator(env, EvaluationOptions{});
     return runAnytimeSearch(*planner, evaluator, Termination::iterations(3000));
   };
@@ -251,7 +251,7 @@ TEST(DirectConnections, AreCheckedForCollisionsLikeTheTrees) {
   options.seed = 5;
   options.goal_bias = 1.0;  // every sample a goal sample, so every one is tried directly
   auto planner =
-      makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, 90.0, {}, nullptr}, options);
+      makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, {}, {}, nullptr}, options);
   long direct = 0;
   planner->solve(Termination::iterations(400), [&](const FoundPlan& found) {
     if (found.tree >= 0)
@@ -280,7 +280,7 @@ TEST(DirectConnections, AimNearTheBestStartOnceThereIsOne) {
     options.goal_bias = 1.0;
     options.direct_connections = direct;
     auto planner =
-        makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, 90.0, {}, nullptr}, options);
+        makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, {}, {}, nullptr}, options);
     if (aim)
       planner->aimNearBest(best_start, 2.0);
     long near = 0;
@@ -306,7 +306,7 @@ TEST(DirectConnections, AimNearTheBestStartOnceThereIsOne) {
   options.seed = 9;
   options.goal_bias = 1.0;
   auto planner =
-      makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, 90.0, {}, nullptr}, options);
+      makePlanner(PlannerKind::Rrt, PlanningProblem{env, target, {}, {}, nullptr}, options);
   FunnelEvaluator evaluator(env, EvaluationOptions{});
   const TargetSearchResult result =
       runAnytimeSearch(*planner, evaluator, Termination::iterations(kIterations));
@@ -331,7 +331,7 @@ double medianOf(std::vector<double> values) {
 
 TEST(PotentialGoalSampling, AimsOnlyAtWallThatMayBeatTheBestR) {
   const auto env = wallWithVessels();
-  BackwardForest forest(PlanningProblem{env, kTarget, 90.0, {}, nullptr}, potentialSampling(3));
+  BackwardForest forest(PlanningProblem{env, kTarget, {}, {}, nullptr}, potentialSampling(3));
   const std::vector<double> potential = wallPotential(*env);
   const std::vector<int> reachable = env->surface->trianglesWithin(kTarget, 150.0);
   std::vector<double> reachable_potential;
@@ -378,7 +378,7 @@ TEST(PotentialGoalSampling, PlansFromWallThatCannotBeatTheFloorAreNotReported) {
   PlannerOptions options = potentialSampling(9);
   options.goal_bias = 0.0;
   auto planner =
-      makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, 90.0, {}, potential}, options);
+      makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, {}, {}, potential}, options);
   planner->raiseRobustnessFloor(3.0);
   int plans = 0;
   planner->solve(Termination::iterations(20000), [&](const FoundPlan& found) {
@@ -395,7 +395,7 @@ TEST(PotentialGoalSampling, UniformSamplingIgnoresTheFloor) {
   options.seed = 4;
   const auto run = [&](double floor) {
     auto planner =
-        makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, 90.0, {}, nullptr}, options);
+        makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, {}, {}, nullptr}, options);
     planner->raiseRobustnessFloor(floor);
     std::vector<int> triangles;
     planner->solve(Termination::iterations(2000),
@@ -413,7 +413,7 @@ TEST(PotentialGoalSampling, TheSearchIsDeterministicAndTheSharedPotentialChanges
   const auto shared = std::make_shared<const std::vector<double>>(wallPotential(*env));
   const auto search = [&](std::shared_ptr<const std::vector<double>> potential) {
     auto planner =
-        makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, 90.0, {}, std::move(potential)},
+        makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, {}, {}, std::move(potential)},
                     potentialSampling(21));
     FunnelEvaluator evaluator(env, EvaluationOptions{});
     return runAnytimeSearch(*planner, evaluator, Termination::iterations(3000));
@@ -434,10 +434,9 @@ TEST(PotentialGoalSampling, TheSearchIsDeterministicAndTheSharedPotentialChanges
 TEST(PotentialGoalSampling, AWallPotentialOfTheWrongSizeIsRefused) {
   const auto env = wallWithVessels();
   const auto short_potential = std::make_shared<const std::vector<double>>(10, 1.0);
-  EXPECT_THROW(
-      makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, 90.0, {}, short_potential},
-                  potentialSampling(1)),
-      std::invalid_argument);
+  EXPECT_THROW(makePlanner(PlannerKind::Rrt, PlanningProblem{env, kTarget, {}, {}, short_potential},
+                           potentialSampling(1)),
+               std::invalid_argument);
 }
 
 }  // namespace

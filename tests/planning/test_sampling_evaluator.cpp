@@ -51,7 +51,7 @@ TEST(SamplingEvaluator, IsAtLeastTheFunnelOnAnOpenWall) {
   SamplingEvaluationOptions wide = generous;
   wide.max_iterations = 100000;
   SamplingEvaluationOptions strict = wide;
-  strict.max_insertion_angle_deg = 3.0;
+  strict.insertion.max_insertion_angle_deg = 3.0;
   SamplingEvaluator any_angle(env, target, PlannerKind::Rrt, planner, wide);
   SamplingEvaluator narrow(env, target, PlannerKind::Rrt, planner, strict);
   any_angle.score(plan, 0.1);

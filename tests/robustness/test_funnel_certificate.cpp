@@ -196,7 +196,7 @@ TEST(FunnelCertificate, SurfaceTestUsesTheTiltTheCertificateNeeds) {
       classifyPatch(certificate, near_axis, 0.1, leaning(75.0), 0.01, start, options).valid());
   // A stricter device angle rejects the rim facet at 60 degrees too.
   ValidSurfaceOptions strict;
-  strict.max_insertion_angle_deg = 80.0;
+  strict.insertion.max_insertion_angle_deg = 80.0;
   EXPECT_FALSE(classifyPatch(certificate, rim, 0.1, leaning(60.0), 0.01, start, strict).faces);
   // Zero area: no normal, never facing.
   EXPECT_FALSE(classifyPatch(certificate, near_axis, 0.1, leaning(0.0), 0.0, start, options).faces);

@@ -372,7 +372,7 @@ TEST(HeadingRobustness, TheAimingConeOnlyEverShrinksTheRegion) {
   std::vector<double> previous(3, std::numeric_limits<double>::infinity());
   double previous_area = std::numeric_limits<double>::infinity();
   for (const double cone : {90.0, 60.0, 45.0, 38.0, 33.0, 25.0}) {
-    options.surface.aiming_max_angle_deg = cone;
+    options.surface.insertion.aiming_max_angle_deg = cone;
     const PlanEvaluation e = evaluatePlan(plan, env, options);
     SCOPED_TRACE(std::to_string(cone) + " degree cone");
     const std::vector<double> radii = {e.radius.radius_mm, e.radiusFor(2.0), e.radiusFor(5.0)};
