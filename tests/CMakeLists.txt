@@ -11,7 +11,8 @@ function(bullseye_add_test)
   cmake_parse_arguments(ARG "" "NAME" "LABELS;SOURCES;LIBS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
-  target_include_directories(${ARG_NAME} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_include_directories(${ARG_NAME} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}"
+                                                 "${CMAKE_CURRENT_SOURCE_DIR}/pipeline")
   target_compile_definitions(${ARG_NAME} PRIVATE
     BULLSEYE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BULLSEYE_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/test-output")
@@ -141,60 +142,64 @@ if(NOT BULLSEYE_CORE_ONLY)
   add_test(NAME cli_render_missing_result_exits_2
     COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;render;${PROJECT_BINARY_DIR}/test-output/no-such-results.json;--out;${PROJECT_BINARY_DIR}/test-output/cli-render"
             -DEXPECT_CODE=2 "-DEXPECT_TEXT=no-such-results.json"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_expect.cmake")
   set_tests_properties(cli_render_missing_result_exits_2 PROPERTIES LABELS integration)
 
   # --- pipeline and CLI -------------------------------------------------------
   add_test(NAME cli_doctor_writes_png
     COMMAND "${CMAKE_COMMAND}" -DBULLSEYE=$<TARGET_FILE:bullseye>
             "-DOUT=${PROJECT_BINARY_DIR}/test-output/doctor.png"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_doctor_png.cmake")
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_doctor_png.cmake")
   set_tests_properties(cli_doctor_writes_png PROPERTIES LABELS integration)
   # No EGL vendor at all (glvnd finds none): one clear line and exit 1, no PNG.
   add_test(NAME cli_doctor_without_egl_is_a_clear_error
     COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=${CMAKE_COMMAND};-E;env;__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json;$<TARGET_FILE:bullseye>;doctor;--out;${PROJECT_BINARY_DIR}/test-output/no-egl/doctor.png"
             -DEXPECT_CODE=1 "-DEXPECT_TEXT=cannot create an off-screen OpenGL context"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_expect.cmake")
   set_tests_properties(cli_doctor_without_egl_is_a_clear_error PROPERTIES LABELS integration)
 
-  # --- pipeline (ITK ingest, VTK surfaces, case files, phantom) ------------------
-  bullseye_add_test(NAME test_pipeline LABELS integration
-    SOURCES
-      pipeline/test_case_file.cpp
-      pipeline/test_image_io.cpp
-      pipeline/test_plan_json.cpp
-      pipeline/test_results_document.cpp
-      pipeline/test_phantom.cpp
-      pipeline/test_environment_builder.cpp
-      pipeline/test_airway_surface.cpp
-      pipeline/test_file_names.cpp
-      pipeline/test_staged_output.cpp
-      pipeline/test_plan_options.cpp
-      pipeline/test_itk_bridge.cpp
-      pipeline/test_environment_cache.cpp
-    LIBS bullseye_pipeline ZLIB::ZLIB)
-  bullseye_add_test(NAME test_planning_job LABELS integration
-    SOURCES pipeline/test_planning_job.cpp
-    LIBS bullseye_pipeline)
-  bullseye_add_test(NAME test_experiment LABELS integration
-    SOURCES pipeline/test_experiment.cpp pipeline/test_experiment_parts.cpp
-    LIBS bullseye_pipeline)
-  bullseye_add_test(NAME test_medrad_planning LABELS "integration;slow"
-    SOURCES pipeline/test_medrad_planning.cpp
-    LIBS bullseye_pipeline)
-  # --- report and exports -----------------------------------------------------
+  # --- pipeline: one test program per room (tests/pipeline/<room>/), each linked
+  # against its own room's library alone, so a test needs nothing above what it tests.
   find_package(assimp REQUIRED)
-  bullseye_add_test(NAME test_report LABELS integration
+  bullseye_add_test(NAME test_formats LABELS integration
     SOURCES
-      pipeline/test_report.cpp
-      pipeline/test_exports.cpp
-    LIBS bullseye_pipeline bullseye_render assimp::assimp)
+      pipeline/formats/test_plan_json.cpp
+      pipeline/formats/test_results_document.cpp
+      pipeline/formats/test_file_names.cpp
+      pipeline/formats/test_staged_output.cpp
+      pipeline/formats/test_exports.cpp
+    LIBS bullseye_formats assimp::assimp)
+  bullseye_add_test(NAME test_ingest LABELS integration
+    SOURCES
+      pipeline/ingest/test_case_file.cpp
+      pipeline/ingest/test_image_io.cpp
+      pipeline/ingest/test_phantom.cpp
+      pipeline/ingest/test_environment_builder.cpp
+      pipeline/ingest/test_airway_surface.cpp
+      pipeline/ingest/test_itk_bridge.cpp
+      pipeline/ingest/test_environment_cache.cpp
+    LIBS bullseye_ingest ZLIB::ZLIB)
+  bullseye_add_test(NAME test_planning_job LABELS integration
+    SOURCES pipeline/jobs/test_planning_job.cpp pipeline/jobs/test_plan_options.cpp
+    LIBS bullseye_jobs)
+  bullseye_add_test(NAME test_experiment LABELS integration
+    SOURCES pipeline/jobs/test_experiment.cpp pipeline/jobs/test_experiment_parts.cpp
+    LIBS bullseye_jobs)
+  bullseye_add_test(NAME test_medrad_planning LABELS "integration;slow"
+    SOURCES pipeline/jobs/test_medrad_planning.cpp
+    LIBS bullseye_jobs)
+  bullseye_add_test(NAME test_outputs LABELS integration
+    SOURCES pipeline/outputs/test_case_outputs.cpp
+    LIBS bullseye_outputs)
+  bullseye_add_test(NAME test_report LABELS integration
+    SOURCES pipeline/report/test_report.cpp
+    LIBS bullseye_report)
   bullseye_add_test(NAME test_scene_3d LABELS unit
-    SOURCES pipeline/test_scene_3d.cpp
-    LIBS bullseye_pipeline)
+    SOURCES pipeline/report/test_scene_3d.cpp
+    LIBS bullseye_report)
   bullseye_add_test(NAME test_report_browser LABELS integration
-    SOURCES pipeline/test_report_browser.cpp
-    LIBS bullseye_pipeline bullseye_render)
+    SOURCES pipeline/report/test_report_browser.cpp
+    LIBS bullseye_report)
   add_test(NAME cli_demo_writes_report_and_exports
     COMMAND sh -c "rm -rf \"$2\" && \"$1\" demo --out \"$2\" --budget 1 --image-size 256 > \"$2.path\" && grep -q \"$2/report.html\" \"$2.path\" && grep -q 'For research use only' \"$2/report.html\" && test -f \"$2/exports/airway.ply\""
             sh $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-demo")
@@ -207,23 +212,23 @@ if(NOT BULLSEYE_CORE_ONLY)
   set_tests_properties(cli_plan_then_verify_heading_errors PROPERTIES LABELS integration TIMEOUT 300)
   # verify checks the circle of R itself (issue 31).
   add_test(NAME cli_verify_circle
-    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_verify_circle.sh"
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_verify_circle.sh"
             $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-verify-circle")
   set_tests_properties(cli_verify_circle PROPERTIES LABELS integration TIMEOUT 300
                        ENVIRONMENT "${BULLSEYE_TEST_ENVIRONMENT}")
-  bullseye_add_test(NAME test_pipeline_medrad LABELS "integration;slow"
-    SOURCES pipeline/test_medrad.cpp
-    LIBS bullseye_pipeline)
+  bullseye_add_test(NAME test_ingest_medrad LABELS "integration;slow"
+    SOURCES pipeline/ingest/test_medrad.cpp
+    LIBS bullseye_ingest)
   add_test(NAME cli_inspect_bad_case_exits_2
-    COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;inspect;${CMAKE_CURRENT_SOURCE_DIR}/pipeline/data/typo-case.yaml"
+    COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;inspect;${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/data/typo-case.yaml"
             -DEXPECT_CODE=2 "-DEXPECT_TEXT=unknown key 'segmentaions' (did you mean 'segmentations'?)"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_expect.cmake")
   add_test(NAME cli_inspect_missing_case_exits_2
     COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;inspect;${PROJECT_BINARY_DIR}/test-output/no-such-case.yaml"
             -DEXPECT_CODE=2 "-DEXPECT_TEXT=no-such-case.yaml: case file not found"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_expect.cmake")
   add_test(NAME cli_output_policy
-    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_output_policy.sh"
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_output_policy.sh"
             $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-output-policy")
   set_tests_properties(cli_output_policy PROPERTIES LABELS integration TIMEOUT 300)
   if(NOT BULLSEYE_SANITIZE)  # a preloaded library cannot come before the ASan runtime
@@ -231,7 +236,7 @@ if(NOT BULLSEYE_CORE_ONLY)
     target_link_libraries(enospc_preload PRIVATE ${CMAKE_DL_LIBS})
     bullseye_set_warnings(enospc_preload)
     add_test(NAME cli_disk_faults
-      COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_disk_faults.sh"
+      COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_disk_faults.sh"
               $<TARGET_FILE:bullseye> $<TARGET_FILE:enospc_preload>
               "${PROJECT_BINARY_DIR}/test-output/cli-disk-faults")
     set_tests_properties(cli_disk_faults PROPERTIES LABELS integration TIMEOUT 600)
@@ -241,7 +246,7 @@ if(NOT BULLSEYE_CORE_ONLY)
     COMMAND "${CMAKE_COMMAND}" "-DCOMMAND=$<TARGET_FILE:bullseye>;phantom;--out;${_phantom_cli_dir}/not-a-phantom;--no-dicom"
             -DEXPECT_CODE=2 "-DEXPECT_TEXT=holds files bullseye did not write" "-DSETUP_DIR=${_phantom_cli_dir}"
             "-DCHECK_DIR=${_phantom_cli_dir}"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_expect.cmake")
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_expect.cmake")
   add_test(NAME cli_phantom_then_inspect
     COMMAND sh -c "\"$1\" phantom --out \"$2\" --seed 3 --no-dicom && \"$1\" inspect --json \"$2/case.yaml\" > \"$2.json\""
             sh $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-phantom-seed3")
@@ -249,12 +254,12 @@ if(NOT BULLSEYE_CORE_ONLY)
     cli_phantom_refuses_foreign_folder_without_leftovers cli_phantom_then_inspect PROPERTIES LABELS integration)
 
   add_test(NAME cli_environment_cache
-    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_environment_cache.sh"
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_environment_cache.sh"
             $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-environment-cache")
   set_tests_properties(cli_environment_cache PROPERTIES LABELS integration)
 
   add_test(NAME cli_experiment_shards
-    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli_experiment_shards.sh"
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/pipeline/cli/cli_experiment_shards.sh"
             $<TARGET_FILE:bullseye> "${PROJECT_BINARY_DIR}/test-output/cli-experiment-shards")
   set_tests_properties(cli_experiment_shards PROPERTIES LABELS integration)
 

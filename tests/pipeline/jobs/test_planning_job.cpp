@@ -24,7 +24,6 @@
 #include "ingest/surface_tools.hpp"
 #include "jobs/planning_job.hpp"
 #include "jobs/result_check.hpp"
-#include "outputs/case_outputs.hpp"
 #include "pipeline_test_support.hpp"
 #include "robustness/guarantee_check.hpp"
 #include "support/circle_check.hpp"
@@ -539,49 +538,6 @@ TEST_F(PhantomPlanning, PathRisksMatchTheLabelMapsAndWarnAtTheirThresholds) {
   const nlohmann::json quiet = resultsJson(with_fissure, env, o, outcomes);
   for (const nlohmann::json& w : quiet["targets"][0]["warnings"])
     EXPECT_NE(w["code"], "fissure_crossed");
-}
-
-TEST_F(PhantomPlanning, CaseOutputsAreWrittenOnceWithTheFinalFoldersPaths) {
-  const auto outcomes = planTargets(*env_, options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800));
-  const fs::path folder = dir_->path() / "outputs";
-  fs::create_directories(folder);
-  CaseOutputOptions o;
-  o.render = false;  // the views have their own tests; no GL context needed here
-  o.staging_dir = fs::absolute(dir_->path());
-  o.final_dir = "/final/place";
-  std::vector<std::string> steps;
-  // The copy of the environment it takes lets go of the distance field and the
-  // structure masks before the views and the report.
-  const long clearance_holders = env_->environment.clearance.use_count();
-  const long structure_holders = env_->structures.use_count();
-  o.on_step = [&](const std::string& step) {
-    steps.push_back(step);
-    EXPECT_EQ(env_->environment.clearance.use_count(), clearance_holders) << step;
-    EXPECT_EQ(env_->structures.use_count(), structure_holders) << step;
-  };
-  const CaseOutputSummary written = writeCaseOutputs(
-      folder, *case_, *env_, options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800), outcomes, o);
-  EXPECT_EQ(steps, std::vector<std::string>{"report"});
-  EXPECT_FALSE(written.rendered);
-  EXPECT_GT(written.export_files, 0U);
-  int planned = 0;
-  for (const TargetOutcome& outcome : outcomes)
-    planned += outcome.search.best_plan ? 1 : 0;
-  EXPECT_EQ(written.unplanned, static_cast<int>(outcomes.size()) - planned);
-  std::size_t plan_files = 0;
-  for (const auto& entry : fs::directory_iterator(folder / "plans"))
-    plan_files += entry.path().extension() == ".json" ? 1 : 0;
-  EXPECT_EQ(plan_files, static_cast<std::size_t>(planned));
-  EXPECT_TRUE(fs::is_regular_file(folder / "report.html"));
-  EXPECT_FALSE(fs::exists(folder / "renders"));
-
-  std::ifstream in(folder / "results.json");
-  const nlohmann::json on_disk = nlohmann::json::parse(in);
-  EXPECT_EQ(on_disk, written.results);
-  const std::string text = on_disk.dump();
-  EXPECT_EQ(text.find(o.staging_dir.string()), std::string::npos)
-      << "a path still names the staging folder";
-  EXPECT_NE(text.find("/final/place/phantom/case.yaml"), std::string::npos);
 }
 
 }  // namespace
