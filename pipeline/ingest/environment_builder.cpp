@@ -417,8 +417,8 @@ std::vector<Target> targetsOf(const TargetSpec& spec, const CaseFile& c,
                           {}});
     }
   } else {
-    const auto points = sampleFreePoints(d.lung, clearance, spec.count, spec.seed, min_clearance,
-                                         caseName(c) + ": " + spec.key);
+    const auto points = sampleFreePoints(d.lung, &d.airways, clearance, spec.count, spec.seed,
+                                         min_clearance, caseName(c) + ": " + spec.key);
     for (std::size_t i = 0; i < points.size(); ++i) {
       resolved.push_back({spec.name_prefix + "-" + std::to_string(i + 1),
                           points[i],
@@ -455,7 +455,8 @@ std::vector<Target> resolveTargets(const CaseFile& c, const std::vector<LabelJob
         spec.kind == TargetSpec::Kind::Random ? std::max(needed, spec.min_clearance_mm) : needed;
     for (Target& t : targetsOf(spec, c, jobs, d, clearance, min_clearance)) {
       try {
-        checkTarget(t, out.reference_grid, d.lung, &d.obstacles, clearance, min_clearance);
+        checkTarget(t, out.reference_grid, d.lung, &d.airways, &d.obstacles, clearance,
+                    min_clearance);
       } catch (const InputError& e) {
         throw InputError(caseName(c) + ": " + spec.key + ": " + e.what());
       }

@@ -52,7 +52,7 @@ std::vector<LabelComponent> connectedComponents26(const LabelVolume& label) {
   return components;
 }
 
-std::vector<Eigen::Vector3d> sampleFreePoints(const LabelVolume& lung,
+std::vector<Eigen::Vector3d> sampleFreePoints(const LabelVolume& lung, const LabelVolume* airways,
                                               const ClearanceField& clearance, int count,
                                               std::uint64_t seed, double min_clearance_mm,
                                               const std::string& what) {
@@ -66,7 +66,7 @@ std::vector<Eigen::Vector3d> sampleFreePoints(const LabelVolume& lung,
   for (long long attempt = 0; attempt < max_attempts && static_cast<int>(points.size()) < count;
        ++attempt) {
     const Eigen::Vector3d p = g.rasFromIndex(Eigen::Vector3d(ui(rng), uj(rng), uk(rng)));
-    if (!insideMask(lung, p))
+    if (!insideMask(lung, p) || (airways && insideMask(*airways, p)))
       continue;
     if (clearance.clearance(p) < min_clearance_mm)
       continue;
@@ -75,15 +75,16 @@ std::vector<Eigen::Vector3d> sampleFreePoints(const LabelVolume& lung,
   if (static_cast<int>(points.size()) < count) {
     std::ostringstream s;
     s << what << ": found only " << points.size() << " of " << count
-      << " random targets inside the lung at least " << min_clearance_mm << " mm from obstacles";
+      << " random targets inside the lung, outside the airways, at least " << min_clearance_mm
+      << " mm from obstacles";
     throw InputError(s.str());
   }
   return points;
 }
 
 void checkTarget(Target& target, const GridGeometry& image, const LabelVolume& lung,
-                 const LabelVolume* obstacles, const ClearanceField& clearance,
-                 double min_clearance_mm) {
+                 const LabelVolume* airways, const LabelVolume* obstacles,
+                 const ClearanceField& clearance, double min_clearance_mm) {
   std::ostringstream where;
   where << std::fixed << std::setprecision(2) << "target '" << target.name << "' at ("
         << target.ras.x() << ", " << target.ras.y() << ", " << target.ras.z() << ") RAS mm";
@@ -93,6 +94,10 @@ void checkTarget(Target& target, const GridGeometry& image, const LabelVolume& l
   if ((ijk.array() < -0.5).any() || (ijk.array() > image.size.cast<double>().array() - 0.5).any()) {
     throw InputError(where.str() + ": outside the image (" + image.describe() + ")");
   }
+  if (airways && insideMask(*airways, target.ras))
+    throw InputError(where.str() +
+                     ": inside the airway lumen (segmentations.airways); a needle leaving the "
+                     "airway wall cannot reach a point inside a bronchus");
   if (!insideMask(lung, target.ras))
     throw InputError(where.str() + ": outside the lung");
   target.clearance_mm = clearance.clearance(target.ras);

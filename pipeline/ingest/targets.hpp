@@ -32,22 +32,24 @@ struct LabelComponent {
 };
 std::vector<LabelComponent> connectedComponents26(const LabelVolume& label);
 
-// Points sampled uniformly inside `lung` whose clearance is at least
-// min_clearance_mm; deterministic per seed (std::mt19937_64). Throws InputError
-// naming `what` when too few can be found.
-std::vector<Eigen::Vector3d> sampleFreePoints(const LabelVolume& lung,
+// Points sampled uniformly inside `lung` and outside the airway lumen (`airways`,
+// optional) whose clearance is at least min_clearance_mm; deterministic per seed
+// (std::mt19937_64). Throws InputError naming `what` when too few can be found.
+std::vector<Eigen::Vector3d> sampleFreePoints(const LabelVolume& lung, const LabelVolume* airways,
                                               const ClearanceField& clearance, int count,
                                               std::uint64_t seed, double min_clearance_mm,
                                               const std::string& what);
 
-// Checks a target against the image, the lung and the obstacles; fills its
-// clearance. Throws InputError naming the target when it lies outside `image`,
-// outside the lung or inside an obstacle's voxels (`obstacles`, optional, any grid,
-// decides that exactly): coordinates there are a mistake of the input. A target
-// merely closer than min_clearance_mm to an obstacle is a fact of the anatomy: its
-// unplannable_reason says so and it is kept.
+// Checks a target against the image, the airways, the lung and the obstacles; fills
+// its clearance. Throws InputError naming the target when it lies outside `image`,
+// inside the airway lumen (`airways`, optional: a needle leaving the airway wall
+// cannot end in a bronchus, so no plan can reach it), outside the lung or inside an
+// obstacle's voxels (`obstacles`, optional, any grid, decides that exactly):
+// coordinates there are a mistake of the input. A target merely closer than
+// min_clearance_mm to an obstacle is a fact of the anatomy: its unplannable_reason
+// says so and it is kept.
 void checkTarget(Target& target, const GridGeometry& image, const LabelVolume& lung,
-                 const LabelVolume* obstacles, const ClearanceField& clearance,
-                 double min_clearance_mm);
+                 const LabelVolume* airways, const LabelVolume* obstacles,
+                 const ClearanceField& clearance, double min_clearance_mm);
 
 }  // namespace bullseye::pipeline

@@ -12,6 +12,7 @@
 #include "ingest/image_io.hpp"
 #include "ingest/inspect_report.hpp"
 #include "ingest/phantom.hpp"
+#include "ingest/surface_tools.hpp"
 #include "pipeline_test_support.hpp"
 
 namespace bullseye::pipeline {
@@ -183,6 +184,17 @@ TEST_F(PhantomCase, BadTargetsAndInputsNameTheProblem) {
                    {"targets[0]", "target 'far'", "outside the image"});
   expectInputError([&] { build(caseText("", "targets:\n  - {name: heart, ras: [0, -30, 0]}\n")); },
                    {"target 'heart'", "outside the lung"});
+  // A point on an airway branch's axis: inside the lumen, where no plan can end.
+  const auto& airway = phantom_->airway_branches[1];
+  const Eigen::Vector3d in_lumen = 0.5 * (airway.start + airway.end);
+  ASSERT_TRUE(insideMask(phantom_->airways, in_lumen));
+  expectInputError(
+      [&] {
+        build(caseText("", "targets:\n  - {name: bronchus, ras: [" + std::to_string(in_lumen.x()) +
+                               ", " + std::to_string(in_lumen.y()) + ", " +
+                               std::to_string(in_lumen.z()) + "]}\n"));
+      },
+      {"targets[0]", "target 'bronchus'", "inside the airway lumen"});
   const auto& v = phantom_->vessel_branches[1];
   const Eigen::Vector3d in_vessel = 0.5 * (v.start + v.end);
   expectInputError(
@@ -255,6 +267,8 @@ TEST_F(PhantomCase, RandomTargetsAreFreeAndDeterministic) {
   for (std::size_t i = 0; i < 5; ++i) {
     EXPECT_EQ(a.targets[i].ras, b.targets[i].ras);
     EXPECT_GE(a.targets[i].clearance_mm, 3.0);
+    EXPECT_FALSE(insideMask(phantom_->airways, a.targets[i].ras))
+        << "a random target in a bronchus";
   }
 }
 
