@@ -10,6 +10,7 @@ if(BULLSEYE_FUZZ)
     ../pipeline/ingest/case_file.cpp
     ../pipeline/formats/plan_json.cpp
     ../pipeline/formats/plan_options.cpp
+    ../pipeline/formats/results_document.cpp
     ../pipeline/formats/staged_output.cpp
     ../pipeline/ingest/seg_nrrd_header.cpp
   )
