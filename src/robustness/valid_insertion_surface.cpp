@@ -171,57 +171,89 @@ Piece makePiece(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen:
 // invalid one. Declaring a piece invalid without refining it further is always
 // sound (it only lowers R and shrinks U), so pieces are refined to refine_to_mm only
 // while they could still lower `nearest`, and to refine_beyond_radius_mm otherwise.
+// A patch is valid when one of the certifiers passes it whole; each keeps its own
+// hint (the disc nearest the last patch it tested), and the one that passed the last
+// patch is asked first.
 class TriangleClassifier {
  public:
-  TriangleClassifier(LandingCertificate& certificate, HeadingCertificate* heading,
+  TriangleClassifier(const std::vector<WallCertifier>& certifiers,
                      const ValidSurfaceOptions& options, const InsertionPlane& plane)
-      : certificate_(certificate), heading_(heading), options_(options), plane_(plane) {}
+      : certifiers_(certifiers), options_(options), plane_(plane) {}
 
   struct Outcome {
-    PatchTest whole;  // the triangle's own test
     bool any_valid = false;
     bool any_invalid = false;
+    // The certifier of the whole triangle or of every valid piece; -1 when they differ.
+    int piece_member = -1;
     double valid_area = 0.0;
     std::vector<SurfacePiece> valid_pieces;
-    std::size_t hint = 0;  // the disc nearest the triangle's last piece
   };
 
   // `nearest` and `nearest_triangle` are the nearest invalid piece so far, lowered
   // here; `open_edge_bound` the nearest open edge so far.
+  // `hints` holds one disc index per certifier.
   Outcome classify(const Piece& triangle, const Eigen::Vector3d& normal, double area,
-                   std::size_t hint, int triangle_index, double open_edge_bound, double& nearest,
-                   int& nearest_triangle) {
+                   const std::size_t* hints, int triangle_index, double open_edge_bound,
+                   double& nearest, int& nearest_triangle) {
     Outcome outcome;
     open_edge_bound_ = open_edge_bound;
     normal_ = normal;
     area_ = area;
-    hint_ = hint;
+    hints_.assign(hints, hints + certifiers_.size());
     triangle_index_ = triangle_index;
-    outcome.whole = classifyPatch(certificate_, triangle.centroid, triangle.enclosing, normal, area,
-                                  hint, options_, heading_);
-    hint_ = outcome.whole.where.sample;
-    if (outcome.whole.valid()) {
+    wholes_.resize(certifiers_.size());
+    int member = -1;
+    if (testPatch(triangle.centroid, triangle.enclosing, area, member, &wholes_)) {
       outcome.any_valid = true;
       outcome.valid_area = area;
+      outcome.piece_member = member;
     } else {
       refineFailed(triangle, 0, outcome, nearest, nearest_triangle);
     }
-    outcome.hint = hint_;
     return outcome;
   }
 
+  // Per certifier, after the last triangle: its test of the whole triangle, and the
+  // disc nearest the last patch it tested.
+  const std::vector<FunnelLocation>& wholes() const { return wholes_; }
+  const std::vector<std::size_t>& hints() const { return hints_; }
+
  private:
+  // Asks the certifiers, the last successful one first; `member` is the one that
+  // passed. With `wholes`, every certifier asked records its location there.
+  bool testPatch(const Eigen::Vector3d& centroid, double enclosing, double patch_area, int& member,
+                 std::vector<FunnelLocation>* wholes) {
+    const std::size_t count = certifiers_.size();
+    for (std::size_t n = 0; n < count; ++n) {
+      const std::size_t m = (last_success_ + n) % count;
+      const WallCertifier& certifier = certifiers_[m];
+      const PatchTest test = classifyPatch(*certifier.landing, centroid, enclosing, normal_,
+                                           patch_area, hints_[m], options_, certifier.heading);
+      hints_[m] = test.where.sample;
+      if (wholes != nullptr)
+        (*wholes)[m] = test.where;
+      if (test.valid()) {
+        member = static_cast<int>(m);
+        last_success_ = m;
+        last_where_ = test.where;
+        return true;
+      }
+    }
+    return false;
+  }
+
   void refine(const Piece& piece, int depth, Outcome& outcome, double& nearest,
               int& nearest_triangle) {
     const double piece_area = area_ * std::pow(0.25, depth);
-    const PatchTest test = classifyPatch(certificate_, piece.centroid, piece.enclosing, normal_,
-                                         piece_area, hint_, options_, heading_);
-    hint_ = test.where.sample;
-    if (test.valid()) {
+    int member = -1;
+    if (testPatch(piece.centroid, piece.enclosing, piece_area, member, nullptr)) {
       outcome.any_valid = true;
       outcome.valid_area += piece_area;
+      outcome.piece_member =
+          outcome.valid_pieces.empty() || outcome.piece_member == member ? member : -1;
       outcome.valid_pieces.push_back({triangle_index_, piece.corners,
-                                      std::max(0.0, test.where.radius_mm - test.where.offset_mm)});
+                                      std::max(0.0, last_where_.radius_mm - last_where_.offset_mm),
+                                      member});
       return;
     }
     refineFailed(piece, depth, outcome, nearest, nearest_triangle);
@@ -255,13 +287,15 @@ class TriangleClassifier {
       refine(child, depth + 1, outcome, nearest, nearest_triangle);
   }
 
-  LandingCertificate& certificate_;
-  HeadingCertificate* heading_;
+  const std::vector<WallCertifier>& certifiers_;
   const ValidSurfaceOptions& options_;
   const InsertionPlane& plane_;
   Eigen::Vector3d normal_ = Eigen::Vector3d::Zero();
   double area_ = 0.0;
-  std::size_t hint_ = 0;
+  std::vector<std::size_t> hints_;
+  std::vector<FunnelLocation> wholes_;
+  std::size_t last_success_ = 0;
+  FunnelLocation last_where_;
   int triangle_index_ = -1;
   double open_edge_bound_ = std::numeric_limits<double>::infinity();
 };
@@ -269,7 +303,7 @@ class TriangleClassifier {
 struct QueuedTriangle {
   double bound;
   int triangle;
-  std::size_t hint;  // the funnel disc nearest the triangle that queued it
+  std::size_t hints;  // offset in the hint store of the hints of the triangle that queued it
   // A min-heap on the bound, ties by triangle index (deterministic order).
   bool operator<(const QueuedTriangle& other) const {
     return bound > other.bound || (bound == other.bound && triangle > other.triangle);
@@ -296,32 +330,48 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
                                                 const ValidSurfaceOptions& options,
                                                 LandingCertificate* certificate,
                                                 HeadingCertificate* heading) {
-  ValidInsertionSurface result = insertionStart(funnel, surface);
-  if (result.start_triangle < 0)
-    return result;
+  ValidInsertionSurface start = insertionStart(funnel, surface);
+  if (start.start_triangle < 0)
+    return start;
   std::optional<LandingCertificate> own;
   if (certificate == nullptr) {
     if (heading != nullptr)
       throw std::invalid_argument("a heading certificate needs its landing certificate");
     certificate = &own.emplace(funnel);
   }
-  const TriangleMesh& mesh = surface.mesh();
-  const FunnelSample& insertion = funnel.atInsertion();
-  const InsertionPlane plane{result.insertion_point, result.insertion_normal};
+  return searchCertifiedWall({{certificate, heading}}, surface, start, options);
+}
 
-  const std::size_t insertion_index = static_cast<std::size_t>(&insertion - funnel.samples.data());
+ValidInsertionSurface searchCertifiedWall(const std::vector<WallCertifier>& certifiers,
+                                          const InsertionSurface& surface,
+                                          const ValidInsertionSurface& start,
+                                          const ValidSurfaceOptions& options) {
+  ValidInsertionSurface result = start;
+  if (result.start_triangle < 0 || certifiers.empty())
+    return result;
+  const TriangleMesh& mesh = surface.mesh();
+  const InsertionPlane plane{result.insertion_point, result.insertion_normal};
   const auto wholePiece = [&](std::size_t t) {
     return makePiece(mesh.corner(t, 0), mesh.corner(t, 1), mesh.corner(t, 2), plane,
                      -std::numeric_limits<double>::infinity());
   };
+  // Each certifier's descent starts at its own insertion disc. The hints of every
+  // triangle that queues others are kept, one per certifier, in one flat store.
+  std::vector<std::size_t> hints;
+  for (const WallCertifier& certifier : certifiers) {
+    if (certifier.landing == nullptr || certifier.landing->funnel().samples.empty())
+      throw std::invalid_argument("a wall certifier needs a landing certificate of a funnel");
+    const Funnel& funnel = certifier.landing->funnel();
+    hints.push_back(static_cast<std::size_t>(&funnel.atInsertion() - funnel.samples.data()));
+  }
 
   std::vector<char> visited(mesh.triangleCount(), 0);
   std::priority_queue<QueuedTriangle> queue;
   queue.push({wholePiece(static_cast<std::size_t>(result.start_triangle)).bound,
-              result.start_triangle, insertion_index});
+              result.start_triangle, 0});
   visited[static_cast<std::size_t>(result.start_triangle)] = 1;
   const MeshAdjacency& adjacency = surface.adjacency();
-  TriangleClassifier classifier(*certificate, heading, options, plane);
+  TriangleClassifier classifier(certifiers, options, plane);
   double nearest_open_edge = std::numeric_limits<double>::infinity();
 
   while (!queue.empty()) {
@@ -330,15 +380,19 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
     const int triangle = item.triangle;
     const auto t = static_cast<std::size_t>(triangle);
     TriangleClassifier::Outcome outcome = classifier.classify(
-        wholePiece(t), surface.normal(triangle), mesh.area(t), item.hint, triangle,
+        wholePiece(t), surface.normal(triangle), mesh.area(t), hints.data() + item.hints, triangle,
         nearest_open_edge, result.nearest_invalid_mm, result.nearest_invalid_triangle);
     if (!outcome.any_valid) {
       result.rejected_triangles.push_back(triangle);
       continue;
     }
-    if (!outcome.any_invalid) {
-      const FunnelLocation& where = outcome.whole.where;
+    if (!outcome.any_invalid && outcome.piece_member >= 0) {
+      // Valid whole, or in every piece by one certifier: its test of the whole
+      // triangle gives the boundary distance.
+      const FunnelLocation& where =
+          classifier.wholes()[static_cast<std::size_t>(outcome.piece_member)];
       result.valid_triangles.push_back(triangle);
+      result.triangle_members.push_back(outcome.piece_member);
       result.boundary_distance_mm.push_back(std::max(0.0, where.radius_mm - where.offset_mm));
       result.valid_area_mm2 += mesh.area(t);
     } else {
@@ -347,6 +401,8 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
                                  outcome.valid_pieces.end());
       result.valid_area_mm2 += outcome.valid_area;
     }
+    const std::size_t next_hints = hints.size();
+    hints.insert(hints.end(), classifier.hints().begin(), classifier.hints().end());
     const auto& neighbours = adjacency.neighbours(t);
     for (int k = 0; k < 3; ++k) {
       const int next = neighbours[static_cast<std::size_t>(k)];
@@ -363,7 +419,7 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
       if (visited[static_cast<std::size_t>(next)] != 0)
         continue;
       visited[static_cast<std::size_t>(next)] = 1;
-      queue.push({wholePiece(static_cast<std::size_t>(next)).bound, next, outcome.hint});
+      queue.push({wholePiece(static_cast<std::size_t>(next)).bound, next, next_hints});
     }
   }
   return result;

@@ -34,10 +34,12 @@ struct ValidSurfaceOptions {
 // A planar piece of one wall triangle (a midpoint subdivision of it).
 // A valid piece of a wall triangle that is not valid whole, with the boundary
 // distance of its centroid (as boundary_distance_mm of a whole triangle).
+// `member` is the certifier that passes it (searchCertifiedWall; 0 for one funnel's U).
 struct SurfacePiece {
   int triangle = -1;
   std::array<Eigen::Vector3d, 3> corners;
   double boundary_distance_mm = 0.0;
+  int member = 0;
 };
 
 // The valid insertion surface U (paper IV-C): the wall reached from the triangle
@@ -58,6 +60,8 @@ struct ValidInsertionSurface {
   std::vector<int> valid_triangles;  // T_U: valid whole (or in every piece), in search order
   std::vector<double>
       boundary_distance_mm;  // per valid triangle: funnel radius minus centroid offset
+  // Per valid triangle, the certifier that passes it (all 0 for one funnel's U).
+  std::vector<int> triangle_members;
   // Triangles valid in some pieces only (in search order), and those pieces.
   std::vector<int> partial_triangles;
   std::vector<SurfacePiece> valid_pieces;
@@ -86,6 +90,24 @@ ValidInsertionSurface findValidInsertionSurface(const Funnel& funnel,
                                                 const ValidSurfaceOptions& options = {},
                                                 LandingCertificate* certificate = nullptr,
                                                 HeadingCertificate* heading = nullptr);
+
+// One funnel's certificates, as a searchCertifiedWall asks them: a patch passes when
+// classifyPatch passes it with `landing` (and `heading`, when set).
+struct WallCertifier {
+  LandingCertificate* landing = nullptr;
+  HeadingCertificate* heading = nullptr;  // built on `landing`
+};
+
+// The closed wall search of findValidInsertionSurface, from `start`'s triangle in
+// the plane through its insertion point normal to its insertion normal, with a
+// patch valid when one of `certifiers` passes it whole (each piece names which).
+// With one certifier and insertionStart(funnel) it is findValidInsertionSurface.
+// Throws std::invalid_argument for a certifier without a landing certificate or
+// with an empty funnel.
+ValidInsertionSurface searchCertifiedWall(const std::vector<WallCertifier>& certifiers,
+                                          const InsertionSurface& surface,
+                                          const ValidInsertionSurface& start,
+                                          const ValidSurfaceOptions& options = {});
 
 // Where a point lies relative to the funnel: the closest disc and the offset from its
 // centre. inside_length is false when the point lies beyond either end of the funnel.
