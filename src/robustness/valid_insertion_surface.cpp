@@ -77,8 +77,15 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
   const double farthest = test.where.offset_mm + enclosing_radius;
   if (!test.where.inside_length || farthest > test.where.radius_mm)
     return test;
-  // The discs whose planes the patch reaches.
+  // The discs whose planes the patch reaches: those within r_t of the centre disc
+  // along the plan, one spacing more either side, and every disc k whose slab (from
+  // its plane to the next one's) can hold a point of the patch. A point y lies in slab
+  // k when its signed distance (y - c_k) . t_k from plane k is >= 0 and that from
+  // plane k + 1 is < 0; over the patch each varies by at most r_t about the
+  // centroid's. The centroid's foot may lie half a spacing from the centre disc, so
+  // the first rule alone can miss a slab the patch reaches.
   const std::size_t centre = test.where.sample;
+  const std::size_t count = funnel.samples.size();
   const double foot = funnel.samples[centre].arc_length;
   std::size_t first = centre;
   std::size_t last = centre;
@@ -87,10 +94,24 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
   };
   while (first > 0 && within(first - 1))
     --first;
-  while (last + 1 < funnel.samples.size() && within(last + 1))
+  while (last + 1 < count && within(last + 1))
     ++last;
   first = first > 0 ? first - 1 : first;  // one spacing more either side
-  last = last + 1 < funnel.samples.size() ? last + 1 : last;
+  last = last + 1 < count ? last + 1 : last;
+  const auto fromPlane = [&](std::size_t k) {
+    return (centroid - funnel.samples[k].centre).dot(funnel.samples[k].tangent);
+  };
+  // Slab k - 1 holds no patch point once the patch lies wholly ahead of plane k.
+  while (first > 0 && fromPlane(first) < enclosing_radius)
+    --first;
+  // Slab k holds none once the patch lies wholly behind plane k.
+  while (last + 1 < count && fromPlane(last) >= -enclosing_radius)
+    ++last;
+  // A patch reaching past either end disc has points outside the funnel.
+  if (fromPlane(first) < enclosing_radius && first == 0)
+    return test;
+  if (fromPlane(last) >= -enclosing_radius && last + 1 == count && enclosing_radius > 0.0)
+    return test;
   const double max_angle = degreesToRadians(options.insertion.max_insertion_angle_deg) + 1e-12;
   const double nominal_angle = degreesToRadians(options.insertion.nominalDeg()) + 1e-12;
   // The offset grows by at most r_t^2 / r_min between neighbouring discs' planes.

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -8,6 +9,7 @@
 
 #include "geometry/angles.hpp"
 #include "geometry/mesh_refinement.hpp"
+#include "geometry/random.hpp"
 #include "robustness/funnel_growth.hpp"
 #include "robustness/guarantee_check.hpp"
 #include "robustness/heading_certificate.hpp"
@@ -308,6 +310,80 @@ TEST(ValidSurface, EveryPointOfTheCircleIsCertifiedOnAnalyticWalls) {
   }
 }
 
+// The patch test is conservative for every point of the patch: a triangle it passes
+// passes at each point of it too, alone (enclosing radius 0), with and without a
+// heading error. Triangles of up to 2 mm about the funnel of a curved plan, their
+// centroids anywhere between two disc planes (the centroid's foot up to half a
+// spacing from its nearest disc once made the test skip a slab the patch reached),
+// on the plan and on its straight extension, whose end disc a patch may reach past.
+TEST(ValidSurface, APatchThatPassesPassesAtEveryPointOfIt) {
+  Plan plan;
+  plan.append(Arc{Pose(), 150.0, kLength, 0.0});
+  const Environment env = environmentWith(testing::flatWall(20.0, kCell));
+  const PlanEvaluation e = evaluatePlan(plan, env);
+  ASSERT_FALSE(e.funnel.plan_collides);
+  const Funnel& funnel = e.funnel;
+  const std::size_t insertion =
+      static_cast<std::size_t>(&funnel.atInsertion() - funnel.samples.data());
+  LandingCertificate landing(funnel);
+  HeadingCertificate heading(landing, degreesToRadians(2.0));
+  HeadingCertificate wider(landing, degreesToRadians(5.0));
+  const ValidSurfaceOptions options;
+  Random random(7);
+  int passed = 0;
+  int failed_points = 0;
+  for (int n = 0; n < 20000; ++n) {
+    // On the plan and on its straight extension beyond p_1 (the lumen side), where
+    // the certificates of other plans' starts lie in a union (issue 33).
+    const std::size_t k = static_cast<std::size_t>(random.uniform(0.0, insertion + 30.0));
+    ASSERT_LT(k + 1, funnel.samples.size());
+    const FunnelSample& disc = funnel.samples[k];
+    const double spacing = funnel.samples[k + 1].arc_length - disc.arc_length;
+    const Eigen::Vector3d t = disc.tangent;
+    const Eigen::Vector3d e1 = t.unitOrthogonal();
+    const Eigen::Vector3d e2 = t.cross(e1);
+    const double psi = random.uniform(0.0, 2.0 * kPi);
+    const Eigen::Vector3d across = std::cos(psi) * e1 + std::sin(psi) * e2;
+    const Eigen::Vector3d centroid = disc.centre + random.uniform(-0.5, 0.5) * spacing * t +
+                                     random.uniform(0.0, disc.radius) * across;
+    // A wall normal within 40 degrees of the plan's heading.
+    const Eigen::Vector3d axis = (std::cos(psi + 1.0) * e1 + std::sin(psi + 1.0) * e2);
+    const Eigen::Vector3d normal =
+        Eigen::AngleAxisd(degreesToRadians(random.uniform(0.0, 40.0)), axis) * t;
+    const Eigen::Vector3d u1 = normal.unitOrthogonal();
+    const Eigen::Vector3d u2 = normal.cross(u1);
+    const double r = random.uniform(0.1, 2.0);
+    const double turn = random.uniform(0.0, 2.0 * kPi);
+    std::array<Eigen::Vector3d, 3> corners;
+    for (int c = 0; c < 3; ++c) {
+      const double angle = turn + 2.0 * kPi * c / 3.0;
+      corners[static_cast<std::size_t>(c)] =
+          centroid + r * (std::cos(angle) * u1 + std::sin(angle) * u2);
+    }
+    const double area = 0.75 * std::sqrt(3.0) * r * r;
+    for (HeadingCertificate* h : {static_cast<HeadingCertificate*>(nullptr), &heading, &wider}) {
+      if (!classifyPatch(landing, centroid, r, normal, area, insertion, options, h).valid())
+        continue;
+      ++passed;
+      constexpr int kGrid = 8;
+      for (int i = 0; i <= kGrid; ++i)
+        for (int j = 0; i + j <= kGrid; ++j) {
+          const Eigen::Vector3d p = corners[0] + (i / double(kGrid)) * (corners[1] - corners[0]) +
+                                    (j / double(kGrid)) * (corners[2] - corners[0]);
+          if (!classifyPatch(landing, p, 0.0, normal, 1.0, insertion, options, h).valid() &&
+              ++failed_points <= 5)
+            ADD_FAILURE() << "a patch of " << r << " mm about " << centroid.transpose()
+                          << " passes, its point " << p.transpose() << " does not"
+                          << (h != nullptr
+                                  ? " (heading error " + std::to_string(h->tolerance()) + " rad)"
+                                  : "");
+        }
+    }
+  }
+  EXPECT_GT(passed, 500);
+  EXPECT_EQ(failed_points, 0);
+}
+
 TEST(ValidSurface, HoleNearTheInsertionPointBoundsR) {
   const Eigen::Vector2d hole(4.0, 0.0);
   const auto keep = [&](double u, double v) { return (Eigen::Vector2d(u, v) - hole).norm() > 1.0; };
@@ -442,6 +518,7 @@ TEST(Guarantee, HeadingWitnessesBetweenDiscPlanes) {
   ASSERT_GT(h.radius.radius_mm, 1.0);
   LandingCertificate landing(e.funnel);
   HeadingCertificate heading(landing, degreesToRadians(2.0));
+  HeadingCertificate wider(landing, degreesToRadians(5.0));
   GuaranteeCheckOptions options;
   options.samples = 150;
   options.rim_samples = 150;
