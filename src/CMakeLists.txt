@@ -56,6 +56,8 @@ set(BULLSEYE_CORE_PLANNING_SOURCES
   planning/needle_rrt.cpp
   planning/anytime_search.cpp
   planning/sampling_evaluator.cpp
+  planning/region_members.cpp
+  planning/start_region.cpp
   planning/path_risks.cpp
 )
 

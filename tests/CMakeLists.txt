@@ -83,6 +83,7 @@ bullseye_add_test(NAME test_planning LABELS unit
     planning/test_planner_contract.cpp
     planning/test_sampling_evaluator.cpp
     planning/test_path_risks.cpp
+    planning/test_region_members.cpp
   LIBS bullseye_core)
 
 # --- core boundary: no ITK or VTK header in src/ ---------------------------------

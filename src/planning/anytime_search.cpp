@@ -1,6 +1,7 @@
 #include "planning/anytime_search.hpp"
 
 #include <chrono>
+#include <stdexcept>
 
 namespace bullseye {
 
@@ -20,10 +21,37 @@ RobustnessEvaluator::Score FunnelEvaluator::score(const Plan& plan, double /*ela
   return s;
 }
 
+namespace {
+
+// U* about the best start from the plans kept so far; the planner then aims at the
+// wall about the nearest invalid piece (where R* is limited), within half R* (at
+// least 1 mm) of it. An open edge or a fully valid component leaves the aim alone.
+void aimAtRegionFrontier(NeedlePlanner& planner, const RegionMembers& members,
+                         const SearchRegion& region) {
+  const RegionMembers::Member& best = *members.members().front();
+  const UnionRegion about =
+      unionRegionAbout(members.regionMembers(), *region.surface,
+                       best.evaluation.surface.insertion_point, 0, region.surface_options);
+  const RobustnessRadius& r = about.radius;
+  if (r.limited_by != RadiusLimit::RejectedTriangle || r.limiting_triangle < 0)
+    return;
+  const Eigen::Vector3d frontier =
+      region.surface->mesh().centroid(static_cast<std::size_t>(r.limiting_triangle));
+  planner.aimNearBest(frontier, std::max(1.0, 0.5 * r.radius_mm));
+}
+
+}  // namespace
+
 TargetSearchResult runAnytimeSearch(NeedlePlanner& planner, RobustnessEvaluator& evaluator,
-                                    const Termination& termination,
-                                    const SearchProgress& progress) {
+                                    const Termination& termination, const SearchProgress& progress,
+                                    const SearchRegion* region) {
   TargetSearchResult result;
+  const bool union_mode = region != nullptr && region->options.mode == RegionMode::Union;
+  if (union_mode && region->surface == nullptr)
+    throw std::invalid_argument("a union-mode search region needs the insertion surface");
+  if (region != nullptr)
+    result.region_members = std::make_shared<RegionMembers>(region->options);
+  long joined_since_update = 0;
   const auto start = std::chrono::steady_clock::now();
   result.status = planner.solve(termination, [&](const FoundPlan& found) {
     const auto scoring = std::chrono::steady_clock::now();
@@ -33,6 +61,8 @@ TargetSearchResult runAnytimeSearch(NeedlePlanner& planner, RobustnessEvaluator&
     ++result.plans_found;
     if (result.first_plan_seconds < 0.0)
       result.first_plan_seconds = found.seconds;
+    const bool joined = result.region_members && score.funnel &&
+                        result.region_members->offer(found.plan, *score.funnel, score.radius_mm);
     if (!result.best_plan || score.radius_mm > result.best_radius_mm) {
       result.best_plan = found.plan;
       result.best_radius_mm = score.radius_mm;
@@ -42,6 +72,11 @@ TargetSearchResult runAnytimeSearch(NeedlePlanner& planner, RobustnessEvaluator&
       // Stamped when the score is known: the sampling evaluation takes a while.
       result.history.push_back(
           {termination.elapsedSeconds(), found.iteration, result.best_radius_mm});
+    }
+    if (union_mode && joined && ++joined_since_update >= region->options.update_every) {
+      joined_since_update = 0;
+      aimAtRegionFrontier(planner, *result.region_members, *region);
+      ++result.region_updates;
     }
     if (progress)
       progress(termination.elapsedSeconds(), result.plans_found, result.best_radius_mm);

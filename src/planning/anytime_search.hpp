@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "planning/planner.hpp"
+#include "planning/region_members.hpp"
+#include "planning/start_region.hpp"
 #include "robustness/plan_evaluation.hpp"
 
 namespace bullseye {
@@ -55,6 +57,19 @@ struct TargetSearchResult {
   double evaluation_seconds = 0.0;    // of `seconds`, spent scoring plans
   std::vector<HistoryPoint> history;  // every improvement of the best R
   PlannerStatistics statistics;
+  // The plans kept for U* (funnel evaluator, with a SearchRegion), and U* itself once
+  // findStartRegion has united them (the caller does, with its heading errors).
+  std::shared_ptr<RegionMembers> region_members;
+  std::optional<StartRegion> start_region;
+  long region_updates = 0;  // U* searched during the search (union mode)
+};
+
+// What the search keeps for U*. In union mode it needs the wall and the options of
+// the funnel evaluation's wall search.
+struct SearchRegion {
+  RegionOptions options;
+  const InsertionSurface* surface = nullptr;
+  ValidSurfaceOptions surface_options;
 };
 
 // Progress of a running search, for a progress display.
@@ -62,9 +77,14 @@ using SearchProgress = std::function<void(double seconds, long plans, double bes
 
 // The anytime loop of IV-D: run the planner until `termination`, score every plan
 // it reports, keep the most robust one (ties: the earlier), and record each
-// improvement. The first plan with R = 0 still counts as found.
+// improvement. The first plan with R = 0 still counts as found. With `region`, the
+// funnel evaluations are offered to the region's members as well; in union mode,
+// after every update_every plans that joined, U* is searched about the best start
+// and the planner aims at the wall near the piece that limits R*.
+// Throws std::invalid_argument for a union-mode region without a surface.
 TargetSearchResult runAnytimeSearch(NeedlePlanner& planner, RobustnessEvaluator& evaluator,
                                     const Termination& termination,
-                                    const SearchProgress& progress = {});
+                                    const SearchProgress& progress = {},
+                                    const SearchRegion* region = nullptr);
 
 }  // namespace bullseye
