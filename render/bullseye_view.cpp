@@ -1,4 +1,4 @@
-// View 1: the bullseye (paper Fig. 1, bottom).
+// View 1: the bullseye (paper Fig. 1, bottom), and its start-region variant (issue 33).
 
 #include <algorithm>
 #include <cmath>
@@ -103,14 +103,12 @@ std::vector<int> wallTrianglesInView(const TriangleMesh& mesh, const BullseyeFra
   return kept;
 }
 
-// The wall in view coloured by distance to the funnel boundary; its lumen-side
-// triangles only.
-vtkSmartPointer<vtkActor> lumenSideWallActor(const TriangleMesh& mesh, const TargetScene& target,
+// The wall in view, each triangle in its colour of `all` (one per mesh triangle); its
+// lumen-side triangles only.
+vtkSmartPointer<vtkActor> lumenSideWallActor(const TriangleMesh& mesh, const std::vector<Rgb>& all,
                                              const BullseyeViewOptions& options,
-                                             const BullseyeFrame& frame, double max_distance) {
+                                             const BullseyeFrame& frame) {
   const std::vector<int> kept = wallTrianglesInView(mesh, frame);
-  const std::vector<Rgb> all =
-      wallColours(mesh, target, options.colours, max_distance, options.wall_colour);
   std::vector<Rgb> colours;
   colours.reserve(kept.size());
   for (int t : kept)
@@ -143,29 +141,35 @@ vtkSmartPointer<vtkRenderer> makeOverlayRenderer(vtkRenderer& scene) {
   return overlay;
 }
 
-// A circle of `radius` around p_1 in the tangent plane.
-vtkSmartPointer<vtkActor> robustnessCircleActor(const TargetScene& target,
-                                                const BullseyeFrame& frame, double radius,
-                                                double line_radius, const Rgb& colour) {
-  Eigen::Vector3d n = target.insertion_normal;
-  if (n.norm() < 1e-9)
-    n = frame.direction;
-  n.normalize();
-  const Eigen::Vector3d e1 = viewUpFor(n, frame.up, frame.screen_right);
-  const Eigen::Vector3d e2 = n.cross(e1);
+// A circle of `radius` around `centre` in the plane normal to `normal`.
+vtkSmartPointer<vtkActor> circleActor(const Eigen::Vector3d& centre, Eigen::Vector3d normal,
+                                      const BullseyeFrame& frame, double radius, double line_radius,
+                                      const Rgb& colour) {
+  if (normal.norm() < 1e-9)
+    normal = frame.direction;
+  normal.normalize();
+  const Eigen::Vector3d e1 = viewUpFor(normal, frame.up, frame.screen_right);
+  const Eigen::Vector3d e2 = normal.cross(e1);
   std::vector<Eigen::Vector3d> circle;
   constexpr int kSegments = 180;
   for (int k = 0; k < kSegments; ++k) {
     const double a = 2.0 * kPi * k / kSegments;
-    circle.push_back(frame.centre + radius * (std::cos(a) * e1 + std::sin(a) * e2));
+    circle.push_back(centre + radius * (std::cos(a) * e1 + std::sin(a) * e2));
   }
   return tubeActor(circle, line_radius, colour, true, true);
 }
 
+// A circle of `radius` around p_1 in the tangent plane.
+vtkSmartPointer<vtkActor> robustnessCircleActor(const TargetScene& target,
+                                                const BullseyeFrame& frame, double radius,
+                                                double line_radius, const Rgb& colour) {
+  return circleActor(frame.centre, target.insertion_normal, frame, radius, line_radius, colour);
+}
+
 // The cross at the view centre: white at p_1, orange where there is no plan.
 void addCentreCross(vtkRenderer& overlay, const BullseyeFrame& frame, bool has_plan,
-                    double line_radius) {
-  const Eigen::Vector3d& centre = frame.centre;
+                    double line_radius, const Eigen::Vector3d* at = nullptr) {
+  const Eigen::Vector3d& centre = at != nullptr ? *at : frame.centre;
   const Eigen::Vector3d& up = frame.up;
   const Eigen::Vector3d& screen_right = frame.screen_right;
   const double arm = frame.half_extent * 0.06;
@@ -255,7 +259,95 @@ void addScaleBar(vtkRenderer& overlay, const BullseyeFrame& frame, int width, in
       (y0 + thickness + 4.0) / height, small, kWhite, Anchor::BottomCentre));
 }
 
+// U* over the lumen-side wall: each of its triangles and pieces in its plan's colour.
+void addStartRegionWall(vtkRenderer& scene, const TriangleMesh& mesh,
+                        const TargetScene::StartRegion& region, const BullseyeViewOptions& options,
+                        const BullseyeFrame& frame) {
+  std::vector<Rgb> all(mesh.triangles.size(), options.wall_colour);
+  for (std::size_t k = 0; k < region.triangles.size(); ++k) {
+    const auto t = static_cast<std::size_t>(region.triangles[k]);
+    if (t < all.size())
+      all[t] = palette::regionPlan(region.triangle_plans[k], region.centre_plan);
+  }
+  scene.AddActor(lumenSideWallActor(mesh, all, options, frame));
+  std::vector<std::array<Eigen::Vector3d, 3>> pieces;
+  std::vector<Rgb> piece_colours;
+  for (const TargetScene::StartRegion::Piece& piece : region.pieces) {
+    pieces.push_back(piece.corners);
+    piece_colours.push_back(palette::regionPlan(piece.plan, region.centre_plan));
+  }
+  if (auto actor =
+          liftedTrianglesActor(pieces, piece_colours, 0.7, 0.3, *scene.GetActiveCamera())) {
+    actor->GetProperty()->FrontfaceCullingOn();
+    scene.AddActor(actor);
+  }
+}
+
+void addStartRegionCaptions(vtkRenderer& overlay, const TargetScene& target, int height) {
+  const int big = fontPx(height, 0.036);
+  const int small = fontPx(height, 0.021);
+  const auto& region = target.start_region;
+  std::string caption = target.name;
+  if (region)
+    caption += "    R* = " + formatMm(region->radius_mm) +
+               " mm    (R = " + formatMm(target.robustness_radius_mm) + " mm)";
+  else
+    caption += target.hasPlan() ? "    no start region of many plans" : "    no plan found";
+  overlay.AddActor2D(textActor(caption, 0.03, 0.97, big, kWhite, Anchor::TopLeft, true));
+  overlay.AddActor2D(textActor(
+      "Start region of many plans: airway wall seen from the lumen along the insertion direction",
+      0.03, 0.97 - 1.5 * big / static_cast<double>(height), small, kLightGrey));
+  if (!region)
+    return;
+  const std::string legend =
+      "thick circle: R* around c (+), where some plan certifies every point of the wall\n"
+      "thin circle: R of the best plan around its p1\n"
+      "colour: the plan that certifies the wall there (" +
+      std::to_string(region->plans) +
+      " plans; the centre's in the circle's colour); grey: outside U*";
+  overlay.AddActor2D(textActor(legend, 0.03, 0.015, small, kLightGrey, Anchor::BottomLeft));
+}
+
 }  // namespace
+
+RgbImage renderStartRegion(const OffscreenContext& context, const AnatomyScene& anatomy,
+                           const TargetScene& target, const BullseyeViewOptions& options) {
+  const int width = context.width();
+  const int height = context.height();
+  const bool has_plan = target.hasPlan();
+  const auto& region = target.start_region;
+  // Framed as the bullseye, wide enough for the larger of R and R*.
+  TargetScene framed = target;
+  if (region)
+    framed.robustness_radius_mm = std::max(target.robustness_radius_mm, region->radius_mm);
+  const BullseyeFrame frame = frameView(anatomy, framed, options, width, height);
+
+  const auto scene = makeSceneRenderer(options.background);
+  placeCamera(*scene->GetActiveCamera(), frame);
+  if (anatomy.airway_wall && !anatomy.airway_wall->triangles.empty()) {
+    TargetScene::StartRegion none;
+    addStartRegionWall(*scene, *anatomy.airway_wall, region ? *region : none, options, frame);
+  }
+  const auto overlay = makeOverlayRenderer(*scene);
+  const double line_radius = frame.half_extent * 0.006;
+  if (has_plan && target.robustness_radius_mm > 0.0)
+    overlay->AddActor(robustnessCircleActor(target, frame, target.robustness_radius_mm,
+                                            0.6 * line_radius, palette::kTextOnDark));
+  if (has_plan && region && region->radius_mm > 0.0)
+    overlay->AddActor(circleActor(region->centre, region->normal, frame, region->radius_mm,
+                                  1.4 * line_radius, options.circle_colour));
+  addCentreCross(*overlay, frame, has_plan, line_radius,
+                 has_plan && region ? &region->centre : nullptr);
+  addStartRegionCaptions(*overlay, target, height);
+  addDirectionLetters(*overlay, frame, height);
+  addScaleBar(*overlay, frame, width, height);
+
+  auto window = makeRenderWindow(context);
+  window->SetNumberOfLayers(2);
+  window->AddRenderer(scene);
+  window->AddRenderer(overlay);
+  return renderToImage(*window);
+}
 
 RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& anatomy,
                         const TargetScene& target, const BullseyeViewOptions& options) {
@@ -268,7 +360,10 @@ RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& ana
   const double max_distance = maxBoundaryDistance(target);
   placeCamera(*scene->GetActiveCamera(), frame);
   if (anatomy.airway_wall && !anatomy.airway_wall->triangles.empty()) {
-    scene->AddActor(lumenSideWallActor(*anatomy.airway_wall, target, options, frame, max_distance));
+    const TriangleMesh& wall = *anatomy.airway_wall;
+    scene->AddActor(lumenSideWallActor(
+        wall, wallColours(wall, target, options.colours, max_distance, options.wall_colour),
+        options, frame));
     if (auto pieces =
             lumenSidePiecesActor(target, options, max_distance, *scene->GetActiveCamera()))
       scene->AddActor(pieces);

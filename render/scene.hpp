@@ -79,6 +79,24 @@ struct TargetScene {
   std::vector<ValidPiece> valid_pieces;
   std::vector<FunnelDisc> funnel;  // insertion -> target
 
+  // U* and R* of the plans the search kept (issue 33), each part of U* with the plan
+  // that certifies it (an index into `plans` of the results' start_region).
+  struct StartRegion {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // c
+    Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+    double radius_mm = 0.0;  // R*
+    int centre_plan = 0;
+    int plans = 0;
+    std::vector<int> triangles;  // into airway_wall
+    std::vector<int> triangle_plans;
+    struct Piece {
+      std::array<Eigen::Vector3d, 3> corners;
+      int plan = 0;
+    };
+    std::vector<Piece> pieces;
+  };
+  std::optional<StartRegion> start_region;
+
   std::vector<HistorySeries> history;
 
   bool hasPlan() const { return plan.has_value() && !plan->empty(); }

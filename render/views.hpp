@@ -38,6 +38,12 @@ struct BullseyeViewOptions {
 };
 RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& anatomy,
                         const TargetScene& target, const BullseyeViewOptions& options = {});
+// 1b. The start region of many plans, framed as the bullseye: U* over the wall, each
+// part in the colour of the plan that certifies it (palette::regionPlan), the circle
+// of R* about its centre c and, thin, R's about p_1. Without a start region (no plan,
+// the sampling evaluator) the wall alone and a caption saying so.
+RgbImage renderStartRegion(const OffscreenContext& context, const AnatomyScene& anatomy,
+                           const TargetScene& target, const BullseyeViewOptions& options = {});
 
 // 2. 3D overview (paper Fig. 6): translucent lung, airways, vessels, target, plan,
 // funnel and U; perspective camera framing plan and target; R/A/S marker.

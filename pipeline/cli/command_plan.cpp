@@ -170,6 +170,7 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   o->planning.add(*cmd, "--direct-connections", "direct_connections", "default: case, else on");
   o->planning.add(*cmd, "--heading-tolerance", "heading_tolerance_deg",
                   "default: case, else 0 (degrees)");
+  o->planning.add(*cmd, "--region", "region", "default: case, else single");
   o->cache.add(*cmd);
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--force", o->force,

@@ -17,7 +17,7 @@ namespace {
 struct RenderCommandOptions {
   std::string result;
   std::string out;
-  std::string views = "bullseye,overview,slices,chart";
+  std::string views = "bullseye,region,overview,slices,chart";
   std::string size = "1024x1024";
   std::string platform = "auto";
   std::string case_file;
@@ -79,7 +79,8 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_flag("--force", o->force,
                 "If --out holds files bullseye did not write, move them aside instead of "
                 "refusing");
-  cmd->add_option("--views", o->views, "Comma-separated views: bullseye,overview,slices,chart")
+  cmd->add_option("--views", o->views,
+                  "Comma-separated views: bullseye,region,overview,slices,chart")
       ->capture_default_str();
   cmd->add_option("--size", o->size, "Image size WIDTHxHEIGHT in pixels")->capture_default_str();
   o->cache.add(*cmd);

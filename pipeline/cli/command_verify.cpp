@@ -53,7 +53,9 @@ void addVerifyCommand(CLI::App& app, int& exit_code) {
       "verify",
       "Check a result: recompute U and R from its plans, find a witness plan from "
       "sampled points of U (by area and on its rim), and check the circle R promises: "
-      "sampled wall points within R of p1 must be certified and have a witness");
+      "sampled wall points within R of p1 must be certified and have a witness; the "
+      "same for the start region of many plans (U* and R*, recomputed from its plans), "
+      "each point by the plan it names");
   cmd->add_option("result", o->result, "Result file written by evaluate or plan")
       ->required()
       ->check(CLI::ExistingFile);
@@ -63,8 +65,8 @@ void addVerifyCommand(CLI::App& app, int& exit_code) {
                   "More points on U's rim (the triangles next to its frontier)")
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--circle-samples", o->check.circle_samples,
-                  "Wall points to sample inside the circle of R (and of each R(alpha)): each "
-                  "must be certified and have a witness")
+                  "Wall points to sample inside the circle of R, R* and each R(alpha) and "
+                  "R*(alpha): each must be certified and have a witness")
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--seed", o->check.seed, "Sampling seed")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--monte-carlo", o->check.monte_carlo,

@@ -149,6 +149,14 @@ std::vector<fs::path> writeExports(const fs::path& dir, const json& results,
       writeMeshFile(file, u.mesh, u.colours);
       written.push_back(file);
     }
+    if (airway && target.start_region &&
+        !(target.start_region->surface.valid_triangles.empty() &&
+          target.start_region->surface.valid_pieces.empty())) {
+      const ColouredMesh region = startRegionMesh(*airway, *target.start_region, target.where);
+      const fs::path file = dir / (stem + ".start-region.ply");
+      writeMeshFile(file, region.mesh, region.colours);
+      written.push_back(file);
+    }
   }
   return written;
 }

@@ -20,6 +20,8 @@ namespace bullseye::pipeline {
 //   <target>.points.mrk.json      Slicer markups: the target and the planned insertion point
 //   <target>.plan.mrk.json        Slicer markups curve: the plan, a point every 2 mm
 //   <target>.valid-surface.ply    U with per-vertex bullseye colours (see validSurfaceMesh)
+//   <target>.start-region.ply     U*, each triangle and piece coloured by its plan
+//                                 (startRegionMesh)
 //   <target>.plan-tube.ply        the needle along the plan (diameter of the needle)
 //   <target>.funnel.ply           the funnel: its discs lofted into a tube
 // Meshes are PLY (indexed, so vertex counts survive; 3D Slicer reads them). Mesh
@@ -58,6 +60,13 @@ struct ColouredMesh {
 // Throws InputError "<where>.evaluation.valid_triangles: ..." for an id outside `airway`.
 ColouredMesh validSurfaceMesh(const TriangleMesh& airway, const EvaluationRecord& evaluation,
                               const std::string& where = "results.json: targets[?]");
+
+// U* (the results' start_region) cut out of the airway mesh: its valid triangles and
+// its pieces, each with its own corners coloured by the plan that certifies it
+// (palette::regionPlan). Throws InputError "<where>.start_region.valid_triangles: ..."
+// for an id outside `airway`.
+ColouredMesh startRegionMesh(const TriangleMesh& airway, const StartRegionRecord& region,
+                             const std::string& where = "results.json: targets[?]");
 
 // .stl (binary), .ply (binary; ASCII with per-vertex colours when given) or .glb (glTF 2.0),
 // through assimp, written beside the destination first and then renamed.

@@ -136,6 +136,36 @@ ColouredMesh validSurfaceMesh(const TriangleMesh& airway, const EvaluationRecord
   return out;
 }
 
+ColouredMesh startRegionMesh(const TriangleMesh& airway, const StartRegionRecord& region,
+                             const std::string& where) {
+  ColouredMesh out;
+  const auto add = [&](const std::array<Eigen::Vector3d, 3>& corners, int plan) {
+    const palette::Colour c = palette::regionPlan(plan, region.centre_plan);
+    const Rgb rgb = {static_cast<std::uint8_t>(std::lround(255.0 * c[0])),
+                     static_cast<std::uint8_t>(std::lround(255.0 * c[1])),
+                     static_cast<std::uint8_t>(std::lround(255.0 * c[2]))};
+    const int first = static_cast<int>(out.mesh.vertices.size());
+    for (const Eigen::Vector3d& corner : corners) {
+      out.mesh.vertices.push_back(corner);
+      out.colours.push_back(rgb);
+    }
+    out.mesh.triangles.push_back({first, first + 1, first + 2});
+  };
+  const RegionSurfaceRecord& u = region.surface;
+  for (std::size_t k = 0; k < u.valid_triangles.size(); ++k) {
+    const int id = u.valid_triangles[k];
+    if (static_cast<std::size_t>(id) >= airway.triangles.size())
+      throw InputError(where + ".start_region.valid_triangles: triangle " + std::to_string(id) +
+                       " is not in the airway mesh (" + std::to_string(airway.triangles.size()) +
+                       " triangles)");
+    const auto t = static_cast<std::size_t>(id);
+    add({airway.corner(t, 0), airway.corner(t, 1), airway.corner(t, 2)}, u.triangle_plans[k]);
+  }
+  for (const RegionPieceRecord& piece : u.valid_pieces)
+    add(piece.corners, piece.plan);
+  return out;
+}
+
 void writeMeshFile(const fs::path& file, const TriangleMesh& mesh,
                    const std::vector<Rgb>& colours) {
   std::string ext = file.extension().string();

@@ -128,6 +128,18 @@ std::vector<PlanOption> declare() {
       [](const PlanJobOptions& o) {
         return json(o.planner_options.direct_connections ? "on" : "off");
       }));
+  all.push_back(choice(
+      "region", {"single", "union"},
+      "what the search grows: single (the best plan's own start region, the paper's "
+      "metric) or union (the region many kept plans certify together, U*: goal samples "
+      "near its frontier); both report R and R*",
+      [](PlanJobOptions& o, const std::string& c) { o.region.mode = parseRegionMode(c); },
+      [](const PlanJobOptions& o) { return json(toString(o.region.mode)); }));
+  all.push_back(numeric(
+      Kind::Integer, "region_plans", 1.0, 256.0, false,
+      "plans the search keeps for the union region U* (bounded memory)",
+      [](PlanJobOptions& o, double v) { o.region.max_members = static_cast<int>(v); },
+      [](const PlanJobOptions& o) { return json(o.region.max_members); }));
   all.push_back(numeric(
       Kind::Number, "new_tree_probability", 0.0, 1.0, false,
       "chance per iteration of starting a new tree at the target with a random heading",

@@ -35,6 +35,7 @@ struct PlanJobOptions {
     return e;
   }();
   SamplingEvaluationOptions sampling;
+  RegionOptions region;  // U* and R* of the plans the search keeps (funnel evaluator)
 };
 
 // One declaration per planning option: its key (`planner.KEY` in a case file, the

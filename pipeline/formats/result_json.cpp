@@ -39,6 +39,37 @@ json softwareJson(const LibraryVersions& library_versions) {
           {"libraries", libraries}};
 }
 
+namespace {
+
+// For drawing and lookup: corners to 0.1 um keep results.json small (a piece is ~120 bytes).
+json drawnPoint(const Eigen::Vector3d& p) {
+  json out = json::array();
+  for (int i = 0; i < 3; ++i)
+    out.push_back(std::round(p[i] * 1e4) / 1e4);
+  return out;
+}
+
+json unionSurfaceToJson(const UnionRegion& region) {
+  const ValidInsertionSurface& u = region.surface;
+  json pieces = json::array();
+  for (const SurfacePiece& piece : u.valid_pieces)
+    pieces.push_back({{"triangle", piece.triangle},
+                      {"plan", piece.member},
+                      {"corners_ras",
+                       {drawnPoint(piece.corners[0]), drawnPoint(piece.corners[1]),
+                        drawnPoint(piece.corners[2])}}});
+  return {{"robustness_radius_mm", region.radius.radius_mm},
+          {"radius_limited_by", toString(region.radius.limited_by)},
+          {"centre_plan_own", region.member_own},
+          {"valid_area_mm2", u.valid_area_mm2},
+          {"valid_triangles", u.valid_triangles},
+          {"triangle_plans", u.triangle_members},
+          {"partial_triangles", u.partial_triangles},
+          {"valid_pieces", pieces}};
+}
+
+}  // namespace
+
 json evaluationToJson(const PlanEvaluation& e) {
   json discs = json::array();
   for (const FunnelSample& s : e.funnel.samples) {
@@ -51,13 +82,7 @@ json evaluationToJson(const PlanEvaluation& e) {
                      {"clearance_mm", s.clearance},
                      {"shrunk", s.shrunk}});
   }
-  // For drawing only: corners to 0.1 um keep results.json small (a piece is ~120 bytes).
-  const auto drawn = [](const Eigen::Vector3d& p) {
-    json out = json::array();
-    for (int i = 0; i < 3; ++i)
-      out.push_back(std::round(p[i] * 1e4) / 1e4);
-    return out;
-  };
+  const auto drawn = drawnPoint;
   json pieces = json::array();
   for (const SurfacePiece& piece : e.surface.valid_pieces) {
     pieces.push_back(
@@ -116,6 +141,41 @@ json evaluationToJson(const PlanEvaluation& e) {
         {"metric", e.metric_ms},
         {"heading", e.heading_ms}}},
   };
+}
+
+std::vector<std::string> regionPlanFiles(const std::string& target_stem, std::size_t plans) {
+  std::vector<std::string> files;
+  for (std::size_t k = 0; k < plans; ++k)
+    files.push_back("plans/region/" + target_stem + "-" + std::to_string(k) + ".plan.json");
+  return files;
+}
+
+json startRegionToJson(const StartRegion& region, const NeedleParameters& needle,
+                       const Eigen::Vector3d& target, const std::vector<std::string>& plan_files) {
+  json plans = json::array();
+  for (std::size_t k = 0; k < region.plans.size(); ++k)
+    plans.push_back({{"robustness_radius_mm", region.plan_radius_mm.at(k)},
+                     {"insertion_point_ras", toJson(region.plans[k].insertionPose().position)},
+                     {"file", plan_files.at(k)},
+                     {"plan", planToJson(region.plans[k], needle, target)}});
+  json heading = json::array();
+  for (const StartRegion::Heading& h : region.heading) {
+    json entry = unionSurfaceToJson(h.region);
+    entry["heading_error_deg"] = h.heading_error_deg;
+    heading.push_back(std::move(entry));
+  }
+  json out = unionSurfaceToJson(region.region);
+  out["centre_plan"] = region.region.centre_member;
+  out["centre_ras"] = toJson(region.region.surface.insertion_point);
+  out["centre_normal_ras"] = toJson(region.region.surface.insertion_normal);
+  out["start_triangle"] = region.region.surface.start_triangle;
+  out["plans"] = std::move(plans);
+  out["heading_robustness"] = std::move(heading);
+  out["candidates"] = region.candidates;
+  out["seconds"] = region.seconds;
+  out["keep_seconds"] = region.keep_seconds;
+  out["kept_bytes"] = region.kept_bytes;
+  return out;
 }
 
 json searchToJson(const TargetSearchResult& r, const NeedleParameters& needle,

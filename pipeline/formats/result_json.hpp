@@ -23,6 +23,17 @@ nlohmann::json evaluationToJson(const PlanEvaluation& evaluation);
 nlohmann::json searchToJson(const TargetSearchResult& result, const NeedleParameters& needle,
                             const Eigen::Vector3d& target);
 
+// U*, R* and R*(alpha) of a search's kept plans (docs/results-format.md,
+// "start_region"): each plan with its own R and the plan file written for it
+// (`plan_files`, one per plan), and every piece of U* with the plan that certifies it.
+nlohmann::json startRegionToJson(const StartRegion& region, const NeedleParameters& needle,
+                                 const Eigen::Vector3d& target,
+                                 const std::vector<std::string>& plan_files);
+
+// Where a target's region plans are written, relative to the output folder: one
+// file per plan of its start region, under plans/region/.
+std::vector<std::string> regionPlanFiles(const std::string& target_stem, std::size_t plans);
+
 std::string toString(RadiusLimit limit);
 
 // Name and version of each library a build was made with; the command knows them

@@ -163,13 +163,16 @@ HeadingRecord readHeading(const Field& f) {
   return h;
 }
 
-ValidPieceRecord readPiece(const Field& f) {
-  ValidPieceRecord piece;
+std::array<Eigen::Vector3d, 3> readCorners(const Field& f) {
   const std::vector<Field> corners = f.at("corners_ras").elements();
   if (corners.size() != 3)
     f.at("corners_ras").fail("must be three corners");
-  for (std::size_t k = 0; k < 3; ++k)
-    piece.corners[k] = corners[k].vector3();
+  return {corners[0].vector3(), corners[1].vector3(), corners[2].vector3()};
+}
+
+ValidPieceRecord readPiece(const Field& f) {
+  ValidPieceRecord piece;
+  piece.corners = readCorners(f);
   piece.boundary_distance_mm = f.at("boundary_distance_mm").number();
   return piece;
 }
@@ -215,6 +218,70 @@ EvaluationRecord readEvaluation(const Field& f) {
     e.discs.push_back(disc);
   }
   return e;
+}
+
+int readPlanIndex(const Field& f, std::size_t plans) {
+  const long long k = f.integer();
+  if (k < 0 || static_cast<std::size_t>(k) >= plans)
+    f.fail("must name one of the region's " + std::to_string(plans) + " plans (0 to " +
+           std::to_string(plans) + " - 1)");
+  return static_cast<int>(k);
+}
+
+RegionSurfaceRecord readRegionSurface(const Field& f, std::size_t plans) {
+  RegionSurfaceRecord u;
+  u.radius_mm = f.at("robustness_radius_mm").number();
+  if (u.radius_mm < 0.0)
+    f.at("robustness_radius_mm").fail("must be >= 0");
+  u.radius_limited_by = optionalText(f, "radius_limited_by", "unknown");
+  if (const auto own = f.find("centre_plan_own"))
+    u.centre_plan_own = own->boolean();
+  u.valid_area_mm2 = optionalNumber(f, "valid_area_mm2");
+  u.valid_triangles = f.at("valid_triangles").indices();
+  const Field triangle_plans = f.at("triangle_plans");
+  for (const Field& k : triangle_plans.elements())
+    u.triangle_plans.push_back(readPlanIndex(k, plans));
+  if (u.triangle_plans.size() != u.valid_triangles.size())
+    triangle_plans.fail("must name one plan per valid triangle (" +
+                        std::to_string(u.triangle_plans.size()) + " for " +
+                        std::to_string(u.valid_triangles.size()) + ")");
+  u.partial_triangles = f.at("partial_triangles").indices();
+  for (const Field& piece : f.at("valid_pieces").elements())
+    u.valid_pieces.push_back(
+        {piece.at("triangle").index(), readPlanIndex(piece.at("plan"), plans), readCorners(piece)});
+  return u;
+}
+
+StartRegionRecord readStartRegion(const Field& f, const std::string& source) {
+  StartRegionRecord r;
+  for (const Field& p : f.at("plans").elements()) {
+    RegionPlanRecord plan;
+    plan.radius_mm = p.at("robustness_radius_mm").number();
+    plan.insertion_point = p.at("insertion_point_ras").vector3();
+    plan.file = p.at("file").text();
+    const Field body = p.at("plan");
+    plan.plan = planFromJson(body.raw(), source + ": " + body.path());
+    r.plans.push_back(std::move(plan));
+  }
+  if (r.plans.empty())
+    f.at("plans").fail("must hold at least the centre's plan");
+  r.surface = readRegionSurface(f, r.plans.size());
+  r.centre_plan = readPlanIndex(f.at("centre_plan"), r.plans.size());
+  r.centre = f.at("centre_ras").vector3();
+  r.centre_normal = f.at("centre_normal_ras").vector3();
+  r.start_triangle = f.at("start_triangle").index();
+  for (const Field& h : f.at("heading_robustness").elements()) {
+    RegionHeadingRecord heading;
+    heading.heading_error_deg = h.at("heading_error_deg").number();
+    if (!(heading.heading_error_deg > 0.0))
+      h.at("heading_error_deg").fail("must be above 0");
+    heading.surface = readRegionSurface(h, r.plans.size());
+    r.heading.push_back(std::move(heading));
+  }
+  r.seconds = optionalNumber(f, "seconds");
+  if (const auto candidates = f.find("candidates"))
+    r.candidates = candidates->integer();
+  return r;
 }
 
 PathRecord readPath(const Field& f) {
@@ -274,6 +341,11 @@ TargetRecord readTarget(const Field& f, std::size_t index, const std::string& so
     if (!t.plan)
       evaluation->fail("an evaluation without a plan");
     t.evaluation = readEvaluation(*evaluation);
+  }
+  if (const auto region = named.find("start_region")) {
+    if (!t.plan)
+      region->fail("a start region without a plan");
+    t.start_region = readStartRegion(*region, source);
   }
   if (const auto path = named.find("path"))
     t.path = readPath(*path);

@@ -91,6 +91,48 @@ struct EvaluationRecord {
   std::vector<FunnelDiscRecord> discs;
 };
 
+// U* (start_region; issue 33): every piece names the plan of `plans` that certifies it.
+struct RegionPieceRecord {
+  int triangle = -1;
+  int plan = 0;
+  std::array<Eigen::Vector3d, 3> corners;  // to 0.1 um, for drawing
+};
+
+struct RegionSurfaceRecord {
+  double radius_mm = 0.0;  // R* (or R*(alpha))
+  std::string radius_limited_by;
+  bool centre_plan_own = false;  // U* and R* are the centre plan's own
+  std::optional<double> valid_area_mm2;
+  std::vector<int> valid_triangles;
+  std::vector<int> triangle_plans;  // one per valid triangle
+  std::vector<int> partial_triangles;
+  std::vector<RegionPieceRecord> valid_pieces;
+};
+
+struct RegionHeadingRecord {
+  double heading_error_deg = 0.0;
+  RegionSurfaceRecord surface;
+};
+
+struct RegionPlanRecord {
+  double radius_mm = 0.0;  // the plan's own R
+  Eigen::Vector3d insertion_point = Eigen::Vector3d::Zero();
+  std::string file;  // its plan file, relative to the output folder
+  PlanFile plan;
+};
+
+struct StartRegionRecord {
+  RegionSurfaceRecord surface;
+  int centre_plan = 0;  // index into plans: c is its p_1
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d centre_normal = Eigen::Vector3d::UnitZ();
+  int start_triangle = -1;
+  std::vector<RegionPlanRecord> plans;
+  std::vector<RegionHeadingRecord> heading;  // increasing alpha
+  std::optional<double> seconds;
+  std::optional<long long> candidates;
+};
+
 // One obstacle kind's distance from the plan (path.clearances[]).
 struct ClearanceRecord {
   std::string structure;
@@ -125,6 +167,7 @@ struct TargetRecord {
   std::vector<HistoryRecord> history;
   std::optional<PlanFile> plan;
   std::optional<EvaluationRecord> evaluation;
+  std::optional<StartRegionRecord> start_region;  // absent before issue 33
   std::optional<PathRecord> path;
   std::vector<WarningRecord> warnings;
   std::optional<double> insertion_airway_width_mm, target_pleura_distance_mm, ceiling_mm,

@@ -54,7 +54,7 @@ CaseFile experimentCase(const CaseFile& case_file, const ExperimentOptions& opti
 }
 
 // The case's planning options (goal bias, step, insertion angle, funnel...), with
-// the variant's planner, evaluator and goal sampling.
+// the variant's planner, evaluator, goal sampling, connections and region.
 PlanJobOptions variantOptions(const PlanJobOptions& case_options,
                               const ExperimentVariant& variant) {
   PlanJobOptions o = case_options;
@@ -64,6 +64,8 @@ PlanJobOptions variantOptions(const PlanJobOptions& case_options,
     o.planner_options.goal_sampling = *variant.goal_sampling;
   if (variant.direct_connections)
     o.planner_options.direct_connections = *variant.direct_connections;
+  if (variant.region)
+    o.region.mode = *variant.region;
   return o;
 }
 
@@ -78,9 +80,11 @@ TargetSearchResult searchOnce(const std::shared_ptr<const Environment>& env, con
   PlanningProblem problem{env, target.ras, o.evaluation.surface.insertion, {}, potential};
   auto planner = makePlanner(o.planner, problem, planner_options);
   auto evaluator = makeEvaluator(o, env, target.ras, planner_options);
+  const std::optional<SearchRegion> region = searchRegionFor(o, *env);
   return runAnytimeSearch(*planner, *evaluator,
                           byIteration(options) ? Termination::iterations(options.max_iterations)
-                                               : Termination::after(options.budget_s));
+                                               : Termination::after(options.budget_s),
+                          {}, region ? &*region : nullptr);
 }
 
 // Each run writes its record as soon as it ends, so an interrupted experiment
@@ -117,9 +121,7 @@ void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& bui
     const Target& target = built.targets[j.target];
     const std::uint64_t seed = runSeed(options.seed, j);
     TargetSearchResult result = searchOnce(env, target, o, potential, seed, options);
-    if (result.best_evaluation)
-      addHeadingRobustness(*result.best_evaluation, *env, o.evaluation.heading_errors_deg,
-                           o.evaluation);
+    finishSearch(result, *env, o);
     const json record = runRecord(j, variant, target, o, seed, options, setup_key, result, *env,
                                   ceilings[j.target]);
     writeFileAtomically(files.of(j), record.dump() + "\n");

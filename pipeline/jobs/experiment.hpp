@@ -21,10 +21,11 @@ struct ExperimentVariant {
   EvaluatorKind evaluator = EvaluatorKind::Funnel;
   std::optional<GoalSampling> goal_sampling;  // unset: the case's
   std::optional<bool> direct_connections;     // unset: the case's
+  std::optional<RegionMode> region;           // unset: the case's
 };
 // "rrt-funnel,aorrt-sampling,rrt-funnel-potential,rrt-funnel-uniform-tree" -> variants
-// (<planner>-<evaluator>[-<goal sampling>][-<connections>], connections "direct" or
-// "tree"); throws InputError naming a bad one.
+// (<planner>-<evaluator>[-<goal sampling>][-<connections>][-<region>], connections
+// "direct" or "tree", region "single" or "union"); throws InputError naming a bad one.
 std::vector<ExperimentVariant> parseExperimentVariants(const std::string& list);
 
 // The K-th of N disjoint parts of the (variant, target, run) grid (issue 17): job j

@@ -24,10 +24,11 @@ std::vector<ExperimentVariant> parseExperimentVariants(const std::string& list) 
     }
     const auto malformed = [&] {
       return InputError("--variants: '" + name +
-                        "' is not <planner>-<evaluator>[-<goal sampling>][-<connections>] (e.g. "
-                        "rrt-funnel, rrt-funnel-potential or rrt-funnel-uniform-tree)");
+                        "' is not <planner>-<evaluator>[-<goal sampling>][-<connections>]"
+                        "[-<region>] (e.g. rrt-funnel, rrt-funnel-potential, "
+                        "rrt-funnel-uniform-tree or rrt-funnel-union)");
     };
-    if (parts.size() < 2 || parts.size() > 4)
+    if (parts.size() < 2 || parts.size() > 5)
       throw malformed();
     ExperimentVariant v;
     v.name = name;
@@ -38,12 +39,14 @@ std::vector<ExperimentVariant> parseExperimentVariants(const std::string& list) 
         // paper's (only the trees connect to the wall).
         if ((parts[k] == "direct" || parts[k] == "tree") && !v.direct_connections)
           v.direct_connections = parts[k] == "direct";
+        else if ((parts[k] == "single" || parts[k] == "union") && !v.region)
+          v.region = parseRegionMode(parts[k]);
         else if (k == 2 && (parts[k] == "uniform" || parts[k] == "potential"))
           v.goal_sampling = parseGoalSampling(parts[k]);
         else if (k == 2)
           throw InputError("--variants: '" + name + "': '" + parts[k] +
-                           "' is neither a goal sampling (uniform or potential) nor "
-                           "connections (direct or tree)");
+                           "' is neither a goal sampling (uniform or potential), "
+                           "connections (direct or tree) nor a region (single or union)");
         else
           throw malformed();
       }

@@ -182,7 +182,28 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
     for (const HeadingRobustness& h : result.best_evaluation->heading)
       heading.push_back({h.heading_error_deg, h.radius.radius_mm});
   }
+  // U* and R* of the plans the search kept, and R*(alpha) (funnel evaluator).
+  json region = nullptr;
+  if (result.start_region) {
+    const StartRegion& u = *result.start_region;
+    json region_heading = json::array();
+    for (const StartRegion::Heading& h : u.heading)
+      region_heading.push_back({h.heading_error_deg, h.region.radius.radius_mm});
+    region = {{"radius_mm", u.region.radius.radius_mm},
+              {"area_mm2", u.region.surface.valid_area_mm2},
+              {"best_plan_area_mm2", result.best_evaluation
+                                         ? json(result.best_evaluation->surface.valid_area_mm2)
+                                         : json(nullptr)},
+              {"plans", u.plans.size()},
+              {"candidates", u.candidates},
+              {"seconds", u.seconds},
+              {"keep_seconds", u.keep_seconds},
+              {"kept_bytes", u.kept_bytes},
+              {"updates", result.region_updates},
+              {"heading_radius_mm", region_heading}};
+  }
   return {{"variant", variant.name},
+          {"region_mode", toString(variant_options.region.mode)},
           {"goal_sampling", toString(variant_options.planner_options.goal_sampling)},
           {"direct_connections", variant_options.planner_options.direct_connections},
           {"target", target.name},
@@ -218,6 +239,7 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
            result.best_plan ? json(pointPotential(env, result.best_plan->insertionPose().position))
                             : json(nullptr)},
           {"heading_radius_mm", heading},
+          {"start_region", region},
           {"history", history}};
 }
 

@@ -75,6 +75,26 @@ void addRunStats(VariantStats& stats, const json& record) {
     ++stats.straight_best;
   for (const json& pair : record.value("heading_radius_mm", json::array()))
     stats.heading_sums[pair[0].get<double>()] += pair[1].get<double>();
+  // A run without a start region (before issue 33) counts its one plan's R(alpha).
+  const json region = record.value("start_region", json(nullptr));
+  for (const json& pair : region.is_object() ? region.value("heading_radius_mm", json::array())
+                                             : record.value("heading_radius_mm", json::array()))
+    stats.union_heading_sums[pair[0].get<double>()] += pair[1].get<double>();
+  if (region.is_object()) {
+    const json own_area = region.value("best_plan_area_mm2", json(nullptr));
+    if (own_area.is_number() && own_area.get<double>() > 0.0)
+      stats.union_area_ratio.push_back(region["area_mm2"].get<double>() / own_area.get<double>());
+    stats.union_seconds.push_back(region["seconds"].get<double>());
+    stats.union_plans.push_back(region["plans"].get<double>());
+  }
+}
+
+// A run's R*: 0 without a plan; its R where no region was kept (a run from before
+// issue 33, or the sampling evaluator, which keeps none).
+double unionRadius(const json& record) {
+  const json region = record.value("start_region", json(nullptr));
+  return region.is_object() ? region["radius_mm"].get<double>()
+                            : record["best_radius_mm"].get<double>();
 }
 
 namespace {
@@ -125,16 +145,22 @@ VariantStats summarizeVariant(std::size_t v, std::size_t target_count,
   VariantStats stats;
   for (std::size_t t = 0; t < target_count; ++t) {
     std::vector<double> finals;
+    std::vector<double> union_finals;
     for (int r = 0; r < options.runs; ++r) {
       const json record = readJsonFile(files.of({v, t, r}));
       appendRunCurve(runs_csv, options.variants[v].name, r, record, options);
+      const bool planned = record["plans_found"].get<long>() > 0;
       finals.push_back(record["best_radius_mm"].get<double>());
-      if (record["plans_found"].get<long>() > 0 && finals.back() >= tolerance_mm)
+      union_finals.push_back(planned ? unionRadius(record) : 0.0);
+      if (planned && finals.back() >= tolerance_mm)
         ++stats.reaching_tolerance;
+      if (planned && union_finals.back() >= tolerance_mm)
+        ++stats.union_reaching_tolerance;
       addRunStats(stats, record);
     }
     stats.per_target_mean.push_back(mean(finals));
     stats.per_target_sd.push_back(sd(finals));
+    stats.union_per_target_mean.push_back(mean(union_finals));
   }
   return stats;
 }
@@ -143,7 +169,9 @@ constexpr const char* kSummaryCsvHeader =
     "variant,targets,runs,mean_best_r_mm,sd_best_r_mm,mean_run_sd_mm,success_rate,"
     "median_first_plan_s,plans_per_second,mean_start_clearance_mm,median_start_lumen_mm,"
     "share_reaching_tolerance,mean_r_over_ceiling,share_best_plan_straight,"
-    "mean_r_by_heading_error_mm\n";
+    "mean_r_by_heading_error_mm,mean_union_r_mm,share_union_reaching_tolerance,"
+    "mean_union_r_by_heading_error_mm,mean_union_area_over_best_u,median_union_seconds,"
+    "mean_union_plans\n";
 
 void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t target_count,
                          int runs, const VariantStats& s) {
@@ -153,7 +181,14 @@ void appendSummaryCsvRow(std::ostream& csv, const std::string& name, std::size_t
       << fixed(mean(s.rates), 2) << ',' << fixed(mean(s.start_clearances), 4) << ','
       << fixed(median(s.start_lumens), 4) << ',' << fixed(s.toleranceShare(), 3) << ','
       << fixed(mean(s.over_ceiling), 4) << ',' << fixed(s.straightShare(), 3) << ','
-      << (s.heading_sums.empty() ? std::string("n/a") : s.headingMeans(4, "=", " ")) << '\n';
+      << (s.heading_sums.empty() ? std::string("n/a") : s.headingMeans(4, "=", " ")) << ','
+      << fixed(mean(s.union_per_target_mean), 4) << ',' << fixed(s.unionToleranceShare(), 3) << ','
+      << (s.union_heading_sums.empty() ? std::string("n/a") : s.headingMeans(4, "=", " ", true))
+      << ','
+      << (s.union_area_ratio.empty() ? std::string("n/a") : fixed(mean(s.union_area_ratio), 3))
+      << ',' << (s.union_seconds.empty() ? std::string("n/a") : fixed(median(s.union_seconds), 3))
+      << ',' << (s.union_plans.empty() ? std::string("n/a") : fixed(mean(s.union_plans), 1))
+      << '\n';
 }
 
 std::string summaryTableHeader(const ExperimentOptions& options, double tolerance_mm) {
@@ -163,8 +198,10 @@ std::string summaryTableHeader(const ExperimentOptions& options, double toleranc
            "(s) | plans/s | clearance at the best start (mm) | airway width there (median, mm) | "
            "R >= "
         << fixed(tolerance_mm, 1)
-        << " mm | mean R / ceiling | best plan straight | mean R at heading errors (mm) |\n"
-        << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        << " mm | mean R / ceiling | best plan straight | mean R at heading errors (mm) | "
+           "mean R* (mm) | R* >= "
+        << fixed(tolerance_mm, 1) << " mm | mean R* at heading errors (mm) | U* / U (area) |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   return table.str();
 }
 
@@ -177,7 +214,13 @@ void appendSummaryTableRow(std::ostream& table, const std::string& name, std::si
         << fixed(mean(s.start_clearances)) << " | " << fixed(median(s.start_lumens)) << " | "
         << fixed(100.0 * s.toleranceShare(), 0) << "% | " << fixed(mean(s.over_ceiling)) << " | "
         << fixed(100.0 * s.straightShare(), 0) << "% | "
-        << (s.heading_sums.empty() ? std::string("—") : s.headingMeans(2, " deg: ", ", "))
+        << (s.heading_sums.empty() ? std::string("—") : s.headingMeans(2, " deg: ", ", ")) << " | "
+        << fixed(mean(s.union_per_target_mean)) << " | "
+        << fixed(100.0 * s.unionToleranceShare(), 0) << "% | "
+        << (s.union_heading_sums.empty() ? std::string("—")
+                                         : s.headingMeans(2, " deg: ", ", ", true))
+        << " | "
+        << (s.union_area_ratio.empty() ? std::string("—") : fixed(mean(s.union_area_ratio)) + "x")
         << " |\n";
 }
 

@@ -42,12 +42,21 @@ struct VariantStats {
   // Per heading error (degrees), the sum of R(alpha) over the runs; a run without a
   // plan adds 0, so the mean is over every run, as the best R's.
   std::map<double, double> heading_sums;
+  // U* and R* (issue 33), from the runs that report one: R* per target (mean over its
+  // runs, 0 for a run without a plan), runs whose R* reaches the tolerance, R*(alpha)
+  // sums as heading_sums, U*'s area over the best plan's U's, and the time U* took.
+  std::vector<double> union_per_target_mean;
+  int union_reaching_tolerance = 0;
+  std::map<double, double> union_heading_sums;
+  std::vector<double> union_area_ratio;
+  std::vector<double> union_seconds;
+  std::vector<double> union_plans;
 
   // "2.0=1.2345 5.0=0.5678" (heading error = mean R(alpha), mm), empty without any.
-  std::string headingMeans(int digits, const std::string& unit,
-                           const std::string& separator) const {
+  std::string headingMeans(int digits, const std::string& unit, const std::string& separator,
+                           bool of_union = false) const {
     std::string text;
-    for (const auto& [degrees, sum] : heading_sums)
+    for (const auto& [degrees, sum] : of_union ? union_heading_sums : heading_sums)
       text += (text.empty() ? "" : separator) + fixed(degrees, 1) + unit +
               fixed(sum / std::max(1, total), digits);
     return text;
@@ -56,6 +65,9 @@ struct VariantStats {
   double successRate() const { return total > 0 ? static_cast<double>(successes) / total : 0.0; }
   double toleranceShare() const {
     return total > 0 ? static_cast<double>(reaching_tolerance) / total : 0.0;
+  }
+  double unionToleranceShare() const {
+    return total > 0 ? static_cast<double>(union_reaching_tolerance) / total : 0.0;
   }
   double straightShare() const {
     return total > 0 ? static_cast<double>(straight_best) / total : 0.0;

@@ -48,6 +48,24 @@ std::shared_ptr<const std::vector<double>> wallPotentialFor(const PlannerOptions
   return std::make_shared<const std::vector<double>>(wallPotential(environment, threads));
 }
 
+std::optional<SearchRegion> searchRegionFor(const PlanJobOptions& options,
+                                            const Environment& environment) {
+  if (options.evaluator != EvaluatorKind::Funnel)
+    return std::nullopt;
+  return SearchRegion{options.region, environment.surface.get(), options.evaluation.surface};
+}
+
+void finishSearch(TargetSearchResult& search, const Environment& environment,
+                  const PlanJobOptions& options) {
+  if (search.best_evaluation)
+    addHeadingRobustness(*search.best_evaluation, environment,
+                         options.evaluation.heading_errors_deg, options.evaluation);
+  if (search.region_members && !search.region_members->empty())
+    search.start_region = findStartRegion(*search.region_members, environment, options.evaluation,
+                                          options.evaluation.heading_errors_deg);
+  search.region_members.reset();
+}
+
 std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const PlanJobOptions& options,
                                        const TargetProgress& progress) {
   // The planners share one immutable environment; it outlives every worker.
@@ -84,10 +102,10 @@ std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const Plan
         progress(i, seconds, plans, best);
       };
     }
-    TargetSearchResult search = runAnytimeSearch(*planner, *evaluator, termination, report);
-    if (search.best_evaluation)
-      addHeadingRobustness(*search.best_evaluation, built.environment,
-                           options.evaluation.heading_errors_deg, options.evaluation);
+    const std::optional<SearchRegion> region = searchRegionFor(options, built.environment);
+    TargetSearchResult search =
+        runAnytimeSearch(*planner, *evaluator, termination, report, region ? &*region : nullptr);
+    finishSearch(search, built.environment, options);
     outcomes[i] = {target, std::move(search)};
   });
   return outcomes;
@@ -108,11 +126,20 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
   // risks (a distance query per structure around the plan) are 0.1-0.2 s a target
   // on a Med-RAD lung. The records are put in target order whatever the threads.
   std::vector<json> records(outcomes.size());
+  std::vector<std::string> names;
+  for (const TargetOutcome& o : outcomes)
+    names.push_back(o.target.name);
+  const std::vector<std::string> stems = uniqueFileStems(names);
   parallelFor(outcomes.size(), options.threads, [&](std::size_t index) {
     const TargetOutcome& o = outcomes[index];
     json t = searchToJson(o.search, needle, o.target.ras);
     t["name"] = o.target.name;
     t["target_ras"] = toJson(o.target.ras);
+    const std::optional<StartRegion>& region = o.search.start_region;
+    t["start_region"] = region
+                            ? startRegionToJson(*region, needle, o.target.ras,
+                                                regionPlanFiles(stems[index], region->plans.size()))
+                            : json(nullptr);
     t["target_source"] = o.target.source;
     t["target_clearance_mm"] = o.target.clearance_mm;
     t["target_problem"] =
@@ -212,6 +239,13 @@ int writePlanFiles(const std::filesystem::path& folder, const BuiltEnvironment& 
     writePlanFile(
         folder / "plans" / (stems[t] + ".plan.json"),
         {environment.environment.needle, outcomes[t].target.ras, *outcomes[t].search.best_plan});
+    if (const std::optional<StartRegion>& region = outcomes[t].search.start_region) {
+      const std::vector<std::string> files = regionPlanFiles(stems[t], region->plans.size());
+      std::filesystem::create_directories(folder / "plans" / "region");
+      for (std::size_t k = 0; k < files.size(); ++k)
+        writePlanFile(folder / files[k],
+                      {environment.environment.needle, outcomes[t].target.ras, region->plans[k]});
+    }
   }
   return unplanned;
 }

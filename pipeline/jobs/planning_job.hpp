@@ -1,5 +1,7 @@
 #pragma once
 
+#include <optional>
+
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -30,6 +32,15 @@ std::unique_ptr<RobustnessEvaluator> makeEvaluator(
 std::shared_ptr<const std::vector<double>> wallPotentialFor(const PlannerOptions& options,
                                                             const Environment& environment,
                                                             int threads);
+
+// What the search keeps for U* (funnel evaluator only; none for the sampling one).
+std::optional<SearchRegion> searchRegionFor(const PlanJobOptions& options,
+                                            const Environment& environment);
+
+// After a search: U(alpha) and R(alpha) of the best plan, then U*, R* and R*(alpha)
+// of the plans it kept (whose memory is then released).
+void finishSearch(TargetSearchResult& search, const Environment& environment,
+                  const PlanJobOptions& options);
 
 struct TargetOutcome {
   Target target;

@@ -3,15 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <tuple>
 
 #include "errors.hpp"
 #include "geometry/angles.hpp"
 #include "geometry/random.hpp"
+#include "planning/start_region.hpp"
 #include "robustness/heading_certificate.hpp"
 #include "robustness/plan_evaluation.hpp"
 #include "robustness/radius_claim.hpp"
+#include "robustness/union_region.hpp"
 
 namespace bullseye::pipeline {
 
@@ -161,6 +165,167 @@ bool verifyHeadingErrors(const std::string& name, const EvaluationRecord& claime
   return ok;
 }
 
+// The claim R* (or R*(alpha)) makes, at sampled points of its circle about c: each
+// must lie in a piece of U* whose plan certifies it, and have a witness from that
+// plan. `landings` (and `headings`, for R*(alpha)) are the region plans' certificates.
+bool verifyRegionCircle(const std::string& label, double radius_mm, const ValidInsertionSurface& u,
+                        const std::vector<std::unique_ptr<LandingCertificate>>& landings,
+                        const std::vector<std::unique_ptr<HeadingCertificate>>& headings,
+                        const ValidSurfaceOptions& surface_options, const std::vector<Plan>& plans,
+                        const BuiltEnvironment& env, const GuaranteeCheckOptions& options,
+                        int circle_samples, std::ostream& log) {
+  const InsertionSurface& wall = *env.environment.surface;
+  const RadiusCircle circle = findRadiusCircle(
+      wall, u.start_triangle, InsertionPlane{u.insertion_point, u.insertion_normal}, radius_mm);
+  const std::vector<CirclePoint> points =
+      sampleRadiusCircle(circle, wall, circle_samples, Random::derive(options.seed, 11));
+  bool ok = true;
+  if (circle.open_edge_point) {
+    log << "  " << label << " reaches past the end of the wall: open edge at ("
+        << circle.open_edge_point->transpose() << ") RAS mm\n";
+    ok = false;
+  }
+  std::vector<std::vector<WitnessSample>> starts(plans.size());
+  int uncertified = 0;
+  for (const CirclePoint& p : points) {
+    const int plan = namedMember(u, p.triangle, p.point);
+    const auto k = static_cast<std::size_t>(plan);
+    const bool certified =
+        plan >= 0 && k < plans.size() &&
+        isCertifiedPoint(*landings[k], p.point, wall.normal(p.triangle), surface_options,
+                         headings.empty() ? nullptr : headings[k].get());
+    if (!certified) {
+      if (++uncertified <= 5)
+        log << "  " << label << " covers a point that "
+            << (plan < 0 ? "no plan of U* holds"
+                         : "its plan " + std::to_string(plan) + " does not certify")
+            << ": (" << p.point.transpose() << ") RAS mm, " << p.projected_mm
+            << " mm from c, triangle " << p.triangle << "\n";
+      continue;
+    }
+    WitnessSample start;
+    start.point = p.point;
+    start.triangle = p.triangle;
+    starts[k].push_back(std::move(start));
+  }
+  std::size_t sampled = 0;
+  std::size_t witnessed = 0;
+  for (std::size_t k = 0; k < plans.size(); ++k) {
+    if (starts[k].empty())
+      continue;
+    GuaranteeCheckOptions plan_options = options;
+    if (!headings.empty()) {
+      std::size_t hint = 0;
+      HeadingCertificate& heading = *headings[k];
+      plan_options.certified_heading = [&heading, hint](const Eigen::Vector3d& point) mutable {
+        return heading.certifiedHeadingNear(point, hint);
+      };
+    }
+    const GuaranteeReport report =
+        checkWitnesses(plans[k], std::move(starts[k]), wall, *env.environment.clearance,
+                       env.environment.needle, plan_options);
+    sampled += report.sampled;
+    witnessed += report.witnessed;
+    for (const WitnessSample& s : report.samples)
+      if (!s.found)
+        log << "  " << label << ": no witness from plan " << k << " at the circle's point ("
+            << s.point.transpose() << ") RAS mm\n";
+  }
+  log << "  " << label << " circle: " << std::setprecision(1) << circle.area_mm2
+      << " mm2 of wall in " << circle.triangles.size() << " triangles; "
+      << points.size() - static_cast<std::size_t>(uncertified) << " of " << points.size()
+      << " sampled points inside it certified by the plan U* names, " << witnessed
+      << " with a witness\n";
+  return ok && uncertified == 0 && witnessed == sampled;
+}
+
+bool sameRegion(const RegionSurfaceRecord& claimed, const UnionRegion& again) {
+  const ValidInsertionSurface& u = again.surface;
+  if (std::abs(claimed.radius_mm - again.radius.radius_mm) > 1e-6 ||
+      claimed.valid_triangles != u.valid_triangles ||
+      claimed.triangle_plans != u.triangle_members ||
+      claimed.partial_triangles != u.partial_triangles ||
+      claimed.valid_pieces.size() != u.valid_pieces.size())
+    return false;
+  for (std::size_t i = 0; i < u.valid_pieces.size(); ++i)
+    if (claimed.valid_pieces[i].triangle != u.valid_pieces[i].triangle ||
+        claimed.valid_pieces[i].plan != u.valid_pieces[i].member)
+      return false;
+  return true;
+}
+
+// U*, R* and each R*(alpha) of the file, recomputed from its region plans about its
+// centre plan, then each circle checked point by point.
+bool verifyStartRegion(const std::string& name, const StartRegionRecord& claimed,
+                       const BuiltEnvironment& planned, const BuiltEnvironment& exact,
+                       const EvaluationOptions& evaluation, GuaranteeCheckOptions options,
+                       int circle_samples, std::ostream& log) {
+  std::vector<Plan> plans;
+  for (const RegionPlanRecord& p : claimed.plans)
+    plans.push_back(p.plan.plan);
+  std::vector<double> alphas;
+  for (const RegionHeadingRecord& h : claimed.heading)
+    alphas.push_back(h.heading_error_deg);
+  StartRegion again;
+  try {
+    again = startRegionOf(plans, claimed.centre_plan, planned.environment, evaluation, alphas);
+  } catch (const std::invalid_argument& e) {
+    log << name << ": the start region cannot be recomputed: " << e.what() << "\n";
+    return false;
+  }
+  bool ok = true;
+  if (!sameRegion(claimed.surface, again.region) ||
+      (again.region.surface.insertion_point - claimed.centre).norm() > 1e-3) {
+    log << name << ": U* or R* differs from the file: R* " << claimed.surface.radius_mm
+        << " mm in the file, " << again.region.radius.radius_mm << " mm recomputed from its "
+        << plans.size() << " plans\n";
+    ok = false;
+  }
+  for (std::size_t i = 0; i < claimed.heading.size(); ++i) {
+    const bool same = i < again.heading.size() &&
+                      again.heading[i].heading_error_deg == claimed.heading[i].heading_error_deg &&
+                      sameRegion(claimed.heading[i].surface, again.heading[i].region);
+    if (!same) {
+      log << name << ": U*(" << claimed.heading[i].heading_error_deg << " deg) or R*("
+          << claimed.heading[i].heading_error_deg << " deg) differs from the file\n";
+      ok = false;
+    }
+  }
+  if (!ok)
+    return false;
+  log << name << ": R* " << std::fixed << std::setprecision(3) << claimed.surface.radius_mm
+      << " mm about plan " << claimed.centre_plan << "'s start, from " << plans.size()
+      << " plans (recomputed: same U*, R* and plans named)\n";
+  std::vector<std::unique_ptr<LandingCertificate>> landings;
+  std::vector<PlanEvaluation> evaluations;
+  evaluations.reserve(plans.size());
+  EvaluationOptions own = evaluation;
+  own.heading_errors_deg.clear();
+  for (const Plan& plan : plans) {
+    evaluations.push_back(evaluatePlan(plan, planned.environment, own));
+    landings.push_back(std::make_unique<LandingCertificate>(evaluations.back().funnel));
+  }
+  ok = verifyRegionCircle("R*", claimed.surface.radius_mm, again.region.surface, landings, {},
+                          evaluation.surface, plans, exact, options, circle_samples, log);
+  options.insertion = evaluation.surface.insertion.perturbed();
+  for (std::size_t i = 0; i < claimed.heading.size(); ++i) {
+    const double alpha = claimed.heading[i].heading_error_deg;
+    std::vector<std::unique_ptr<HeadingCertificate>> headings;
+    for (const auto& landing : landings)
+      headings.push_back(std::make_unique<HeadingCertificate>(*landing, degreesToRadians(alpha)));
+    GuaranteeCheckOptions perturbed = options;
+    perturbed.heading_error_deg = alpha;
+    std::ostringstream label;
+    label << "R*(" << alpha << " deg) " << std::fixed << std::setprecision(3)
+          << claimed.heading[i].surface.radius_mm << " mm";
+    if (!verifyRegionCircle(label.str(), claimed.heading[i].surface.radius_mm,
+                            again.heading[i].region.surface, landings, headings, evaluation.surface,
+                            plans, exact, perturbed, circle_samples, log))
+      ok = false;
+  }
+  return ok;
+}
+
 }  // namespace
 
 int ResultCheck::failures() const {
@@ -252,6 +417,9 @@ ResultCheck checkResults(const ResultsDocument& results, const BuiltEnvironment&
                                   evaluation.surface, plan, exact, options, o.circle_samples, log);
     t.headings = verifyHeadingErrors(target.name, claimed, again, plan, exact, options,
                                      evaluation.surface, o.circle_samples, log);
+    t.region =
+        !target.start_region || verifyStartRegion(target.name, *target.start_region, planned, exact,
+                                                  evaluation, options, o.circle_samples, log);
     if (o.monte_carlo)
       reportMonteCarlo(target.name, claimed, again, plan, exact, options,
                        evaluation.surface.insertion.perturbed(), o.monte_carlo_options, log);

@@ -15,7 +15,7 @@ namespace bullseye::pipeline {
 struct ResultCheckOptions {
   int samples = 200;         // points of U (and of each U(alpha)) by area
   int rim_samples = 100;     // more on U's rim
-  int circle_samples = 200;  // wall points inside the circle of R and of each R(alpha)
+  int circle_samples = 200;  // wall points inside the circle of R, R* and each R(alpha), R*(alpha)
   std::uint64_t seed = 1;
   bool monte_carlo = false;  // also estimate each region by Monte Carlo and compare
   HeadingMonteCarloOptions monte_carlo_options;
@@ -29,7 +29,13 @@ struct TargetCheck {
   std::size_t sampled = 0;  // points of U sampled
   bool circle = false;      // every sampled point of R's circle certified and witnessed
   bool headings = false;    // each U(alpha), R(alpha) recomputed, witnessed, its circle too
-  bool passed() const { return !planned || (consistent && witnessed && circle && headings); }
+  // U*, R* and each R*(alpha) recomputed from the region's plans, and every sampled
+  // point of each circle certified by the plan the file names there, with a witness
+  // (true when the file has no start region).
+  bool region = false;
+  bool passed() const {
+    return !planned || (consistent && witnessed && circle && headings && region);
+  }
 };
 
 struct ResultCheck {

@@ -62,6 +62,20 @@ render::TargetScene targetSceneFromRecord(const TargetRecord& t) {
     scene.heading_rings.push_back({h.heading_error_deg, h.radius_mm});
   for (const FunnelDiscRecord& d : e.discs)
     scene.funnel.push_back({d.centre, d.tangent, d.radius_mm});
+  if (t.start_region) {
+    const StartRegionRecord& r = *t.start_region;
+    render::TargetScene::StartRegion region;
+    region.centre = r.centre;
+    region.normal = r.centre_normal;
+    region.radius_mm = r.surface.radius_mm;
+    region.centre_plan = r.centre_plan;
+    region.plans = static_cast<int>(r.plans.size());
+    region.triangles = r.surface.valid_triangles;
+    region.triangle_plans = r.surface.triangle_plans;
+    for (const RegionPieceRecord& piece : r.surface.valid_pieces)
+      region.pieces.push_back({piece.corners, piece.plan});
+    scene.start_region = std::move(region);
+  }
   return scene;
 }
 

@@ -27,7 +27,8 @@ double millisecondsSince(Clock::time_point start) {
 }  // namespace
 
 const std::vector<std::string>& renderViewNames() {
-  static const std::vector<std::string> names = {"bullseye", "overview", "slices", "chart"};
+  static const std::vector<std::string> names = {"bullseye", "region", "overview", "slices",
+                                                 "chart"};
   return names;
 }
 
@@ -41,7 +42,7 @@ std::vector<std::string> parseRenderViews(const std::string& list) {
     const auto& known = renderViewNames();
     if (std::find(known.begin(), known.end(), view) == known.end())
       throw InputError("--views: unknown view '" + view +
-                       "' (expected bullseye, overview, slices or chart)");
+                       "' (expected bullseye, region, overview, slices or chart)");
     if (std::find(views.begin(), views.end(), view) == views.end())
       views.push_back(view);
   }
@@ -78,6 +79,8 @@ json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
       render::RgbImage image;
       if (view == "bullseye")
         image = render::renderBullseye(*context, inputs.anatomy, target, options.bullseye);
+      else if (view == "region")
+        image = render::renderStartRegion(*context, inputs.anatomy, target, options.bullseye);
       else if (view == "overview")
         image = render::renderOverview(*context, inputs.anatomy, target, options.overview);
       else if (view == "slices")

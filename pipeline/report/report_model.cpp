@@ -93,6 +93,7 @@ struct ViewSpec {
 };
 constexpr ViewSpec kViews[] = {
     {"bullseye", "Bullseye view: valid insertion surface U around the planned start point"},
+    {"region", "Start region of many plans: U* by the plan that certifies it, R* and R"},
     {"overview", "3D overview: airways, obstacles, plan and funnel"},
     {"slices", "CT slices through the target"},
     {"chart", "Convergence: best R over planning time"},
@@ -389,6 +390,38 @@ json headingRows(const EvaluationRecord& e) {
   return rows;
 }
 
+// U* and R* (issue 33): the centre, R* and each R*(alpha), and every plan it names
+// with its own R, its start and how many of U*'s triangles and pieces it certifies.
+json regionFacts(const StartRegionRecord& r) {
+  std::vector<int> certified(r.plans.size(), 0);
+  for (const int k : r.surface.triangle_plans)
+    ++certified[static_cast<std::size_t>(k)];
+  for (const RegionPieceRecord& piece : r.surface.valid_pieces)
+    ++certified[static_cast<std::size_t>(piece.plan)];
+  json plans = json::array();
+  for (std::size_t k = 0; k < r.plans.size(); ++k)
+    plans.push_back({{"index", std::to_string(k)},
+                     {"is_centre", static_cast<int>(k) == r.centre_plan},
+                     {"radius_mm", fixed(r.plans[k].radius_mm, 2)},
+                     {"start_ras", vector3(r.plans[k].insertion_point, 2)},
+                     {"file", r.plans[k].file},
+                     {"certified", std::to_string(certified[k])}});
+  json heading = json::array();
+  for (const RegionHeadingRecord& h : r.heading)
+    heading.push_back({{"heading_error_deg", fixed(h.heading_error_deg, 1)},
+                       {"radius_mm", fixed(h.surface.radius_mm, 2)},
+                       {"valid_area_mm2", fixedOrDash(h.surface.valid_area_mm2, 1)}});
+  return {{"radius_mm", fixed(r.surface.radius_mm, 2)},
+          {"radius_limited_by", statusWords(r.surface.radius_limited_by)},
+          {"valid_area_mm2", fixedOrDash(r.surface.valid_area_mm2, 1)},
+          {"centre_ras", vector3(r.centre, 2)},
+          {"centre_plan", std::to_string(r.centre_plan)},
+          {"plan_count", std::to_string(r.plans.size())},
+          {"centre_plan_own", r.surface.centre_plan_own},
+          {"heading", heading},
+          {"plans", plans}};
+}
+
 // The summary row plus everything the target's own section shows.
 json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m,
                   const json& warnings, const ReportImages& images) {
@@ -413,6 +446,9 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
     detail["heading_rows"] = headingRows(*t.evaluation);
     detail["has_heading_errors"] = detail["heading_rows"].size() > 1;
   }
+  detail["has_region"] = t.start_region.has_value();
+  if (t.start_region)
+    detail["region"] = regionFacts(*t.start_region);
   const PathFacts path = pathFacts(t);
   detail["has_path"] = path.has_path;
   detail["path"] = {{"clearances", path.clearances},

@@ -97,10 +97,10 @@ double maxBoundaryDistance(const TargetScene& target) {
   return m;
 }
 
-vtkSmartPointer<vtkActor> validPiecesActor(const TargetScene& target, const BullseyeColourMap& map,
-                                           double max_mm, double ambient, double diffuse,
-                                           vtkCamera& camera) {
-  if (target.valid_pieces.empty())
+vtkSmartPointer<vtkActor> liftedTrianglesActor(
+    const std::vector<std::array<Eigen::Vector3d, 3>>& triangles, const std::vector<Rgb>& colours,
+    double ambient, double diffuse, vtkCamera& camera) {
+  if (triangles.empty())
     return nullptr;
   double eye_xyz[3];
   double projection[3];
@@ -118,22 +118,33 @@ vtkSmartPointer<vtkActor> validPiecesActor(const TargetScene& target, const Bull
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
   vtkNew<vtkCellArray> polys;
-  std::vector<Rgb> colours;
-  colours.reserve(target.valid_pieces.size());
-  for (const TargetScene::ValidPiece& piece : target.valid_pieces) {
+  for (const std::array<Eigen::Vector3d, 3>& corners : triangles) {
     vtkIdType ids[3];
     for (std::size_t k = 0; k < 3; ++k) {
-      const Eigen::Vector3d c = lifted(piece.corners[k]);
+      const Eigen::Vector3d c = lifted(corners[k]);
       ids[k] = points->InsertNextPoint(c.x(), c.y(), c.z());
     }
     polys->InsertNextCell(3, ids);
-    colours.push_back(map.colour(piece.boundary_distance_mm, max_mm));
   }
   auto poly = vtkSmartPointer<vtkPolyData>::New();
   poly->SetPoints(points);
   poly->SetPolys(polys);
   setCellColours(*poly, colours);
   return surfaceActor(poly, colours.front(), 1.0, ambient, diffuse);
+}
+
+vtkSmartPointer<vtkActor> validPiecesActor(const TargetScene& target, const BullseyeColourMap& map,
+                                           double max_mm, double ambient, double diffuse,
+                                           vtkCamera& camera) {
+  std::vector<std::array<Eigen::Vector3d, 3>> triangles;
+  std::vector<Rgb> colours;
+  triangles.reserve(target.valid_pieces.size());
+  colours.reserve(target.valid_pieces.size());
+  for (const TargetScene::ValidPiece& piece : target.valid_pieces) {
+    triangles.push_back(piece.corners);
+    colours.push_back(map.colour(piece.boundary_distance_mm, max_mm));
+  }
+  return liftedTrianglesActor(triangles, colours, ambient, diffuse, camera);
 }
 
 std::vector<Rgb> wallColours(const TriangleMesh& mesh, const TargetScene& target,

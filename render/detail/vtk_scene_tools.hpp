@@ -51,6 +51,11 @@ double maxBoundaryDistance(const TargetScene& target);
 vtkSmartPointer<vtkActor> validPiecesActor(const TargetScene& target, const BullseyeColourMap& map,
                                            double max_mm, double ambient, double diffuse,
                                            vtkCamera& camera);
+// Triangles (each its corners) in their own colours over the wall they lie on, moved
+// toward `camera` as validPiecesActor moves U's pieces. Null without triangles.
+vtkSmartPointer<vtkActor> liftedTrianglesActor(
+    const std::vector<std::array<Eigen::Vector3d, 3>>& triangles, const std::vector<Rgb>& colours,
+    double ambient, double diffuse, vtkCamera& camera);
 
 // A surface actor with flat colour and the given opacity.
 vtkSmartPointer<vtkActor> surfaceActor(vtkPolyData* poly, const Rgb& colour, double opacity = 1.0,

@@ -97,6 +97,45 @@ inline nlohmann::json sampleTarget(const std::string& name, double radius, doubl
          {"valid_triangles", {90}}}}},
       {"funnel",
        {{"min_plan_clearance_mm", clearance}, {"plan_collides", false}, {"discs", discs}}}};
+  // U* of two plans (the same one twice, for the format): plan 0 certifies the even
+  // triangles, plan 1 the odd ones and one piece.
+  json triangle_plans = json::array();
+  for (int i = 90; i < 110; ++i)
+    triangle_plans.push_back(i % 2);
+  const auto region_plan = [&](int k, double own) {
+    return json{{"robustness_radius_mm", own},
+                {"insertion_point_ras", {0.0, 0.0, 0.0}},
+                {"file", "plans/region/" + name + "-" + std::to_string(k) + ".plan.json"},
+                {"plan", planToJson(plan, needle, plan.target())}};
+  };
+  const json piece = {{"triangle", 110},
+                      {"plan", 1},
+                      {"corners_ras", {{0.0, 0.0, 0.0}, {0.5, 0.0, 0.0}, {0.0, 0.5, 0.0}}}};
+  t["start_region"] = {{"robustness_radius_mm", 1.25 * radius},
+                       {"radius_limited_by", "rejected_triangle"},
+                       {"centre_plan_own", false},
+                       {"valid_area_mm2", 14.0 * radius},
+                       {"valid_triangles", valid},
+                       {"triangle_plans", triangle_plans},
+                       {"partial_triangles", {110}},
+                       {"valid_pieces", {piece}},
+                       {"centre_plan", 0},
+                       {"centre_ras", {0.0, 0.0, 0.0}},
+                       {"centre_normal_ras", {0.0, 0.0, 1.0}},
+                       {"start_triangle", 100},
+                       {"plans", {region_plan(0, radius), region_plan(1, 0.5 * radius)}},
+                       {"heading_robustness",
+                        {{{"heading_error_deg", 2.0},
+                          {"robustness_radius_mm", radius},
+                          {"radius_limited_by", "rejected_triangle"},
+                          {"centre_plan_own", false},
+                          {"valid_area_mm2", 9.0 * radius},
+                          {"valid_triangles", {90, 91}},
+                          {"triangle_plans", {0, 1}},
+                          {"partial_triangles", json::array()},
+                          {"valid_pieces", json::array()}}}},
+                       {"candidates", 8},
+                       {"seconds", 0.05}};
   return t;
 }
 

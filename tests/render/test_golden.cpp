@@ -283,6 +283,38 @@ TEST(GoldenProperties, ValidPiecesAreDrawnOverTheirTriangles) {
   }
 }
 
+// The start-region view: U* in its plans' colours and R*'s circle about c; each of
+// them shows (another split of U* between the plans, another R*, no region at all).
+TEST(GoldenProperties, TheStartRegionViewShowsEachPlanAndRStar) {
+  GoldenWorld& w = world();
+  TargetScene region = w.target;
+  TargetScene::StartRegion u;
+  u.centre = w.target.insertion_point;
+  u.normal = w.target.insertion_normal;
+  u.radius_mm = 1.5 * w.target.robustness_radius_mm;
+  u.plans = 2;
+  u.triangles = w.target.valid_triangles;
+  for (std::size_t k = 0; k < u.triangles.size(); ++k)
+    u.triangle_plans.push_back(static_cast<int>(k % 2));
+  region.start_region = u;
+  TargetScene one_plan = region;
+  one_plan.start_region->triangle_plans.assign(u.triangles.size(), 0);
+  TargetScene wider = region;
+  wider.start_region->radius_mm *= 1.3;
+  TargetScene none = w.target;
+  none.start_region.reset();
+  const auto render = [&](const TargetScene& t) {
+    return renderStartRegion(*w.context, w.inputs.anatomy, t);
+  };
+  const RgbImage shown = render(region);
+  EXPECT_TRUE(compareImages(shown, render(region)).matches({})) << "deterministic";
+  EXPECT_FALSE(compareImages(shown, render(one_plan)).matches({})) << "the plans must show";
+  EXPECT_FALSE(compareImages(shown, render(wider)).matches({})) << "R* must show";
+  EXPECT_FALSE(compareImages(shown, render(none)).matches({})) << "U* must show";
+  EXPECT_FALSE(
+      compareImages(shown, renderBullseye(*w.context, w.inputs.anatomy, region)).matches({}));
+}
+
 TEST(GoldenProperties, NoPlanDiffersFromThePlanView) {
   GoldenWorld& w = world();
   const RgbImage with = renderOverview(*w.context, w.inputs.anatomy, w.target);

@@ -72,8 +72,8 @@ TEST(RenderResults, WritesEveryViewOfEveryTargetAndAnIndex) {
   EXPECT_EQ(index["size"], nlohmann::json::array({160, 128}));
   ASSERT_EQ(index["targets"].size(), plannedResults()["targets"].size());
   for (const auto& target : index["targets"]) {
-    ASSERT_EQ(target["views"].size(), 4U);
-    for (const std::string view : {"bullseye", "overview", "slices", "chart"}) {
+    ASSERT_EQ(target["views"].size(), 5U);
+    for (const std::string view : {"bullseye", "region", "overview", "slices", "chart"}) {
       const std::string file = target["views"][view];
       EXPECT_EQ(file, fileStem(target["name"]) + "_" + view + ".png");
       const render::RgbImage image = render::readPng(out / file);
@@ -81,7 +81,8 @@ TEST(RenderResults, WritesEveryViewOfEveryTargetAndAnIndex) {
       EXPECT_EQ(image.height, 128);
     }
   }
-  for (const std::string key : {"load", "context", "bullseye", "overview", "slices", "chart"})
+  for (const std::string key :
+       {"load", "context", "bullseye", "region", "overview", "slices", "chart"})
     EXPECT_TRUE(index["milliseconds"].contains(key)) << key;
   EXPECT_TRUE(fs::exists(out / "index.json"));
   // No staging folder is left beside the output.
@@ -262,6 +263,7 @@ TEST(RenderResults, ATargetWithoutAPlanStillRenders) {
   nlohmann::json results = plannedResults();
   results["targets"][0]["plan"] = nullptr;
   results["targets"][0]["evaluation"] = nullptr;
+  results["targets"][0]["start_region"] = nullptr;
   results["targets"][0]["status"] = "no_plan";
   RenderOptions options;
   options.width = 96;

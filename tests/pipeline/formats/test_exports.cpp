@@ -120,14 +120,60 @@ TEST(Exports, ValidSurfaceKeepsColoursPerVertex) {
                             {"r.json: targets[middle].evaluation.valid_triangles", "100000"});
 }
 
+// U* with each triangle and piece in its plan's colour: the centre's plan in the
+// circle's colour, the other in the first of the region palette.
+TEST(Exports, StartRegionColoursEveryPieceByItsPlan) {
+  testing::TempDir dir("exports-region");
+  const TriangleMesh grid = testing::gridTestMesh();
+  const ResultsDocument results = readResultsDocument(testing::sampleResults(), "r.json");
+  const TargetRecord& target = results.targets.back();
+  ASSERT_TRUE(target.start_region);
+  const ColouredMesh u = startRegionMesh(grid, *target.start_region, target.where);
+  ASSERT_EQ(u.mesh.triangles.size(), 21u);  // 20 triangles and one piece
+  ASSERT_EQ(u.colours.size(), 3 * u.mesh.triangles.size());
+  const auto rgb = [](const palette::Colour& c) {
+    return Rgb{static_cast<std::uint8_t>(std::lround(255.0 * c[0])),
+               static_cast<std::uint8_t>(std::lround(255.0 * c[1])),
+               static_cast<std::uint8_t>(std::lround(255.0 * c[2]))};
+  };
+  for (std::size_t t = 0; t < 20; ++t) {
+    const Rgb expected = rgb(t % 2 == 0 ? palette::kRadiusCircle : palette::kRegionPlans[0]);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(u.colours[3 * t + static_cast<std::size_t>(c)], expected) << t;
+  }
+  EXPECT_EQ(u.colours.back(), rgb(palette::kRegionPlans[0]));
+  EXPECT_EQ(u.mesh.vertices.back(), Eigen::Vector3d(0.0, 0.5, 0.0));
+  // Triangles of different plans share corners but not colours: each keeps its own.
+  writeMeshFile(dir / "u.ply", u.mesh, u.colours);
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile((dir / "u.ply").string(), 0);
+  ASSERT_NE(scene, nullptr) << importer.GetErrorString();
+  ASSERT_EQ(scene->mNumMeshes, 1u);
+  const aiMesh* m = scene->mMeshes[0];
+  ASSERT_EQ(m->mNumFaces, 21u);
+  ASSERT_TRUE(m->HasVertexColors(0));
+  for (unsigned f = 0; f + 1 < m->mNumFaces; ++f) {
+    const Rgb expected = rgb(f % 2 == 0 ? palette::kRadiusCircle : palette::kRegionPlans[0]);
+    for (unsigned c = 0; c < 3; ++c) {
+      const aiColor4D& colour = m->mColors[0][m->mFaces[f].mIndices[c]];
+      EXPECT_NEAR(colour.r * 255.0f, expected[0], 1.0f) << f;
+      EXPECT_NEAR(colour.b * 255.0f, expected[2], 1.0f) << f;
+    }
+  }
+  StartRegionRecord bad = *target.start_region;
+  bad.surface.valid_triangles.back() = 100000;
+  testing::expectInputError([&] { startRegionMesh(grid, bad, target.where); },
+                            {"r.json: targets[middle].start_region.valid_triangles", "100000"});
+}
+
 TEST(Exports, WritesMarkupsAndMeshesForEveryPlannedTarget) {
   testing::TempDir dir("exports-all");
   const TriangleMesh grid = testing::gridTestMesh();
   const json results = testing::sampleResults();
   const auto files = writeExports(dir / "exports", results, &grid);
-  for (const char* name :
-       {"airway.ply", "best.points.mrk.json", "best.plan.mrk.json", "best.plan-tube.ply",
-        "best.funnel.ply", "best.valid-surface.ply", "unreachable.points.mrk.json"}) {
+  for (const char* name : {"airway.ply", "best.points.mrk.json", "best.plan.mrk.json",
+                           "best.plan-tube.ply", "best.funnel.ply", "best.valid-surface.ply",
+                           "best.start-region.ply", "unreachable.points.mrk.json"}) {
     EXPECT_TRUE(fs::exists(dir / "exports" / name)) << name;
   }
   EXPECT_FALSE(fs::exists(dir / "exports" / "unreachable.plan.mrk.json"));

@@ -49,9 +49,26 @@ TEST(ResultsDocument, ReadsEveryFieldItsConsumersUse) {
   EXPECT_EQ(e.discs.size(), written["targets"][1]["evaluation"]["funnel"]["discs"].size());
   EXPECT_EQ(e.discs.front().radius_mm,
             written["targets"][1]["evaluation"]["funnel"]["discs"][0]["radius_mm"].get<double>());
+  ASSERT_TRUE(best.start_region);
+  const StartRegionRecord& r = *best.start_region;
+  EXPECT_NEAR(r.surface.radius_mm, 5.25, 1e-12);
+  EXPECT_EQ(r.surface.valid_triangles.size(), 20u);
+  EXPECT_EQ(r.surface.triangle_plans[1], 1);
+  ASSERT_EQ(r.surface.valid_pieces.size(), 1u);
+  EXPECT_EQ(r.surface.valid_pieces[0].plan, 1);
+  EXPECT_EQ(r.surface.valid_pieces[0].corners[1], Eigen::Vector3d(0.5, 0.0, 0.0));
+  EXPECT_EQ(r.centre_plan, 0);
+  EXPECT_EQ(r.start_triangle, 100);
+  ASSERT_EQ(r.plans.size(), 2u);
+  EXPECT_NEAR(r.plans[1].radius_mm, 2.1, 1e-12);
+  EXPECT_EQ(r.plans[1].file, "plans/region/best-1.plan.json");
+  EXPECT_NEAR(r.plans[1].plan.plan.totalLength(), 50.0, 1e-9);
+  ASSERT_EQ(r.heading.size(), 1u);
+  EXPECT_EQ(r.heading[0].surface.triangle_plans, (std::vector<int>{0, 1}));
   const TargetRecord& unreachable = d.targets[2];
   EXPECT_FALSE(unreachable.plan);
   EXPECT_FALSE(unreachable.evaluation);
+  EXPECT_FALSE(unreachable.start_region);
   EXPECT_FALSE(unreachable.first_plan_seconds);  // null in the file
 }
 
@@ -100,6 +117,29 @@ TEST(ResultsDocument, EveryDamagedFieldIsNamedWithItsTargetAndKey) {
        "r.json: software.libraries: must be an object (library name -> version)"},
       {"/options/budget_s", "soon", "r.json: options.budget_s"},
       {"/needle/diameter_mm", "thin", "r.json: needle.diameter_mm: must be a number"},
+      {"/targets/1/start_region/triangle_plans/3", 2,
+       "r.json: targets[best].start_region.triangle_plans[3]: must name one of the region's 2 "
+       "plans (0 to 2 - 1)"},
+      {"/targets/1/start_region/triangle_plans/0", discarded,
+       "r.json: targets[best].start_region.triangle_plans: must name one plan per valid triangle "
+       "(19 for 20)"},
+      {"/targets/1/start_region/valid_pieces/0/plan", -1,
+       "r.json: targets[best].start_region.valid_pieces[0].plan: must name one of the region's 2 "
+       "plans (0 to 2 - 1)"},
+      {"/targets/1/start_region/robustness_radius_mm", -0.5,
+       "r.json: targets[best].start_region.robustness_radius_mm: must be >= 0"},
+      {"/targets/1/start_region/centre_plan", 5,
+       "r.json: targets[best].start_region.centre_plan: must name one of the region's 2 plans (0 "
+       "to 2 - 1)"},
+      {"/targets/1/start_region/plans", json::array(),
+       "r.json: targets[best].start_region.plans: must hold at least the centre's plan"},
+      {"/targets/1/start_region/plans/1/file", discarded,
+       "r.json: targets[best].start_region.plans[1].file: missing"},
+      {"/targets/1/start_region/heading_robustness/0/heading_error_deg", 0.0,
+       "r.json: targets[best].start_region.heading_robustness[0].heading_error_deg: must be above "
+       "0"},
+      {"/targets/1/start_region/centre_ras", "c",
+       "r.json: targets[best].start_region.centre_ras: must be three numbers"},
   };
   for (const Damage& d : damages) {
     SCOPED_TRACE(d.pointer);

@@ -163,7 +163,7 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     EXPECT_NEAR(std::stod(summary[i][3]), sum / n, 1e-3) << summary[i][0];
     EXPECT_GE(std::stod(summary[i][6]), 0.0);
     EXPECT_LE(std::stod(summary[i][6]), 1.0);
-    ASSERT_EQ(summary[i].size(), 15U);
+    ASSERT_EQ(summary[i].size(), 21U);
     if (summary[i][0].find("funnel") != std::string::npos) {
       char means[64];
       std::snprintf(means, sizeof means, "2.0=%.4f ", heading_sum[summary[i][0]] / n);

@@ -251,8 +251,18 @@ TEST(ExperimentSummary, KnownRecordsGiveHandComputedSummaries) {
     testing::writeFile(files.of(j), record.dump());
   };
   // rrt-funnel: A's runs end at R 2 and 4, B's at 1 and 0 (no plan).
-  write({0, 0, 0}, summaryRecord("rrt-funnel", "A", 2.0, 10, 2.0, 0.5, 1.0, true, {{2.0, 1.0}},
-                                 {{0.1, 1.0, 10}, {0.5, 2.0, 60}}));
+  // A's first run kept a start region: R* 3, R*(2 deg) 1.5, U* twice U's area.
+  json with_region = summaryRecord("rrt-funnel", "A", 2.0, 10, 2.0, 0.5, 1.0, true, {{2.0, 1.0}},
+                                   {{0.1, 1.0, 10}, {0.5, 2.0, 60}});
+  with_region["start_region"] = {{"radius_mm", 3.0},
+                                 {"area_mm2", 20.0},
+                                 {"best_plan_area_mm2", 10.0},
+                                 {"plans", 3},
+                                 {"candidates", 8},
+                                 {"seconds", 0.2},
+                                 {"updates", 0},
+                                 {"heading_radius_mm", {{2.0, 1.5}}}};
+  write({0, 0, 0}, with_region);
   write({0, 0, 1}, summaryRecord("rrt-funnel", "A", 4.0, 20, 2.0, 1.5, 2.0, false, {{2.0, 3.0}},
                                  {{1.5, 4.0, 50}}));
   write({0, 1, 0},
@@ -279,13 +289,15 @@ TEST(ExperimentSummary, KnownRecordsGiveHandComputedSummaries) {
   // sqrt 0.5 average 1.0607. 3 of 4 runs found plans, first after 0.5, 1.5, 0.25 s
   // (median 0.5); plans per second 5, 10, 4, 0; start clearances 1, 2, 3; 2 of 4 reach
   // 2 mm; R / ceiling (5 mm) 0.4, 0.8, 0.2, 0; one best plan straight; R(2 deg) 1 and 3
-  // over 4 runs.
+  // over 4 runs. R*: 3 for A's first run, R itself for the runs without a region (4, 1,
+  // and 0 without a plan): per-target means 3.5 and 0.5, 2 of 4 reach 2 mm; R*(2 deg)
+  // 1.5 and R(2 deg) 3 over 4 runs; U* / U 2; the region took 0.2 s from 3 plans.
   EXPECT_EQ(lines[1],
             "rrt-funnel,2,2,1.7500,1.7678,1.0607,0.750,0.5000,4.75,2.0000,nan,0.500,0.3500,0.250,"
-            "2.0=1.0000");
+            "2.0=1.0000,2.0000,0.500,2.0=1.1250,2.000,0.200,3.0");
   EXPECT_EQ(lines[2],
             "rrt-sampling,2,2,0.5000,0.0000,0.0000,1.000,1.0000,1.00,0.0000,nan,0.000,0.0000,0.000,"
-            "n/a");
+            "n/a,0.5000,0.000,n/a,n/a,n/a,n/a");
 
   // runs.csv: before any point of the history, R 0; the last point is the run's result.
   std::istringstream runs(s.runs_csv);

@@ -45,7 +45,8 @@ TEST(PlanOptions, ACaseFileSetsEveryOption) {
       "case_id: t\nsegmentations: {airways: a.nii.gz, vessels: v.nii.gz, lung: l.nii.gz}\n"
       "planner:\n  algorithm: aorrt\n  evaluator: sampling\n  budget_s: 2.5\n"
       "  iterations: 123456\n  seed: 18446744073709551615\n  threads: 3\n  goal_bias: 0.3\n"
-      "  goal_sampling: potential\n  direct_connections: off\n"
+      "  goal_sampling: potential\n  direct_connections: off\n  region: union\n"
+      "  region_plans: 16\n"
       "  new_tree_probability: 0.1\n  max_step_mm: 4.5\n  max_insertion_angle_deg: 60\n"
       "  extension_mm: 7\n  funnel_step_mm: 0.25\n  heading_tolerance_deg: 1.5\n"
       "  aiming_max_angle_deg: 45\n"
@@ -62,6 +63,8 @@ TEST(PlanOptions, ACaseFileSetsEveryOption) {
   EXPECT_EQ(o.planner_options.goal_bias, 0.3);
   EXPECT_EQ(o.planner_options.goal_sampling, GoalSampling::Potential);
   EXPECT_FALSE(o.planner_options.direct_connections);
+  EXPECT_EQ(o.region.mode, RegionMode::Union);
+  EXPECT_EQ(o.region.max_members, 16);
   EXPECT_EQ(o.planner_options.new_tree_probability, 0.1);
   EXPECT_EQ(o.planner_options.max_step_mm, 4.5);
   EXPECT_EQ(o.evaluation.surface.insertion.max_insertion_angle_deg, 60.0);

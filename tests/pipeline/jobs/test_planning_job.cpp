@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "env/wall_potential.hpp"
+#include "formats/file_names.hpp"
 #include "formats/plan_json.hpp"
 #include "formats/results_document.hpp"
 #include "geometry/angles.hpp"
@@ -25,7 +26,9 @@
 #include "jobs/planning_job.hpp"
 #include "jobs/result_check.hpp"
 #include "pipeline_test_support.hpp"
+#include "planning/start_region.hpp"
 #include "robustness/guarantee_check.hpp"
+#include "robustness/heading_certificate.hpp"
 #include "support/circle_check.hpp"
 
 namespace bullseye::pipeline {
@@ -120,6 +123,11 @@ TEST_F(PhantomPlanning, ResultDoesNotDependOnTheThreadCount) {
     if (a[i].search.best_plan) {
       EXPECT_EQ(planToJson(*a[i].search.best_plan, env_->environment.needle, a[i].target.ras),
                 planToJson(*b[i].search.best_plan, env_->environment.needle, b[i].target.ras));
+      ASSERT_TRUE(a[i].search.start_region && b[i].search.start_region);
+      EXPECT_EQ(a[i].search.start_region->region.radius.radius_mm,
+                b[i].search.start_region->region.radius.radius_mm);
+      EXPECT_EQ(a[i].search.start_region->region.surface.triangle_members,
+                b[i].search.start_region->region.surface.triangle_members);
     }
   }
 }
@@ -392,6 +400,32 @@ TEST_F(PhantomPlanning, TheResultsDocumentReadsBackWhatThePlannerFound) {
     EXPECT_LE(*t.evaluation->insertion_angle_deg,
               o.evaluation.surface.insertion.max_insertion_angle_deg + 1e-6);
   }
+  // U*, R* and R*(alpha), with the plan each piece names.
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    SCOPED_TRACE(outcomes[i].target.name);
+    const TargetRecord& t = d.targets[i];
+    ASSERT_TRUE(t.start_region && outcomes[i].search.start_region);
+    const StartRegion& region = *outcomes[i].search.start_region;
+    const StartRegionRecord& r = *t.start_region;
+    EXPECT_EQ(r.surface.radius_mm, region.region.radius.radius_mm);
+    EXPECT_EQ(r.surface.valid_triangles, region.region.surface.valid_triangles);
+    EXPECT_EQ(r.surface.triangle_plans, region.region.surface.triangle_members);
+    ASSERT_EQ(r.surface.valid_pieces.size(), region.region.surface.valid_pieces.size());
+    for (std::size_t k = 0; k < r.surface.valid_pieces.size(); ++k)
+      EXPECT_EQ(r.surface.valid_pieces[k].plan, region.region.surface.valid_pieces[k].member);
+    EXPECT_EQ(r.centre_plan, region.region.centre_member);
+    EXPECT_EQ(r.centre, region.region.surface.insertion_point);
+    ASSERT_EQ(r.plans.size(), region.plans.size());
+    for (std::size_t k = 0; k < r.plans.size(); ++k) {
+      EXPECT_EQ(r.plans[k].radius_mm, region.plan_radius_mm[k]);
+      EXPECT_EQ(r.plans[k].file,
+                "plans/region/" + fileStem(t.name) + "-" + std::to_string(k) + ".plan.json");
+      EXPECT_NEAR(r.plans[k].plan.plan.totalLength(), region.plans[k].totalLength(), 1e-9);
+    }
+    ASSERT_EQ(r.heading.size(), region.heading.size());
+    for (std::size_t k = 0; k < r.heading.size(); ++k)
+      EXPECT_EQ(r.heading[k].surface.radius_mm, region.heading[k].region.radius.radius_mm);
+  }
   ResultCheckOptions settings;
   settings.samples = 40;
   settings.rim_samples = 20;
@@ -401,9 +435,10 @@ TEST_F(PhantomPlanning, TheResultsDocumentReadsBackWhatThePlannerFound) {
   ASSERT_EQ(check.targets.size(), outcomes.size());
   for (const TargetCheck& t : check.targets) {
     EXPECT_TRUE(t.planned) << t.name;
-    EXPECT_TRUE(t.consistent && t.witnessed && t.circle && t.headings) << t.name << "\n"
-                                                                       << log.str();
+    EXPECT_TRUE(t.consistent && t.witnessed && t.circle && t.headings && t.region) << t.name << "\n"
+                                                                                   << log.str();
   }
+  EXPECT_NE(log.str().find("R* "), std::string::npos) << log.str();
   EXPECT_EQ(check.failures(), 0) << log.str();
   // An R raised in the file: not what the plan gives, and its circle covers wall
   // that is not certified.
@@ -415,6 +450,95 @@ TEST_F(PhantomPlanning, TheResultsDocumentReadsBackWhatThePlannerFound) {
   EXPECT_FALSE(failed.targets[0].consistent);
   EXPECT_FALSE(failed.targets[0].circle) << inflated_log.str();
   EXPECT_EQ(failed.failures(), 1);
+  // An R* raised in the file, or a piece of U* credited to another plan: verify
+  // recomputes U* from the region's plans and fails the target.
+  ResultsDocument raised = d;
+  raised.targets.resize(1);
+  raised.targets[0].start_region->surface.radius_mm += 3.0;
+  std::ostringstream raised_log;
+  const ResultCheck raised_check = checkResults(raised, *env_, *oracle_, settings, raised_log);
+  EXPECT_FALSE(raised_check.targets[0].region) << raised_log.str();
+  EXPECT_NE(raised_log.str().find("U* or R* differs from the file"), std::string::npos)
+      << raised_log.str();
+  ResultsDocument renamed = d;
+  renamed.targets.resize(1);
+  StartRegionRecord& region = *renamed.targets[0].start_region;
+  if (region.plans.size() > 1 && !region.surface.triangle_plans.empty()) {
+    int& named = region.surface.triangle_plans.front();
+    named = (named + 1) % static_cast<int>(region.plans.size());
+    std::ostringstream renamed_log;
+    EXPECT_FALSE(checkResults(renamed, *env_, *oracle_, settings, renamed_log).targets[0].region);
+  }
+}
+
+// R*'s claim on real anatomy: every wall point of its circle about c (to 0.05 mm) lies
+// in a piece of U* whose plan certifies it, for R* and each R*(alpha); R* is never below
+// the best plan's R, and the region's plans alone give the same U* again.
+TEST_F(PhantomPlanning, EveryPointOfTheCircleOfRStarIsCertifiedByItsPlan) {
+  PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 2000);
+  o.seed = 1;
+  o.threads = 1;
+  for (const RegionMode mode : {RegionMode::Single, RegionMode::Union}) {
+    o.region.mode = mode;
+    SCOPED_TRACE(toString(mode));
+    const auto outcomes = planTargets(*env_, o);
+    int checked = 0;
+    for (const TargetOutcome& t : outcomes) {
+      if (!t.search.best_evaluation)
+        continue;
+      SCOPED_TRACE(t.target.name);
+      ASSERT_TRUE(t.search.start_region);
+      EXPECT_FALSE(t.search.region_members) << "the kept plans are released";
+      const StartRegion& region = *t.search.start_region;
+      EXPECT_GE(region.region.radius.radius_mm, t.search.best_evaluation->radius.radius_mm);
+      EXPECT_GE(region.region.surface.valid_area_mm2, 0.0);
+      EXPECT_LE(region.plans.size(), static_cast<std::size_t>(o.region.max_members));
+      if (mode == RegionMode::Union)
+        EXPECT_GT(t.search.region_updates, 0);
+      else
+        EXPECT_EQ(t.search.region_updates, 0);
+      std::vector<PlanEvaluation> evaluations;
+      std::vector<std::unique_ptr<LandingCertificate>> landings;
+      evaluations.reserve(region.plans.size());
+      EvaluationOptions funnel_only = o.evaluation;
+      funnel_only.heading_errors_deg.clear();
+      for (const Plan& plan : region.plans) {
+        evaluations.push_back(evaluatePlan(plan, env_->environment, funnel_only));
+        landings.push_back(std::make_unique<LandingCertificate>(evaluations.back().funnel));
+      }
+      std::vector<RegionMember> members;
+      for (std::size_t k = 0; k < landings.size(); ++k)
+        members.push_back({{landings[k].get(), nullptr}, nullptr, 0.0});
+      EXPECT_GT(bullseye::testing::expectUnionCircleCertified(
+                    region.region, members, *env_->environment.surface, 0.05, o.evaluation.surface),
+                100);
+      double previous = region.region.radius.radius_mm;
+      for (const StartRegion::Heading& h : region.heading) {
+        EXPECT_LE(h.region.radius.radius_mm, previous) << h.heading_error_deg;
+        previous = h.region.radius.radius_mm;
+        std::vector<std::unique_ptr<HeadingCertificate>> headings;
+        std::vector<RegionMember> perturbed;
+        for (std::size_t k = 0; k < landings.size(); ++k) {
+          headings.push_back(std::make_unique<HeadingCertificate>(
+              *landings[k], degreesToRadians(h.heading_error_deg)));
+          perturbed.push_back({{landings[k].get(), headings.back().get()}, nullptr, 0.0});
+        }
+        bullseye::testing::expectUnionCircleCertified(h.region, perturbed,
+                                                      *env_->environment.surface, 0.05,
+                                                      o.evaluation.surface, "R*(alpha)");
+      }
+      std::vector<double> alphas;
+      for (const StartRegion::Heading& h : region.heading)
+        alphas.push_back(h.heading_error_deg);
+      const StartRegion again = startRegionOf(region.plans, region.region.centre_member,
+                                              env_->environment, o.evaluation, alphas);
+      EXPECT_EQ(again.region.radius.radius_mm, region.region.radius.radius_mm);
+      EXPECT_EQ(again.region.surface.valid_triangles, region.region.surface.valid_triangles);
+      EXPECT_EQ(again.region.surface.triangle_members, region.region.surface.triangle_members);
+      ++checked;
+    }
+    EXPECT_GT(checked, 0);
+  }
 }
 
 TEST_F(PhantomPlanning, PathRisksMatchTheLabelMapsAndWarnAtTheirThresholds) {

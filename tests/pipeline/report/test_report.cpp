@@ -223,6 +223,23 @@ TEST(Report, ShowsPlanSectionsAndInsertion) {
   EXPECT_NE(html.find(R"(<td class="num">5.0</td><td class="num">2.10</td>)"), std::string::npos);
 }
 
+// U* and R*: the radius about its centre, R*(alpha), and every plan with its own R,
+// start, how much of U* it certifies and its plan file (names escaped).
+TEST(Report, ShowsTheStartRegionOfManyPlans) {
+  json results = sampleResults();
+  results["targets"][1]["start_region"]["plans"][1]["file"] = "plans/region/<b>-1.plan.json";
+  const std::string html = reportFor(results);
+  EXPECT_NE(html.find("R* (many plans)</dt><dd class=\"r\">5.25 mm about (0.00, 0.00, 0.00)"),
+            std::string::npos);
+  EXPECT_NE(html.find("R*(2.0&deg;) 4.20 mm"), std::string::npos);
+  EXPECT_NE(html.find(R"(<td class="num">0 (centre)</td><td class="num">4.20</td>)"),
+            std::string::npos);
+  // Plan 1 certifies the 10 odd triangles and the piece.
+  EXPECT_NE(html.find(R"(<td class="num">11</td><td>plans/region/&lt;b&gt;-1.plan.json</td>)"),
+            std::string::npos);
+  EXPECT_EQ(html.find("<b>-1"), std::string::npos);
+}
+
 TEST(Report, RejectsOtherDocuments) {
   testing::expectInputError(
       [] {
