@@ -267,14 +267,14 @@ void addStartRegionWall(vtkRenderer& scene, const TriangleMesh& mesh,
   for (std::size_t k = 0; k < region.triangles.size(); ++k) {
     const auto t = static_cast<std::size_t>(region.triangles[k]);
     if (t < all.size())
-      all[t] = palette::regionPlan(region.triangle_plans[k], region.centre_plan);
+      all[t] = palette::regionPlan(region.triangle_plans[k]);
   }
   scene.AddActor(lumenSideWallActor(mesh, all, options, frame));
   std::vector<std::array<Eigen::Vector3d, 3>> pieces;
   std::vector<Rgb> piece_colours;
   for (const TargetScene::StartRegion::Piece& piece : region.pieces) {
     pieces.push_back(piece.corners);
-    piece_colours.push_back(palette::regionPlan(piece.plan, region.centre_plan));
+    piece_colours.push_back(palette::regionPlan(piece.plan));
   }
   if (auto actor =
           liftedTrianglesActor(pieces, piece_colours, 0.7, 0.3, *scene.GetActiveCamera())) {
@@ -300,11 +300,10 @@ void addStartRegionCaptions(vtkRenderer& overlay, const TargetScene& target, int
   if (!region)
     return;
   const std::string legend =
-      "thick circle: R* around c (+), where some plan certifies every point of the wall\n"
-      "thin circle: R of the best plan around its p1\n"
-      "colour: the plan that certifies the wall there (" +
-      std::to_string(region->plans) +
-      " plans; the centre's in the circle's colour); grey: outside U*";
+      "thick circle: R* around c (+): some plan certifies all wall inside\n"
+      "white circle: R of the best plan around its p1\n"
+      "colour: the plan that certifies the wall (" +
+      std::to_string(region->plans) + " plans); grey: outside U*";
   overlay.AddActor2D(textActor(legend, 0.03, 0.015, small, kLightGrey, Anchor::BottomLeft));
 }
 

@@ -50,8 +50,8 @@ inline constexpr Colour kAxisSuperior = {0.2, 0.3, 0.9};
 inline constexpr Colour kMarkupPoints = {1.0, 0.5, 0.0};
 inline constexpr Colour kMarkupPlan = {0.1, 0.4, 1.0};
 
-// U*'s pieces by the plan that certifies them (start region, issue 33): the centre's
-// plan in the circle's colour, the others in turn (colour-blind-safe, Okabe-Ito).
+// U*'s pieces by the plan that certifies them (start region, issue 33), in turn
+// (colour-blind-safe, Okabe-Ito; none of them the circles' colours).
 inline constexpr std::array<Colour, 7> kRegionPlans = {{{0.0, 0.45, 0.70},
                                                         {0.90, 0.62, 0.0},
                                                         {0.0, 0.62, 0.45},
@@ -59,11 +59,8 @@ inline constexpr std::array<Colour, 7> kRegionPlans = {{{0.0, 0.45, 0.70},
                                                         {0.34, 0.71, 0.91},
                                                         {0.84, 0.37, 0.0},
                                                         {0.94, 0.89, 0.26}}};
-inline Colour regionPlan(int plan, int centre_plan) {
-  if (plan == centre_plan)
-    return kRadiusCircle;
-  const int k = plan < centre_plan ? plan : plan - 1;
-  return kRegionPlans[static_cast<std::size_t>(k) % kRegionPlans.size()];
+inline Colour regionPlan(int plan) {
+  return kRegionPlans[static_cast<std::size_t>(plan < 0 ? 0 : plan) % kRegionPlans.size()];
 }
 
 // The map at t in [0, 1]: low at 0, mid at 1/2, high at 1, linear between.

@@ -140,7 +140,7 @@ ColouredMesh startRegionMesh(const TriangleMesh& airway, const StartRegionRecord
                              const std::string& where) {
   ColouredMesh out;
   const auto add = [&](const std::array<Eigen::Vector3d, 3>& corners, int plan) {
-    const palette::Colour c = palette::regionPlan(plan, region.centre_plan);
+    const palette::Colour c = palette::regionPlan(plan);
     const Rgb rgb = {static_cast<std::uint8_t>(std::lround(255.0 * c[0])),
                      static_cast<std::uint8_t>(std::lround(255.0 * c[1])),
                      static_cast<std::uint8_t>(std::lround(255.0 * c[2]))};

@@ -120,8 +120,7 @@ TEST(Exports, ValidSurfaceKeepsColoursPerVertex) {
                             {"r.json: targets[middle].evaluation.valid_triangles", "100000"});
 }
 
-// U* with each triangle and piece in its plan's colour: the centre's plan in the
-// circle's colour, the other in the first of the region palette.
+// U* with each triangle and piece in its plan's colour of the region palette.
 TEST(Exports, StartRegionColoursEveryPieceByItsPlan) {
   testing::TempDir dir("exports-region");
   const TriangleMesh grid = testing::gridTestMesh();
@@ -137,11 +136,11 @@ TEST(Exports, StartRegionColoursEveryPieceByItsPlan) {
                static_cast<std::uint8_t>(std::lround(255.0 * c[2]))};
   };
   for (std::size_t t = 0; t < 20; ++t) {
-    const Rgb expected = rgb(t % 2 == 0 ? palette::kRadiusCircle : palette::kRegionPlans[0]);
+    const Rgb expected = rgb(palette::kRegionPlans[t % 2]);
     for (int c = 0; c < 3; ++c)
       EXPECT_EQ(u.colours[3 * t + static_cast<std::size_t>(c)], expected) << t;
   }
-  EXPECT_EQ(u.colours.back(), rgb(palette::kRegionPlans[0]));
+  EXPECT_EQ(u.colours.back(), rgb(palette::kRegionPlans[1]));
   EXPECT_EQ(u.mesh.vertices.back(), Eigen::Vector3d(0.0, 0.5, 0.0));
   // Triangles of different plans share corners but not colours: each keeps its own.
   writeMeshFile(dir / "u.ply", u.mesh, u.colours);
@@ -153,7 +152,7 @@ TEST(Exports, StartRegionColoursEveryPieceByItsPlan) {
   ASSERT_EQ(m->mNumFaces, 21u);
   ASSERT_TRUE(m->HasVertexColors(0));
   for (unsigned f = 0; f + 1 < m->mNumFaces; ++f) {
-    const Rgb expected = rgb(f % 2 == 0 ? palette::kRadiusCircle : palette::kRegionPlans[0]);
+    const Rgb expected = rgb(palette::kRegionPlans[f % 2]);
     for (unsigned c = 0; c < 3; ++c) {
       const aiColor4D& colour = m->mColors[0][m->mFaces[f].mIndices[c]];
       EXPECT_NEAR(colour.r * 255.0f, expected[0], 1.0f) << f;
