@@ -307,6 +307,15 @@ void addStartRegionCaptions(vtkRenderer& overlay, const TargetScene& target, int
   overlay.AddActor2D(textActor(legend, 0.03, 0.015, small, kLightGrey, Anchor::BottomLeft));
 }
 
+// The scene with the overlay drawn on top of it.
+RgbImage renderLayers(const OffscreenContext& context, vtkRenderer& scene, vtkRenderer& overlay) {
+  auto window = makeRenderWindow(context);
+  window->SetNumberOfLayers(2);
+  window->AddRenderer(&scene);
+  window->AddRenderer(&overlay);
+  return renderToImage(*window);
+}
+
 }  // namespace
 
 RgbImage renderStartRegion(const OffscreenContext& context, const AnatomyScene& anatomy,
@@ -341,11 +350,7 @@ RgbImage renderStartRegion(const OffscreenContext& context, const AnatomyScene& 
   addDirectionLetters(*overlay, frame, height);
   addScaleBar(*overlay, frame, width, height);
 
-  auto window = makeRenderWindow(context);
-  window->SetNumberOfLayers(2);
-  window->AddRenderer(scene);
-  window->AddRenderer(overlay);
-  return renderToImage(*window);
+  return renderLayers(context, *scene, *overlay);
 }
 
 RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& anatomy,
@@ -385,11 +390,7 @@ RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& ana
   addDirectionLetters(*overlay, frame, height);
   addScaleBar(*overlay, frame, width, height);
 
-  auto window = makeRenderWindow(context);
-  window->SetNumberOfLayers(2);
-  window->AddRenderer(scene);
-  window->AddRenderer(overlay);
-  return renderToImage(*window);
+  return renderLayers(context, *scene, *overlay);
 }
 
 }  // namespace bullseye::render

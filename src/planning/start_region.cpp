@@ -39,29 +39,32 @@ StartRegion uniteAbout(std::vector<Plan> plans, std::deque<PlanEvaluation>& eval
   const PlanEvaluation& centre = evaluations.at(static_cast<std::size_t>(centre_plan));
   start.region = unionRegionAbout(members, *environment.surface, centre.surface.insertion_point,
                                   centre_plan, options.surface);
-  const RobustnessRadius* previous = &start.region.radius;
+  RobustnessRadius previous = start.region.radius;
   for (const double alpha : headingErrors(heading_errors_deg)) {
     std::vector<std::unique_ptr<HeadingCertificate>> headings;
     std::vector<RegionMember> perturbed;
     for (std::size_t m = 0; m < evaluations.size(); ++m) {
-      addHeadingRobustness(evaluations[m], environment, {alpha}, options);
-      const auto own =
-          std::find_if(evaluations[m].heading.begin(), evaluations[m].heading.end(),
-                       [&](const HeadingRobustness& h) { return h.heading_error_deg == alpha; });
       headings.push_back(
           std::make_unique<HeadingCertificate>(*landings[m], degreesToRadians(alpha)));
-      perturbed.push_back(
-          {{landings[m].get(), headings.back().get()}, &own->surface, own->radius.radius_mm});
+      perturbed.push_back({{landings[m].get(), headings.back().get()}, nullptr, 0.0});
     }
+    // Only the centre plan's own U(alpha) and R(alpha) bound U*(alpha) from below.
+    PlanEvaluation& own = evaluations.at(static_cast<std::size_t>(centre_plan));
+    addHeadingRobustness(own, environment, {alpha}, options);
+    const auto own_alpha =
+        std::find_if(own.heading.begin(), own.heading.end(),
+                     [&](const HeadingRobustness& h) { return h.heading_error_deg == alpha; });
+    perturbed[static_cast<std::size_t>(centre_plan)].surface = &own_alpha->surface;
+    perturbed[static_cast<std::size_t>(centre_plan)].radius_mm = own_alpha->radius.radius_mm;
     StartRegion::Heading h{
         alpha, unionRegionAbout(perturbed, *environment.surface, centre.surface.insertion_point,
                                 centre_plan, options.surface)};
     // As for R(alpha): U*(alpha) lies in U*(alpha'), so the smaller tolerance's
     // frontier bounds it too.
-    if (previous->radius_mm < h.region.radius.radius_mm)
-      h.region.radius = *previous;
+    if (previous.radius_mm < h.region.radius.radius_mm)
+      h.region.radius = previous;
+    previous = h.region.radius;
     start.heading.push_back(std::move(h));
-    previous = &start.heading.back().region.radius;
   }
   start.plans = std::move(plans);
   return start;

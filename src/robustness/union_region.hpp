@@ -9,7 +9,8 @@
 namespace bullseye {
 
 // One plan of a union: its certificates, and its own U and R (or U(alpha) and
-// R(alpha) when `heading` is set), from findValidInsertionSurface with the same options.
+// R(alpha) when `heading` is set), from findValidInsertionSurface with the same options;
+// U and R are asked only of a member named as the centre (null: none to fall back on).
 struct RegionMember {
   WallCertifier certifier;
   const ValidInsertionSurface* surface = nullptr;

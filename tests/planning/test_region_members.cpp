@@ -5,24 +5,17 @@
 
 #include "planning/region_members.hpp"
 #include "support/analytic_clearance.hpp"
+#include "support/analytic_scenes.hpp"
 #include "support/test_meshes.hpp"
 
 namespace bullseye {
 namespace {
 
 Environment flatWallEnvironment() {
-  Environment env;
-  env.clearance =
-      std::make_shared<testing::SphereClearance>(std::vector<testing::SphereClearance::Sphere>{});
-  env.surface = std::make_shared<InsertionSurface>(testing::flatWall(20.0, 0.5));
-  return env;
+  return testing::environmentWith(testing::flatWall(20.0, 0.5));
 }
 
-Plan straightFrom(const Eigen::Vector3d& start, double length) {
-  Plan plan;
-  plan.append(Arc{Pose(Eigen::Matrix3d::Identity(), start), kStraight, length, 0.0});
-  return plan;
-}
+using testing::straightFrom;
 
 struct Scored {
   Plan plan;

@@ -8,7 +8,7 @@
 #include "robustness/funnel_growth.hpp"
 #include "robustness/plan_evaluation.hpp"
 #include "robustness/union_region.hpp"
-#include "support/analytic_clearance.hpp"
+#include "support/analytic_scenes.hpp"
 #include "support/circle_check.hpp"
 #include "support/test_meshes.hpp"
 
@@ -18,20 +18,8 @@ namespace {
 constexpr double kLength = 40.0;  // d(40) = 100 - sqrt(100^2 - 40^2) = 8.348 mm
 constexpr double kCell = 0.5;
 
-Environment environmentWith(TriangleMesh mesh) {
-  Environment env;
-  env.clearance =
-      std::make_shared<testing::SphereClearance>(std::vector<testing::SphereClearance::Sphere>{});
-  env.surface = std::make_shared<InsertionSurface>(std::move(mesh));
-  return env;
-}
-
-// A straight plan along +z from `start` (the wall end) into the body.
-Plan straightFrom(const Eigen::Vector3d& start, double length) {
-  Plan plan;
-  plan.append(Arc{Pose(Eigen::Matrix3d::Identity(), start), kStraight, length, 0.0});
-  return plan;
-}
+using testing::environmentWith;
+using testing::straightFrom;
 
 // Plans evaluated on one environment, with the certificates a union asks.
 class Members {

@@ -17,6 +17,7 @@
 #include "robustness/landing_certificate.hpp"
 #include "robustness/plan_evaluation.hpp"
 #include "support/analytic_clearance.hpp"
+#include "support/analytic_scenes.hpp"
 #include "support/circle_check.hpp"
 #include "support/test_meshes.hpp"
 
@@ -28,18 +29,8 @@ using testing::SphereClearance;
 constexpr double kLength = 40.0;  // d(40) = 100 - sqrt(100^2 - 40^2) = 8.348 mm
 constexpr double kCell = 0.5;
 
-Environment environmentWith(TriangleMesh mesh, std::vector<SphereClearance::Sphere> spheres = {}) {
-  Environment env;
-  env.clearance = std::make_shared<SphereClearance>(std::move(spheres));
-  env.surface = std::make_shared<InsertionSurface>(std::move(mesh));
-  return env;
-}
-
-Plan straightFrom(const Eigen::Vector3d& start, double length) {
-  Plan plan;
-  plan.append(Arc{Pose(Eigen::Matrix3d::Identity(), start), kStraight, length, 0.0});
-  return plan;
-}
+using testing::environmentWith;
+using testing::straightFrom;
 
 // One triangle's worth of tolerance: the metric subtracts the enclosing radius, and
 // the frontier is quantised to the cell size.
