@@ -75,43 +75,42 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
   PatchTest test;
   test.where = locateInFunnel(funnel, centroid, hint);
   const double farthest = test.where.offset_mm + enclosing_radius;
-  if (!test.where.inside_length || farthest > test.where.radius_mm)
+  if (!test.where.inside_length)
     return test;
-  // The discs whose planes the patch reaches: those within r_t of the centre disc
-  // along the plan, one spacing more either side, and every disc k whose slab (from
-  // its plane to the next one's) can hold a point of the patch. A point y lies in slab
-  // k when its signed distance (y - c_k) . t_k from plane k is >= 0 and that from
-  // plane k + 1 is < 0; over the patch each varies by at most r_t about the
-  // centroid's. The centroid's foot may lie half a spacing from the centre disc, so
-  // the first rule alone can miss a slab the patch reaches.
+  // The discs whose slabs the patch can reach: a point y lies in slab k (from disc k's
+  // plane to disc k + 1's) when its signed distance (y - c_k) . t_k from plane k is
+  // >= 0 and that from plane k + 1 is < 0, and over the patch each varies by at most
+  // r_t about the centroid's. So the range runs from the last plane the patch lies
+  // wholly ahead of to the first it lies wholly behind, found by scanning from the
+  // centroid's nearest disc. Nothing else widens it: a patch's range then holds the
+  // range of every point of it, so a patch that passes passes at each of its points.
   const std::size_t centre = test.where.sample;
   const std::size_t count = funnel.samples.size();
-  const double foot = funnel.samples[centre].arc_length;
-  std::size_t first = centre;
-  std::size_t last = centre;
-  const auto within = [&](std::size_t k) {
-    return std::abs(funnel.samples[k].arc_length - foot) <= enclosing_radius;
-  };
-  while (first > 0 && within(first - 1))
-    --first;
-  while (last + 1 < count && within(last + 1))
-    ++last;
-  first = first > 0 ? first - 1 : first;  // one spacing more either side
-  last = last + 1 < count ? last + 1 : last;
   const auto fromPlane = [&](std::size_t k) {
     return (centroid - funnel.samples[k].centre).dot(funnel.samples[k].tangent);
   };
-  // Slab k - 1 holds no patch point once the patch lies wholly ahead of plane k.
-  while (first > 0 && fromPlane(first) < enclosing_radius)
-    --first;
-  // Slab k holds none once the patch lies wholly behind plane k.
-  while (last + 1 < count && fromPlane(last) >= -enclosing_radius)
-    ++last;
-  // A patch reaching past either end disc has points outside the funnel.
-  if (fromPlane(first) < enclosing_radius && first == 0)
-    return test;
-  if (fromPlane(last) >= -enclosing_radius && last + 1 == count && enclosing_radius > 0.0)
-    return test;
+  std::size_t first = centre;
+  if (fromPlane(first) >= enclosing_radius) {
+    while (first + 1 < count && fromPlane(first + 1) >= enclosing_radius)
+      ++first;
+  } else {
+    while (first > 0 && fromPlane(first) < enclosing_radius)
+      --first;
+    if (fromPlane(first) < enclosing_radius)
+      return test;  // it reaches behind the first disc's plane: outside the funnel
+  }
+  std::size_t last = centre;
+  if (fromPlane(last) < -enclosing_radius) {
+    while (last > first + 1 && fromPlane(last - 1) < -enclosing_radius)
+      --last;
+  } else {
+    while (last + 1 < count && fromPlane(last) >= -enclosing_radius)
+      ++last;
+    // A patch reaching past the last disc's plane has points outside the funnel; a
+    // point on it is on the last disc.
+    if (fromPlane(last) >= -enclosing_radius && enclosing_radius > 0.0)
+      return test;
+  }
   const double max_angle = degreesToRadians(options.insertion.max_insertion_angle_deg) + 1e-12;
   const double nominal_angle = degreesToRadians(options.insertion.nominalDeg()) + 1e-12;
   // The offset grows by at most r_t^2 / r_min between neighbouring discs' planes.
@@ -119,7 +118,8 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
   test.inside = true;
   bool faces = area > 0.0;
   for (std::size_t k = first; k <= last; ++k) {
-    // Points of the patch between disc k's plane and the next one's are reached by
+    // Within the funnel at every disc of the range (so at both discs about each point's
+    // foot), and points of the patch between disc k's plane and the next one's are reached by
     // the certificate arcs of disc k's points, which drift across the plan by at most
     // `drift` on the way (docs/funnel.md section 3, "Between disc planes"): they are
     // certified up to disc k's offset less it, and enter turned by up to `turn` more.
@@ -147,7 +147,7 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
     }
     const double reach = offset + drift;
     const double heading_reach = offset + heading_drift;
-    if (!(reach <= certificate.disc(k).offset_mm) ||
+    if (!(farthest <= funnel.samples[k].radius) || !(reach <= certificate.disc(k).offset_mm) ||
         (heading != nullptr && !(heading_reach <= heading->disc(k).offset_mm))) {
       test.inside = false;
       return test;

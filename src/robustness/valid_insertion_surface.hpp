@@ -123,8 +123,10 @@ FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point
 
 // The test of one planar patch of the surface (a triangle or a piece of one), given
 // its centroid, enclosing radius (about the centroid) and unit normal. Its points lie
-// between the planes of the discs within r_t (+ one spacing) of the centroid's foot
-// on the plan, at most offset + r_t from the plan there.
+// in the slabs from the last disc plane it lies wholly ahead of to the first it lies
+// wholly behind (by the centroid's signed distances, +-r_t), at most offset + r_t from
+// the plan. That range holds the range of each point of the patch, so a patch that
+// passes passes at every point of it (a point is a patch of radius 0).
 //  - inside: that, plus the drift of disc k's certificate arcs across the gap to the
 //    next plane (docs/funnel.md section 3, "Between disc planes"), is within the
 //    certified offset of each of those discs k (LandingCertificate), which is at most

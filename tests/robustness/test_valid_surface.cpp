@@ -6,6 +6,8 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "geometry/angles.hpp"
 #include "geometry/mesh_refinement.hpp"
@@ -307,10 +309,19 @@ TEST(ValidSurface, EveryPointOfTheCircleIsCertifiedOnAnalyticWalls) {
 // centroids anywhere between two disc planes (the centroid's foot up to half a
 // spacing from its nearest disc once made the test skip a slab the patch reached),
 // on the plan and on its straight extension, whose end disc a patch may reach past.
-TEST(ValidSurface, APatchThatPassesPassesAtEveryPointOfIt) {
+// A patch's disc range holds that of each of its points. Also where the certified
+// offset changes fast from disc to disc: an obstacle beside the far end of the
+// straight extension shrinks the first discs' certificate (a patch once passed there
+// while its points, whose nearest disc is the first, failed alone).
+class PatchAndItsPoints : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PatchAndItsPoints, APatchThatPassesPassesAtEveryPointOfIt) {
   Plan plan;
   plan.append(Arc{Pose(), 150.0, kLength, 0.0});
-  const Environment env = environmentWith(testing::flatWall(20.0, kCell));
+  std::vector<SphereClearance::Sphere> spheres;
+  if (GetParam())
+    spheres.push_back({Eigen::Vector3d(0.0, 0.0, -10.9), 0.35});
+  const Environment env = environmentWith(testing::flatWall(20.0, kCell), spheres);
   const PlanEvaluation e = evaluatePlan(plan, env);
   ASSERT_FALSE(e.funnel.plan_collides);
   const Funnel& funnel = e.funnel;
@@ -374,6 +385,12 @@ TEST(ValidSurface, APatchThatPassesPassesAtEveryPointOfIt) {
   EXPECT_GT(passed, 500);
   EXPECT_EQ(failed_points, 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(ValidSurface, PatchAndItsPoints, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& param) {
+                           return param.param ? std::string("ObstacleBesideTheExtension")
+                                             : std::string("FreeExtension");
+                         });
 
 TEST(ValidSurface, HoleNearTheInsertionPointBoundsR) {
   const Eigen::Vector2d hole(4.0, 0.0);
