@@ -57,6 +57,7 @@ bullseye_add_test(NAME test_env LABELS unit
     env/test_volume_ops.cpp
     env/test_distance_field.cpp
     env/test_morphology.cpp
+    env/test_lobes.cpp
     env/test_scope_reach.cpp
     env/test_wall_potential.cpp
     env/test_surface_point_sampler.cpp
