@@ -200,12 +200,14 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     EXPECT_NEAR(std::stod(text.substr(paper_at + paper.size())),
                 mean_r.at("rrt-funnel") / mean_r.at("rrt-funnel-uniform-tree"), 0.011);
   }
-  // summary.md shows what summary.csv holds: each variant's row, its mean R to 2 decimals.
+  // summary.md shows what summary.csv holds: each variant's row, its mean R to 2
+  // decimals (the CSV's value is itself rounded, so the two may round a half apart).
   for (std::size_t i = 1; i < summary.size(); ++i) {
-    char row[96];
-    std::snprintf(row, sizeof row, "| %s | 3 x 2 | %.2f |", summary[i][0].c_str(),
-                  std::stod(summary[i][3]));
-    EXPECT_NE(text.find(row), std::string::npos) << row << " missing from summary.md:\n" << text;
+    const std::string row = "| " + summary[i][0] + " | 3 x 2 | ";
+    const std::size_t at = text.find(row);
+    ASSERT_NE(at, std::string::npos) << row << " missing from summary.md:\n" << text;
+    EXPECT_NEAR(std::stod(text.substr(at + row.size())), std::stod(summary[i][3]), 0.0051)
+        << row;
   }
 
   // Interrupted experiments continue: nothing left to do, and a lost run is redone.
