@@ -178,6 +178,7 @@ if(NOT BULLSEYE_CORE_ONLY)
       pipeline/ingest/test_image_io.cpp
       pipeline/ingest/test_phantom.cpp
       pipeline/ingest/test_environment_builder.cpp
+      pipeline/ingest/test_lobe_lung.cpp
       pipeline/ingest/test_airway_surface.cpp
       pipeline/ingest/test_itk_bridge.cpp
       pipeline/ingest/test_environment_cache.cpp

@@ -305,9 +305,15 @@ PathRecord readPath(const Field& f) {
   }
   if (const auto segmented = f.find("fissures_segmented"))
     p.fissures_segmented = segmented->boolean();
+  p.fissures_from = optionalText(f, "fissures_from");
+  if (!p.fissures_from.empty() && p.fissures_from != "segmentation" && p.fissures_from != "lobes")
+    f.at("fissures_from").fail("must be segmentation, lobes or null");
+  p.entry_lobe = optionalText(f, "entry_lobe");
+  p.target_lobe = optionalText(f, "target_lobe");
   if (const auto crossings = f.find("fissure_crossings"))
     for (const Field& c : crossings->elements())
-      p.fissure_crossings_at_mm.push_back(c.at("at_mm").number());
+      p.fissure_crossings.push_back(
+          {c.at("at_mm").number(), optionalText(c, "from_lobe"), optionalText(c, "to_lobe")});
   if (const auto across = f.find("target_across_fissure"))
     p.target_across_fissure = across->boolean();
   p.parenchyma_depth_mm = optionalNumber(f, "parenchyma_depth_mm");
@@ -354,6 +360,7 @@ TargetRecord readTarget(const Field& f, std::size_t index, const std::string& so
       t.warnings.push_back({w.at("code").text(), optionalText(w, "reason")});
   t.insertion_airway_width_mm = optionalNumber(named, "insertion_airway_width_mm");
   t.target_pleura_distance_mm = optionalNumber(named, "target_pleura_distance_mm");
+  t.target_lobe = optionalText(named, "target_lobe");
   t.ceiling_mm = optionalNumber(named, "ceiling_mm");
   t.radius_over_ceiling = optionalNumber(named, "radius_over_ceiling");
   return t;

@@ -140,10 +140,18 @@ struct ClearanceRecord {
   std::optional<double> clearance_mm, at_mm, more_than_mm, min_diameter_mm;
 };
 
+// Where a plan crosses a fissure, and between which lobes when the case has them.
+struct FissureCrossingRecord {
+  double at_mm = 0.0;
+  std::string from_lobe, to_lobe;  // empty: no lobes, or none named there
+};
+
 struct PathRecord {
   std::vector<ClearanceRecord> clearances;
   bool fissures_segmented = false;
-  std::vector<double> fissure_crossings_at_mm;
+  std::string fissures_from;            // "segmentation", "lobes", or "" (none; older files)
+  std::string entry_lobe, target_lobe;  // "" without lobes
+  std::vector<FissureCrossingRecord> fissure_crossings;
   std::optional<bool> target_across_fissure;
   std::optional<double> parenchyma_depth_mm;
   std::string error;  // the mask could not measure the plan
@@ -172,6 +180,7 @@ struct TargetRecord {
   std::vector<WarningRecord> warnings;
   std::optional<double> insertion_airway_width_mm, target_pleura_distance_mm, ceiling_mm,
       radius_over_ceiling;
+  std::string target_lobe;  // "" without lobes (segmentations.lobes)
 };
 
 struct ResultsDocument {

@@ -7,6 +7,7 @@ bullseye_pipeline_room(bullseye_ingest
   seg_nrrd_header.cpp
   image_io.cpp
   case_file.cpp
+  lobe_maps.cpp
   stage_stats.cpp
   resample.cpp
   surface_tools.cpp

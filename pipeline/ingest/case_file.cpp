@@ -25,6 +25,11 @@ std::string LabelSource::describe() const {
   return segment.empty() ? file.string() : file.string() + " (segment '" + segment + "')";
 }
 
+std::string LobeSource::describe() const {
+  return label_value == 0 ? source.describe()
+                          : source.describe() + " (label " + std::to_string(label_value) + ")";
+}
+
 int editDistance(const std::string& a, const std::string& b) {
   std::vector<int> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j)
@@ -202,6 +207,94 @@ class CaseReader {
     return s;
   }
 
+  // A lobe's name: letters, digits, spaces and "-_.()", as results and the report
+  // print it.
+  std::string lobeName(const YAML::Node& node, const std::string& key) const {
+    const std::string name = text(node, key);
+    const bool printable = std::all_of(name.begin(), name.end(), [](unsigned char ch) {
+      return std::isalnum(ch) || ch == ' ' || ch == '-' || ch == '_' || ch == '.' || ch == '(' ||
+             ch == ')';
+    });
+    if (name.empty() || name.size() > 64 || !printable)
+      fail(key, "must be 1-64 letters, digits, spaces or '-_.()' (got '" + name + "')");
+    return name;
+  }
+
+  // A lobe mask's default name: its file name without the image extensions.
+  static std::string stemOf(const fs::path& file) {
+    std::string name = file.filename().string();
+    for (const char* ext : {".gz", ".nii", ".nrrd", ".seg", ".nhdr", ".mha", ".mhd"}) {
+      const std::string e(ext);
+      if (name.size() > e.size() && name.compare(name.size() - e.size(), e.size(), e) == 0)
+        name.resize(name.size() - e.size());
+    }
+    return name;
+  }
+
+  // segmentations.lobes: a list of masks (paths, or {file, segment, label, name}), or
+  // one labelled map {file, labels: {VALUE: NAME, ...}}.
+  std::vector<LobeSource> lobes(const YAML::Node& node, const std::string& key) const {
+    std::vector<LobeSource> out;
+    if (node.IsMap()) {
+      checkKeys(node, key, {"file", "labels"});
+      if (!node["file"] || !node["labels"])
+        fail(key, "as one labelled map needs 'file' and 'labels' ({VALUE: NAME, ...})");
+      LabelSource source;
+      source.file = path(node["file"], key + ".file");
+      const YAML::Node labels = node["labels"];
+      if (!labels.IsMap() || labels.size() == 0)
+        fail(key + ".labels", "must map label values to lobe names ({1: right upper lobe, ...})");
+      for (const auto& item : labels) {
+        const std::string value_text = item.first.as<std::string>();
+        const std::string item_key = key + ".labels." + value_text;
+        const long long value = integer(item.first, item_key);
+        if (value < 1 || value > 255)
+          fail(item_key, "label values must be in 1..255");
+        out.push_back({item_key, lobeName(item.second, item_key), source, static_cast<int>(value)});
+      }
+    } else if (node.IsSequence()) {
+      for (std::size_t i = 0; i < node.size(); ++i) {
+        const std::string item_key = key + "[" + std::to_string(i) + "]";
+        const YAML::Node item = node[i];
+        LobeSource lobe;
+        lobe.key = item_key;
+        if (item.IsScalar()) {
+          lobe.source = label(item, item_key);
+          lobe.name = stemOf(lobe.source.file);
+        } else {
+          checkKeys(item, item_key, {"file", "segment", "label", "name"});
+          if (!item["file"])
+            fail(item_key, "needs 'file'");
+          lobe.source.file = path(item["file"], item_key + ".file");
+          if (item["segment"])
+            lobe.source.segment = text(item["segment"], item_key + ".segment");
+          if (item["label"]) {
+            const long long value = integer(item["label"], item_key + ".label");
+            if (value < 1 || value > 255)
+              fail(item_key + ".label", "must be in 1..255");
+            lobe.label_value = static_cast<int>(value);
+          }
+          lobe.name = item["name"]      ? lobeName(item["name"], item_key + ".name")
+                      : item["segment"] ? lobe.source.segment
+                                        : stemOf(lobe.source.file);
+        }
+        out.push_back(lobe);
+      }
+    } else {
+      fail(key, "must be a list of lobe masks or one labelled map {file, labels}");
+    }
+    if (out.empty())
+      fail(key, "names no lobe");
+    if (out.size() > 254)
+      fail(key, "names " + std::to_string(out.size()) + " lobes; at most 254 are allowed");
+    for (std::size_t i = 0; i < out.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (out[i].name == out[j].name)
+          fail(out[i].key,
+               "a second lobe named '" + out[i].name + "' (the first is " + out[j].key + ")");
+    return out;
+  }
+
   Eigen::Vector3d point(const YAML::Node& node, const std::string& key) const {
     if (!node.IsSequence() || node.size() != 3)
       fail(key, "must be a list of three numbers [x, y, z] (RAS mm)");
@@ -331,14 +424,30 @@ class CaseReader {
     const YAML::Node seg = root["segmentations"];
     if (!seg)
       fail("segmentations", "is required (airways, vessels, lung)");
-    checkKeys(seg, "segmentations", {"airways", "vessels", "lung", "fissures", "extra_obstacles"});
-    for (const char* required : {"airways", "vessels", "lung"}) {
+    checkKeys(
+        seg, "segmentations",
+        {"airways", "vessels", "lung", "lobes", "lobe_closing_mm", "fissures", "extra_obstacles"});
+    for (const char* required : {"airways", "vessels"}) {
       if (!seg[required])
         fail(std::string("segmentations.") + required, "is required");
     }
+    if (!seg["lung"] && !seg["lobes"])
+      fail("segmentations.lung", "is required unless segmentations.lobes is given");
     c.airways = label(seg["airways"], "segmentations.airways");
     c.vessels = label(seg["vessels"], "segmentations.vessels");
-    c.lung = label(seg["lung"], "segmentations.lung");
+    if (seg["lung"])
+      c.lung = label(seg["lung"], "segmentations.lung");
+    if (seg["lobes"])
+      c.lobes.lobes = lobes(seg["lobes"], "segmentations.lobes");
+    if (seg["lobe_closing_mm"]) {
+      if (!seg["lobes"])
+        fail("segmentations.lobe_closing_mm", "is set but segmentations.lobes is not given");
+      c.lobes.closing_radius_mm =
+          nonNegative(seg["lobe_closing_mm"], "segmentations.lobe_closing_mm");
+      if (c.lobes.closing_radius_mm > 10.0)
+        fail("segmentations.lobe_closing_mm",
+             "must be at most 10 (got " + seg["lobe_closing_mm"].as<std::string>() + ")");
+    }
     if (seg["fissures"])
       c.fissures = label(seg["fissures"], "segmentations.fissures");
     if (seg["extra_obstacles"]) {
@@ -408,8 +517,9 @@ class CaseReader {
         }
       }
     }
-    if (c.obstacles.fissures_are_obstacles && !c.fissures) {
-      fail("obstacles.fissures_are_obstacles", "is true but segmentations.fissures is not given");
+    if (c.obstacles.fissures_are_obstacles && !c.fissures && c.lobes.lobes.empty()) {
+      fail("obstacles.fissures_are_obstacles",
+           "is true but neither segmentations.fissures nor segmentations.lobes is given");
     }
     c.output = root["output"] ? path(root["output"], "output")
                               : (base_ / "output" / c.case_id).lexically_normal();

@@ -26,6 +26,22 @@ struct LabelSource {
   std::string describe() const;
 };
 
+// One lobe of the lung (docs/case-format.md, "Lobes"): a mask (its non-zero voxels, or
+// one segment of a .seg.nrrd), or one label value of a labelled map.
+struct LobeSource {
+  std::string key;   // where it came from in the case file: "segmentations.lobes[2]"
+  std::string name;  // as results and the report name it: "lung_upper_lobe_left"
+  LabelSource source;
+  int label_value = 0;  // 0: every non-zero voxel of the source; else the voxels of this value
+  std::string describe() const;  // the source, and the label value when there is one
+};
+
+// How the lung is built from lobe masks when no lung map is given (env/lobes.hpp).
+struct LobeSettings {
+  std::vector<LobeSource> lobes;  // at most 254, names unique
+  double closing_radius_mm = 2.0;
+};
+
 struct TargetSpec {
   enum class Kind { Point, FromLabel, Random };
   Kind kind = Kind::Point;
@@ -91,7 +107,8 @@ struct CaseFile {
   std::string ct_series_uid;                // which DICOM series, when a folder holds several
   LabelSource airways;
   LabelSource vessels;
-  LabelSource lung;
+  std::optional<LabelSource> lung;  // required unless lobes are given
+  LobeSettings lobes;
   std::optional<LabelSource> fissures;
   std::vector<LabelSource> extra_obstacles;
   std::optional<std::filesystem::path> insertion_surface;  // a mesh file (assimp), RAS mm

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "env/distance_field.hpp"
+#include "env/lobes.hpp"
 #include "env/morphology.hpp"
 #include "env/volume_ops.hpp"
 #include "env/voxel_cube_clearance.hpp"
@@ -24,6 +25,7 @@
 #include "formats/mesh_io.hpp"
 #include "ingest/environment_cache.hpp"
 #include "ingest/image_io.hpp"
+#include "ingest/lobe_maps.hpp"
 #include "ingest/resample.hpp"
 #include "ingest/surface_tools.hpp"
 #include "parallel_for.hpp"
@@ -105,6 +107,14 @@ std::string formatPoint(const Eigen::Vector3d& p) {
 
 }  // namespace
 
+std::string lobeNameAt(const BuiltEnvironment& built, const Eigen::Vector3d& ras) {
+  constexpr double kLobeSearchMm = 10.0;
+  if (!built.lobe_territories)
+    return "";
+  const std::uint8_t lobe = nearestTerritory(*built.lobe_territories, ras, kLobeSearchMm);
+  return lobe == 0 || lobe > built.lobes.size() ? "" : built.lobes[lobe - 1].name;
+}
+
 SurfaceSummary summarizeMesh(const TriangleMesh& mesh) {
   SurfaceSummary s;
   s.triangles = mesh.triangleCount();
@@ -147,9 +157,24 @@ bool isTargetJob(const LabelJob& job) {
   return job.role.rfind("targets", 0) == 0;
 }
 
-// The first two jobs are always these two.
+bool isLobeJob(const LabelJob& job) {
+  return job.role.rfind("lobes", 0) == 0;
+}
+
+// The airway map is always the first job; the lung map, when the case has one, the
+// second.
 constexpr std::size_t kAirwaysJob = 0;
-constexpr std::size_t kLungJob = 1;
+
+LabelJob* findJob(std::vector<LabelJob>& jobs, const std::string& role) {
+  const auto found =
+      std::find_if(jobs.begin(), jobs.end(), [&](const LabelJob& j) { return j.role == role; });
+  return found == jobs.end() ? nullptr : &*found;
+}
+
+// The role of the job reading the lobes' s-th distinct source.
+std::string lobeRole(std::size_t source) {
+  return "lobes[" + std::to_string(source) + "]";
+}
 
 void readCt(const CaseFile& c, LabelReader& reader, BuiltEnvironment& out) {
   ImageReadOptions ro = reader.readOptions();
@@ -162,7 +187,8 @@ void readCt(const CaseFile& c, LabelReader& reader, BuiltEnvironment& out) {
 std::vector<LabelJob> labelJobs(const CaseFile& c) {
   std::vector<LabelJob> jobs;
   jobs.push_back({&c.airways, "airways", true, {}, 0.0, nullptr});
-  jobs.push_back({&c.lung, "lung", true, {}, 0.0, nullptr});
+  if (c.lung)
+    jobs.push_back({&*c.lung, "lung", true, {}, 0.0, nullptr});
   jobs.push_back({&c.vessels, "vessels", true, {}, 0.0, nullptr});
   if (c.fissures)
     jobs.push_back({&*c.fissures, "fissures", false, {}, 0.0, nullptr});
@@ -174,6 +200,9 @@ std::vector<LabelJob> labelJobs(const CaseFile& c) {
                     0.0,
                     nullptr});
   }
+  const LobeReads lobes = lobeReads(c.lobes.lobes);
+  for (std::size_t s = 0; s < lobes.sources.size(); ++s)
+    jobs.push_back({lobes.sources[s], lobeRole(s), true, {}, 0.0, nullptr});
   for (const TargetSpec& spec : c.targets) {
     if (spec.kind == TargetSpec::Kind::FromLabel)
       jobs.push_back({&spec.label, spec.key, true, {}, 0.0, nullptr});
@@ -222,6 +251,8 @@ struct Domain {
   Eigen::Vector3i lo;
   Eigen::Vector3i hi;
   LabelVolume lung;
+  LabelVolume lobes;  // env/lobes.hpp territories: the lobe of every lung voxel (empty without)
+  std::vector<LobeSummary> lobe_summaries;
   LabelVolume airways;
   LabelVolume structures;  // env/structure_mask.hpp: what each voxel is
   LabelVolume obstacles;   // the structures' obstacle bits: vessels, outside the lung,
@@ -258,21 +289,62 @@ void markImageEdge(LabelVolume& structures) {
     }
 }
 
+// The case's lobes in one map on the reference grid (empty without lobes); the lobe
+// source maps are freed once painted.
+LabelVolume paintLobes(const CaseFile& c, std::vector<LabelJob>& jobs,
+                       std::vector<LobeSummary>& summaries) {
+  if (c.lobes.lobes.empty())
+    return {};
+  const LobeReads reads = lobeReads(c.lobes.lobes);
+  LabelVolume lobes(findJob(jobs, lobeRole(0))->volume.grid, 0);
+  for (std::size_t k = 0; k < c.lobes.lobes.size(); ++k) {
+    const LabelJob* source = findJob(jobs, lobeRole(reads.source_of[k]));
+    summaries.push_back(paintLobe(lobes, source->volume, c.lobes.lobes[k], k));
+  }
+  for (LabelJob& job : jobs)
+    if (isLobeJob(job))
+      job.volume = LabelVolume();
+  return lobes;
+}
+
 // Crops the lung and airways, and marks the obstacles; the obstacle label maps are
 // freed once marked (target label maps are kept for the targets).
 Domain cropAndMarkObstacles(const CaseFile& c, const EnvironmentBuildOptions& options,
                             std::vector<LabelJob>& jobs) {
   Domain d;
-  d.lung = std::move(jobs[kLungJob].volume);
-  const auto bounds = nonZeroBounds(d.lung);  // non-empty: checked on read
+  LabelJob* lung_job = findJob(jobs, "lung");
+  const LabelVolume lobes = paintLobes(c, jobs, d.lobe_summaries);
+  // The domain is the lung's box plus the margin; a lung built from the lobes reaches at
+  // most twice the closing radius past them (env/lobes.hpp), and its closing must not
+  // meet the domain's edge.
+  const LabelVolume& extent = lung_job ? lung_job->volume : lobes;
+  const auto bounds = nonZeroBounds(extent);  // non-empty: checked on read
   for (int a = 0; a < 3; ++a) {
-    const int margin = static_cast<int>(std::ceil(options.crop_margin_mm / d.lung.grid.spacing[a]));
+    const double spacing = extent.grid.spacing[a];
+    const double margin_mm = lung_job ? options.crop_margin_mm
+                                      : std::max(options.crop_margin_mm,
+                                                 2.0 * c.lobes.closing_radius_mm + 2.0 * spacing);
+    const int margin = static_cast<int>(std::ceil(margin_mm / spacing));
     d.lo[a] = bounds->first[a] - margin;
     d.hi[a] = bounds->second[a] + margin;
   }
-  d.lung = cropVolume(d.lung, d.lo, d.hi);
   d.airways = cropVolume(jobs[kAirwaysJob].volume, d.lo, d.hi);
   jobs[kAirwaysJob].volume = LabelVolume();
+  if (lung_job) {
+    d.lung = cropVolume(lung_job->volume, d.lo, d.hi);
+    lung_job->volume = LabelVolume();
+  }
+  LabelVolume lobes_cropped;
+  if (!lobes.data.empty())
+    lobes_cropped = cropVolume(lobes, d.lo, d.hi);
+  // Every segmented vessel, thin ones too, is inside the lung it runs through.
+  const LabelVolume vessels = cropVolume(findJob(jobs, "vessels")->volume, d.lo, d.hi);
+  if (!lung_job) {
+    LungFromLobesOptions from_lobes;
+    from_lobes.closing_radius_mm = c.lobes.closing_radius_mm;
+    from_lobes.threads = options.threads;
+    d.lung = lungFromLobes(lobes_cropped, d.airways, vessels, from_lobes);
+  }
   requireNearLung(d.airways, jobs[kAirwaysJob], options.crop_margin_mm);
   d.structures = LabelVolume(d.lung.grid, 0);
   for (std::size_t i = 0; i < d.lung.data.size(); ++i) {
@@ -280,8 +352,22 @@ Domain cropAndMarkObstacles(const CaseFile& c, const EnvironmentBuildOptions& op
         static_cast<std::uint8_t>((d.lung.data[i] == 0 ? structure::kOutsideLung : 0) |
                                   (d.airways.data[i] != 0 ? structure::kAirway : 0));
   }
-  for (std::size_t j = kLungJob + 1; j < jobs.size(); ++j) {
-    if (isTargetJob(jobs[j]))
+  if (!lobes_cropped.data.empty()) {
+    d.lobes = lobeTerritories(lobes_cropped, d.lung);
+    if (!c.fissures) {
+      // Without segmented fissures, the fissures are where the lobes meet; not in the
+      // airway lumen or a vessel, which lie in no lobe.
+      LabelVolume excluded(d.lung.grid, 0);
+      for (std::size_t i = 0; i < excluded.data.size(); ++i)
+        excluded.data[i] = d.airways.data[i] != 0 || vessels.data[i] != 0 ? 1 : 0;
+      const LabelVolume fissures = lobeBoundaries(d.lobes, excluded);
+      for (std::size_t i = 0; i < fissures.data.size(); ++i)
+        if (fissures.data[i] != 0)
+          d.structures.data[i] |= structure::kFissure;
+    }
+  }
+  for (std::size_t j = kAirwaysJob + 1; j < jobs.size(); ++j) {
+    if (isTargetJob(jobs[j]) || isLobeJob(jobs[j]) || jobs[j].role == "lung")
       continue;
     LabelVolume cropped = cropVolume(jobs[j].volume, d.lo, d.hi);
     if (countNonZero(jobs[j].volume) != 0)  // an empty optional map is not misplaced
@@ -483,6 +569,8 @@ CachedAnatomy anatomyOf(const BuiltEnvironment& out, Domain& domain) {
   }
   a.lung = std::move(domain.lung);
   a.structures = std::move(domain.structures);
+  a.lobes = domain.lobe_summaries;
+  a.lobe_territories = std::move(domain.lobes);
   a.surface = out.environment.surface->mesh();
   a.surface_summary = out.surface;
   a.lung_voxels = out.lung_voxels;
@@ -494,6 +582,7 @@ CachedAnatomy anatomyOf(const BuiltEnvironment& out, Domain& domain) {
 void returnMasks(CachedAnatomy& anatomy, Domain& domain) {
   domain.lung = std::move(anatomy.lung);
   domain.structures = std::move(anatomy.structures);
+  domain.lobes = std::move(anatomy.lobe_territories);
 }
 
 // The environment from a cache entry; what the anatomy does not hold (the target
@@ -510,6 +599,8 @@ Domain useCachedAnatomy(CachedAnatomy anatomy, const CaseFile& c,
   out.surface = anatomy.surface_summary;
   Domain d;
   d.lung = std::move(anatomy.lung);
+  d.lobes = std::move(anatomy.lobe_territories);
+  d.lobe_summaries = std::move(anatomy.lobes);
   d.obstacles = structureMask(anatomy.structures, obstacleBits(c.obstacles.fissures_are_obstacles));
   d.structures = std::move(anatomy.structures);
   out.environment.clearance = timeStage(out.stages, "clearance", [&] {
@@ -631,6 +722,9 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
     out.targets =
         timeStage(stages, "targets", [&] { return resolveTargets(c, jobs, domain, out); });
     out.structures = std::make_shared<const LabelVolume>(std::move(domain.structures));
+    out.lobes = std::move(domain.lobe_summaries);
+    if (!domain.lobes.data.empty())
+      out.lobe_territories = std::make_shared<const LabelVolume>(std::move(domain.lobes));
     out.total_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };

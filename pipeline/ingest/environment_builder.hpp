@@ -11,6 +11,7 @@
 #include "env/voxel_grid.hpp"
 #include "ingest/airway_surface.hpp"
 #include "ingest/case_file.hpp"
+#include "ingest/lobe_maps.hpp"
 #include "ingest/stage_stats.hpp"
 #include "ingest/targets.hpp"
 
@@ -109,7 +110,17 @@ struct BuiltEnvironment {
   // On the domain grid: what each voxel is (env/structure_mask.hpp), for the risks
   // along a plan.
   std::shared_ptr<const LabelVolume> structures;
+  // With segmentations.lobes: each lobe as read, and on the domain grid the lobe of
+  // every lung voxel (env/lobes.hpp lobeTerritories: k for lobes[k - 1], 0 for none).
+  // Without a lung map the lung was built from the lobes (lungFromLobes), and without
+  // segmented fissures the fissures are where the lobes meet (lobeBoundaries).
+  std::vector<LobeSummary> lobes;
+  std::shared_ptr<const LabelVolume> lobe_territories;
 };
+
+// The lobe a point lies in (the territory of the nearest lung voxel within 10 mm),
+// or "" without lobes or none that near.
+std::string lobeNameAt(const BuiltEnvironment& built, const Eigen::Vector3d& ras);
 
 BuiltEnvironment buildEnvironment(const CaseFile& case_file,
                                   const EnvironmentBuildOptions& options = {});

@@ -30,7 +30,7 @@ constexpr std::size_t kMagicLength = 16;
 constexpr const char* kAnatomyMagic = "BULLSEYE-ANATOMY";
 constexpr const char* kViewsMagic = "BULLSEYE-VIEWS--";
 constexpr const char* kTargetMapMagic = "BULLSEYE-TARGET-";
-constexpr std::uint32_t kFormatVersion = 3;       // 2: the bronchoscope's reach; 3: structures
+constexpr std::uint32_t kFormatVersion = 4;  // 2: the bronchoscope's reach; 3: structures; 4: lobes
 constexpr std::uint32_t kViewsFormatVersion = 2;  // 2: one slice label map
 constexpr std::uint32_t kTargetMapFormatVersion = 1;
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
@@ -122,6 +122,15 @@ std::string payloadOf(const CachedAnatomy& a) {
     putImage(w, image);
   putLabels(w, a.lung);
   putLabels(w, a.structures);
+  w.put<std::uint64_t>(a.lobes.size());
+  for (const LobeSummary& lobe : a.lobes) {
+    w.text(lobe.name);
+    w.text(lobe.source);
+    w.put<std::uint64_t>(lobe.voxels);
+    w.put<std::uint64_t>(lobe.overlap_voxels);
+  }
+  if (!a.lobes.empty())
+    putLabels(w, a.lobe_territories);
   putMesh(w, a.surface);
   const SurfaceSummary& s = a.surface_summary;
   w.text(s.source);
@@ -155,6 +164,25 @@ CachedAnatomy anatomyFrom(ByteReader& r) {
   a.structures = getLabels(r);
   if (!a.structures.grid.matches(a.lung.grid, 0.0))
     throw std::runtime_error("the structures are not on the lung's grid");
+  const auto lobes = r.get<std::uint64_t>();
+  if (lobes > 254)
+    throw std::runtime_error("implausible lobe count");
+  for (std::uint64_t i = 0; i < lobes; ++i) {
+    LobeSummary lobe;
+    lobe.name = r.text();
+    lobe.source = r.text();
+    lobe.voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
+    lobe.overlap_voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
+    a.lobes.push_back(std::move(lobe));
+  }
+  if (!a.lobes.empty()) {
+    a.lobe_territories = getLabels(r);
+    if (!a.lobe_territories.grid.matches(a.lung.grid, 0.0))
+      throw std::runtime_error("the lobe territories are not on the lung's grid");
+    for (std::uint8_t t : a.lobe_territories.data)
+      if (t > a.lobes.size())
+        throw std::runtime_error("a voxel names a lobe that is not there");
+  }
   a.surface = getMesh(r);
   SurfaceSummary& s = a.surface_summary;
   s.source = r.text();
@@ -245,7 +273,11 @@ std::string anatomyCacheKey(const CaseFile& c, const EnvironmentBuildOptions& o)
   k << "ct " << (c.ct ? contentKey(*c.ct) : std::string("none")) << " series " << c.ct_series_uid
     << "\n";
   k << "airways " << labelKey(c.airways) << "\n";
-  k << "lung " << labelKey(c.lung) << "\n";
+  k << "lung " << (c.lung ? labelKey(*c.lung) : std::string("none")) << "\n";
+  for (const LobeSource& lobe : c.lobes.lobes)
+    k << "lobe " << lobe.name << " " << lobe.label_value << " " << labelKey(lobe.source) << "\n";
+  if (!c.lobes.lobes.empty())
+    k << "lobe_closing " << exact(c.lobes.closing_radius_mm) << "\n";
   k << "vessels " << labelKey(c.vessels) << "\n";
   k << "fissures " << (c.fissures ? labelKey(*c.fissures) : std::string("none")) << "\n";
   for (std::size_t i = 0; i < c.extra_obstacles.size(); ++i)

@@ -25,7 +25,9 @@ struct CachedAnatomy {
   // lung, where reading it back (4 bytes a voxel, some 300 MB) would take longer.
   LabelVolume lung;
   LabelVolume structures;  // env/structure_mask.hpp; the obstacles are some of its bits
-  TriangleMesh surface;    // the insertion surface
+  std::vector<LobeSummary> lobes;
+  LabelVolume lobe_territories;  // empty without lobes
+  TriangleMesh surface;          // the insertion surface
   SurfaceSummary surface_summary;
   std::size_t lung_voxels = 0;
   std::size_t obstacle_voxels = 0;

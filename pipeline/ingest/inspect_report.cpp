@@ -68,6 +68,8 @@ nlohmann::json inspectJson(const CaseFile& c, const BuiltEnvironment& env) {
   }
   j["images"] = images;
   j["lung_voxels"] = env.lung_voxels;
+  j["lung_from"] = c.lung ? "segmentations.lung" : "segmentations.lobes";
+  j["lobes"] = lobesJson(env.lobes);
   j["obstacles"] = {{"voxels", env.obstacle_voxels},
                     {"volume_ml", env.obstacle_volume_ml},
                     {"fissures_are_obstacles", c.obstacles.fissures_are_obstacles},

@@ -25,7 +25,11 @@ namespace bullseye::pipeline {
 //   vessels    contrast-filled trees (+200 HU) from each hilum, kept clear of the
 //              airways = label `vessels`;
 //   nodules    2-3 spheres (30 HU) in the parenchyma, 20-60 mm from an airway wall
-//              and >= 3 mm from vessels = label `nodules`.
+//              and >= 3 mm from vessels = label `nodules`;
+//   lobes      the right lung cut by an oblique and a horizontal fissure, the left by
+//              an oblique one (planes, phantomLobeOf), each lobe mask leaving out a
+//              seam of 0.8 mm either side of its fissures, the airway lumen and wall
+//              and the vessels, as lobe segmentations do; label k = kPhantomLobes[k-1].
 enum class PhantomSize {
   Small,  // 1.6 mm voxels, 163 x 125 x 138: fast, for tests
   Full,   // 0.7 mm voxels, 372 x 286 x 315: like a clinical CT
@@ -52,9 +56,19 @@ struct PhantomNodule {
   double vessel_distance_mm = 0.0;       // surface to the nearest vessel surface
 };
 
+// The lobes' names, as TotalSegmentator names its lobe masks (the files' stems).
+constexpr const char* kPhantomLobes[5] = {"lung_upper_lobe_right", "lung_middle_lobe_right",
+                                          "lung_lower_lobe_right", "lung_upper_lobe_left",
+                                          "lung_lower_lobe_left"};
+
+// The lobe (1..5, kPhantomLobes) of a point of the phantom's lungs by the fissure
+// planes alone, 0 outside the lungs.
+int phantomLobeOf(const Eigen::Vector3d& ras);
+
 struct Phantom {
   ScalarVolume ct;  // HU
   LabelVolume airways, vessels, lung, nodules;
+  LabelVolume lobes;  // 0 outside every lobe mask, k in kPhantomLobes[k - 1]
   std::vector<PhantomBranch> airway_branches;
   std::vector<PhantomBranch> vessel_branches;
   std::vector<PhantomNodule> nodule_list;
@@ -65,7 +79,8 @@ struct Phantom {
 Phantom generatePhantom(const PhantomOptions& options = {});
 
 // Writes ct.nii.gz, ct.nrrd, dicom/, airways.nii.gz, vessels.nii.gz, lung.nii.gz,
-// nodules.nii.gz, phantom.json and a ready case.yaml into `folder`: first into a
+// nodules.nii.gz, lobes/<kPhantomLobes>.nii.gz (a mask each), phantom.json, a ready
+// case.yaml and case-lobes.yaml (the lobes instead of the lung map) into `folder`: first into a
 // temporary sibling folder, then renamed into place. An existing `folder` is
 // replaced only when it holds a phantom.json (an earlier phantom); otherwise
 // InputError.

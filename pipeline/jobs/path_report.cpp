@@ -38,8 +38,8 @@ constexpr StructureKind kKinds[] = {{structure::kVessel, "vessels"},
                                     {structure::kExtraObstacle, "extra_obstacles"}};
 
 bool segmented(const CaseFile& c, std::uint8_t bit) {
-  if (bit == structure::kFissure)
-    return c.fissures.has_value();
+  if (bit == structure::kFissure)  // segmented, or where the lobes meet
+    return c.fissures.has_value() || !c.lobes.lobes.empty();
   if (bit == structure::kExtraObstacle)
     return !c.extra_obstacles.empty();
   return true;
@@ -101,9 +101,44 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
     }
     clearances.push_back(std::move(entry));
   }
+  const std::vector<PlanSample> samples = plan.sample(risks.sample_step_mm);
+  const GridIndexMap map(built.structures->grid);
+  // Where a sample lies in lung tissue: inside the lung, off the fissures and the lumen.
+  constexpr std::uint8_t kNotLobe =
+      structure::kOutsideLung | structure::kFissure | structure::kAirway;
+  const auto inTissue = [&](const PlanSample& sample) {
+    const Eigen::Vector3i v = GridIndexMap::nearestVoxel(map.indexFromRas(sample.pose.position));
+    return built.structures->grid.inBounds(v.x(), v.y(), v.z()) &&
+           (built.structures->at(v.x(), v.y(), v.z()) & kNotLobe) == 0;
+  };
+  std::vector<bool> tissue;
+  for (const PlanSample& sample : samples)
+    tissue.push_back(inTissue(sample));
+  const bool lobes = built.lobe_territories != nullptr;
+  // The lobe of the nearest sample in tissue before (`forward` false) or after `at_mm`.
+  const auto lobeBeside = [&](double at_mm, bool forward) -> json {
+    const auto n = static_cast<std::ptrdiff_t>(samples.size());
+    std::ptrdiff_t i = 0;
+    while (i < n && samples[static_cast<std::size_t>(i)].arc_length < at_mm)
+      ++i;
+    for (std::ptrdiff_t j = forward ? i : i - 1; j >= 0 && j < n; j += forward ? 1 : -1) {
+      const auto k = static_cast<std::size_t>(j);
+      if (tissue[k]) {
+        const std::string name = lobeNameAt(built, samples[k].pose.position);
+        return name.empty() ? json(nullptr) : json(name);
+      }
+    }
+    return nullptr;
+  };
   json crossings = json::array();
-  for (const FissureCrossing& c : risks.fissure_crossings)
-    crossings.push_back({{"at_mm", c.at_mm}, {"ras", toJson(c.ras)}});
+  for (const FissureCrossing& c : risks.fissure_crossings) {
+    json crossing = {{"at_mm", c.at_mm}, {"ras", toJson(c.ras)}};
+    if (lobes) {
+      crossing["from_lobe"] = lobeBeside(c.at_mm, false);
+      crossing["to_lobe"] = lobeBeside(c.at_mm, true);
+    }
+    crossings.push_back(std::move(crossing));
+  }
   json airways = json::array();
   for (const AirwayCrossing& c : risks.airway_crossings)
     airways.push_back({{"at_mm", c.at_mm}, {"length_mm", c.length_mm}, {"ras", toJson(c.ras)}});
@@ -111,19 +146,26 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
   // Whether the target lies across a fissure from where the plan enters the lung
   // tissue: in another lobe, as far as the fissures near the path tell.
   json across = nullptr;
-  if (case_file.fissures) {
-    constexpr std::uint8_t kNotLobe =
-        structure::kOutsideLung | structure::kFissure | structure::kAirway;
-    const GridIndexMap map(built.structures->grid);
-    std::vector<Eigen::Vector3d> near;
-    std::optional<Eigen::Vector3d> entry;
-    for (const PlanSample& sample : plan.sample(risks.sample_step_mm)) {
-      near.push_back(sample.pose.position);
-      const Eigen::Vector3i v = GridIndexMap::nearestVoxel(map.indexFromRas(sample.pose.position));
-      if (!entry && built.structures->grid.inBounds(v.x(), v.y(), v.z()) &&
-          (built.structures->at(v.x(), v.y(), v.z()) & kNotLobe) == 0)
-        entry = sample.pose.position;
-    }
+  std::vector<Eigen::Vector3d> near;
+  std::optional<Eigen::Vector3d> entry;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    near.push_back(samples[i].pose.position);
+    if (!entry && tissue[i])
+      entry = samples[i].pose.position;
+  }
+  json entry_lobe = nullptr;
+  json target_lobe = nullptr;
+  if (lobes) {
+    // The lobes say it directly: where the plan enters tissue, and the target.
+    const std::string from = lobeNameAt(built, entry ? *entry : plan.insertionPose().position);
+    const std::string to = lobeNameAt(built, plan.target());
+    if (!from.empty())
+      entry_lobe = from;
+    if (!to.empty())
+      target_lobe = to;
+    if (!from.empty() && !to.empty())
+      across = from != to;
+  } else if (case_file.fissures) {
     if (entry) {
       const std::optional<bool> same =
           sameRegion(*built.structures, kNotLobe, *entry, plan.target(), near, kLobeSearchMarginMm);
@@ -147,6 +189,11 @@ json pathRisksJson(const CaseFile& case_file, const BuiltEnvironment& built,
           {"distance_to", options.voxel_cells ? "voxel cells" : "voxel centres"},
           {"clearances", clearances},
           {"fissures_segmented", case_file.fissures.has_value()},
+          {"fissures_from", case_file.fissures ? json("segmentation")
+                            : lobes            ? json("lobes")
+                                               : json(nullptr)},
+          {"entry_lobe", entry_lobe},
+          {"target_lobe", target_lobe},
           {"fissure_crossings", crossings},
           {"target_across_fissure", across},
           {"airway_crossings", airways},

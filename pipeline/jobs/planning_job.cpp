@@ -147,6 +147,8 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
     t["insertion_airway_width_mm"] = airwayWidthAtStartOrNull(built.environment, o.search);
     const double pleura = targetPleuraDistance(built, o.target.ras);
     t["target_pleura_distance_mm"] = std::isfinite(pleura) ? json(pleura) : json(nullptr);
+    const std::string lobe = lobeNameAt(built, o.target.ras);
+    t["target_lobe"] = lobe.empty() ? json(nullptr) : json(lobe);
     t["path"] = pathRisksJson(case_file, built, o.search);
     const TargetCeiling ceiling = targetCeiling(built.environment, o.target.ras);
     t["ceiling_mm"] = ceiling.triangle >= 0 ? json(ceiling.ceiling_mm) : json(nullptr);
@@ -191,6 +193,8 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
         {"surface_area_before_bronchoscope_mm2", built.surface.area_before_scope_mm2},
         {"surface_open_edges", built.surface.open_edges},
         {"obstacle_volume_ml", built.obstacle_volume_ml},
+        {"lung_from", case_file.lung ? "segmentations.lung" : "segmentations.lobes"},
+        {"lobes", lobesJson(built.lobes)},
         {"min_vessel_diameter_mm", case_file.obstacles.min_vessel_diameter_mm},
         {"obstacle_voxel_model", toString(case_file.obstacles.voxel_model)},
         {"ingest_seconds", built.total_seconds},

@@ -298,6 +298,8 @@ struct PathFacts {
   std::string fissure_crossings_where;
   std::string depth_mm = "—";
   std::string target_across_fissure = "—";
+  std::string lobes;  // "enters lung tissue in X, target in Y", or "" without lobes
+  bool fissures_from_lobes = false;
 };
 
 PathFacts pathFacts(const TargetRecord& target) {
@@ -327,17 +329,25 @@ PathFacts pathFacts(const TargetRecord& target) {
                             {"at_mm", where},
                             {"obstacle", c.obstacle ? "yes" : "no"}});
   }
-  if (path.fissures_segmented) {
-    p.fissure_crossings = std::to_string(path.fissure_crossings_at_mm.size());
-    for (const double at : path.fissure_crossings_at_mm)
-      p.fissure_crossings_where +=
-          (p.fissure_crossings_where.empty() ? "" : ", ") + fixed(at, 1) + " mm";
+  if (path.fissures_segmented || path.fissures_from == "lobes") {
+    p.fissure_crossings = std::to_string(path.fissure_crossings.size());
+    for (const FissureCrossingRecord& c : path.fissure_crossings) {
+      std::string where = fixed(c.at_mm, 1) + " mm from the insertion point";
+      if (!c.from_lobe.empty() || !c.to_lobe.empty())
+        where += ", from " + (c.from_lobe.empty() ? "?" : c.from_lobe) + " into " +
+                 (c.to_lobe.empty() ? "?" : c.to_lobe);
+      p.fissure_crossings_where += (p.fissure_crossings_where.empty() ? "" : "; ") + where;
+    }
+    p.fissures_from_lobes = path.fissures_from == "lobes";
   } else {
     p.fissure_crossings = "not segmented";
   }
   p.depth_mm = fixedOrDash(path.parenchyma_depth_mm, 1);
   if (path.target_across_fissure)
     p.target_across_fissure = *path.target_across_fissure ? "yes" : "no";
+  if (!path.entry_lobe.empty() || !path.target_lobe.empty())
+    p.lobes = "enters lung tissue in " + (path.entry_lobe.empty() ? "?" : path.entry_lobe) +
+              ", target in " + (path.target_lobe.empty() ? "?" : path.target_lobe);
   return p;
 }
 
@@ -456,7 +466,12 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
                     {"fissure_crossings_where", path.fissure_crossings_where},
                     {"has_fissure_crossings_where", !path.fissure_crossings_where.empty()},
                     {"depth_mm", path.depth_mm},
-                    {"target_across_fissure", path.target_across_fissure}};
+                    {"target_across_fissure", path.target_across_fissure},
+                    {"lobes", path.lobes},
+                    {"fissures_from_lobes", path.fissures_from_lobes},
+                    {"has_lobes", !path.lobes.empty()}};
+  detail["target_lobe"] = t.target_lobe;
+  detail["has_target_lobe"] = !t.target_lobe.empty();
   detail["images"] = imageList(images, f.name());
   const auto scene = images.scenes.find(f.name());
   detail["has_scene"] = scene != images.scenes.end() && reportHas3dViewer();

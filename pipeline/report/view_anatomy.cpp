@@ -17,6 +17,7 @@
 #include "errors.hpp"
 #include "ingest/airway_surface.hpp"
 #include "ingest/image_io.hpp"
+#include "ingest/lobe_maps.hpp"
 #include "ingest/resample.hpp"
 #include "parallel_for.hpp"
 
@@ -71,13 +72,17 @@ CachedViewAnatomy buildViewAnatomy(const CaseFile& case_file, const RenderInputO
   LabelVolume& lung = views.slice_labels;
   LabelVolume vessels;
   LabelVolume airways;
+  // Without a lung map the lobes drawn together are the lung (null source).
   const std::vector<std::pair<const LabelSource*, LabelVolume*>> maps = {
-      {&case_file.lung, &lung}, {&case_file.vessels, &vessels}, {&case_file.airways, &airways}};
+      {case_file.lung ? &*case_file.lung : nullptr, &lung},
+      {&case_file.vessels, &vessels},
+      {&case_file.airways, &airways}};
   const bool background = stop != nullptr;
   const auto readMaps = [&](std::size_t first, std::size_t last) {
     poll();
     parallelFor(last - first, background ? 1 : options.environment.threads, [&](std::size_t i) {
-      *maps[first + i].second = readLabel(*maps[first + i].first, read);
+      const LabelSource* source = maps[first + i].first;
+      *maps[first + i].second = source ? readLabel(*source, read) : readLobeUnion(case_file, read);
     });
   };
   // The lung and vessel maps always (the meshes need them), the airways for slices.

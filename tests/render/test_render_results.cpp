@@ -207,7 +207,7 @@ TEST(RenderResults, TheSliceLabelsHoldTheLungAirwayAndVesselMapsAsBits) {
   ASSERT_TRUE(inputs.anatomy.slice_labels);
   const LabelVolume& labels = *inputs.anatomy.slice_labels;
   const CaseFile case_file = loadCaseFile(plannedResults()["case_file"].get<std::string>());
-  const LabelVolume lung = readLabelVolume(case_file.lung.file);
+  const LabelVolume lung = readLabelVolume(case_file.lung->file);
   const LabelVolume airways = readLabelVolume(case_file.airways.file);
   const LabelVolume vessels = readLabelVolume(case_file.vessels.file);
   ASSERT_TRUE(labels.grid.matches(lung.grid, 0.0));

@@ -141,6 +141,81 @@ TEST(CaseFile, WrongTypesAndRangesNameTheKey) {
   expectInputError([] { parseCaseFile("case_id: [x\n", "/"); }, {"not valid YAML"});
 }
 
+TEST(CaseFile, ReadsLobesAsMasksOrAsOneLabelledMap) {
+  const std::string no_lung =
+      "case_id: demo\nsegmentations:\n  airways: a.nii.gz\n  vessels: v.nii.gz\n";
+  // Masks: a path (named by its file), a segment, a label of a map, a name given.
+  const CaseFile masks =
+      parseCaseFile(no_lung +
+                        "  lobes:\n"
+                        "    - lobes/lung_upper_lobe_left.nii.gz\n"
+                        "    - {file: s.seg.nrrd, segment: LLL}\n"
+                        "    - {file: total.nii.gz, label: 12, name: right upper lobe}\n"
+                        "  lobe_closing_mm: 3\n",
+                    "/data");
+  EXPECT_FALSE(masks.lung.has_value());
+  ASSERT_EQ(masks.lobes.lobes.size(), 3u);
+  EXPECT_EQ(masks.lobes.lobes[0].name, "lung_upper_lobe_left");
+  EXPECT_EQ(masks.lobes.lobes[0].source.file,
+            std::filesystem::path("/data/lobes/lung_upper_lobe_left.nii.gz"));
+  EXPECT_EQ(masks.lobes.lobes[0].label_value, 0);
+  EXPECT_EQ(masks.lobes.lobes[1].name, "LLL");
+  EXPECT_EQ(masks.lobes.lobes[1].source.segment, "LLL");
+  EXPECT_EQ(masks.lobes.lobes[2].name, "right upper lobe");
+  EXPECT_EQ(masks.lobes.lobes[2].label_value, 12);
+  EXPECT_EQ(masks.lobes.lobes[2].key, "segmentations.lobes[2]");
+  EXPECT_DOUBLE_EQ(masks.lobes.closing_radius_mm, 3.0);
+  // One labelled map.
+  const CaseFile labelled = parseCaseFile(
+      no_lung + "  lobes: {file: lobes.nii.gz, labels: {1: RUL, 2: RML, 3: RLL}}\n", "/data");
+  ASSERT_EQ(labelled.lobes.lobes.size(), 3u);
+  EXPECT_EQ(labelled.lobes.lobes[1].name, "RML");
+  EXPECT_EQ(labelled.lobes.lobes[1].label_value, 2);
+  EXPECT_EQ(labelled.lobes.lobes[1].key, "segmentations.lobes.labels.2");
+  EXPECT_DOUBLE_EQ(labelled.lobes.closing_radius_mm, 2.0) << "the default";
+  // Lobes may come with a lung map: they then name the lobes and draw the fissures.
+  const CaseFile both =
+      parseCaseFile(std::string(kMinimal) + "  lobes: [a.nii.gz, b.nii.gz]\n", "/");
+  EXPECT_TRUE(both.lung.has_value());
+  EXPECT_EQ(both.lobes.lobes.size(), 2u);
+  // Fissures as obstacles need fissures or lobes.
+  EXPECT_TRUE(parseCaseFile(
+                  no_lung + "  lobes: [a.nii.gz]\nobstacles: {fissures_are_obstacles: true}\n", "/")
+                  .obstacles.fissures_are_obstacles);
+
+  expectInputError([&] { parseCaseFile(no_lung, "/"); },
+                   {"segmentations.lung", "unless segmentations.lobes"});
+  expectInputError([&] { parseCaseFile(no_lung + "  lobes: []\n", "/"); },
+                   {"segmentations.lobes", "no lobe"});
+  expectInputError([&] { parseCaseFile(no_lung + "  lobes: [a.nii.gz, x/a.nii.gz]\n", "/"); },
+                   {"segmentations.lobes[1]", "second lobe named 'a'"});
+  expectInputError(
+      [&] { parseCaseFile(no_lung + "  lobes: {file: l.nii.gz, labels: {0: RUL}}\n", "/"); },
+      {"segmentations.lobes.labels.0", "1..255"});
+  expectInputError(
+      [&] { parseCaseFile(no_lung + "  lobes: {file: l.nii.gz, labels: {one: RUL}}\n", "/"); },
+      {"segmentations.lobes.labels.one", "integer"});
+  expectInputError([&] { parseCaseFile(no_lung + "  lobes: {file: l.nii.gz}\n", "/"); },
+                   {"segmentations.lobes", "'file' and 'labels'"});
+  expectInputError(
+      [&] { parseCaseFile(no_lung + "  lobes:\n    - {file: a.nii, name: \"<b>\"}\n", "/"); },
+      {"segmentations.lobes[0].name", "letters"});
+  expectInputError(
+      [&] { parseCaseFile(no_lung + "  lobes:\n    - {file: a.nii, colour: red}\n", "/"); },
+      {"unknown key 'segmentations.lobes[0].colour'"});
+  expectInputError([&] { parseCaseFile(std::string(kMinimal) + "  lobe_closing_mm: 2\n", "/"); },
+                   {"segmentations.lobe_closing_mm", "segmentations.lobes is not given"});
+  expectInputError(
+      [&] { parseCaseFile(no_lung + "  lobes: [a.nii.gz]\n  lobe_closing_mm: 11\n", "/"); },
+      {"segmentations.lobe_closing_mm", "at most 10"});
+  expectInputError(
+      [&] {
+        parseCaseFile(std::string(kMinimal) + "obstacles: {fissures_are_obstacles: true}\n", "/");
+      },
+      {"obstacles.fissures_are_obstacles",
+       "neither segmentations.fissures nor segmentations.lobes"});
+}
+
 TEST(CaseFile, AKeyGivenTwiceIsAnError) {
   expectInputError([] { parseCaseFile(std::string(kMinimal) + "case_id: again\n", "/"); },
                    {"case.yaml", "line 6", "key 'case_id' is given twice"});
@@ -165,7 +240,7 @@ TEST(CaseFile, ExpandsEnvironmentVariablesWithDefaults) {
   const auto medrad =
       (std::filesystem::path(BULLSEYE_SOURCE_DIR) / "../shared/data/medrad-lungs/l.nii")
           .lexically_normal();
-  EXPECT_EQ(c.lung.file, medrad);
+  EXPECT_EQ(c.lung->file, medrad);
   expectInputError([] { parseCaseFile("case_id: x\nct: ${BULLSEYE_UNSET_DIR}/ct\n", "/"); },
                    {"ct", "BULLSEYE_UNSET_DIR is not set"});
 }

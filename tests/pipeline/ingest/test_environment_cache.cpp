@@ -150,13 +150,13 @@ TEST_F(EnvironmentCacheTest, AChangedInputByteOrBuildOptionMisses) {
 
   // One byte more in each anatomy input gives a new key (the key reads bytes; it
   // does not parse them).
-  for (const fs::path* file : {&case_->airways.file, &case_->lung.file, &case_->vessels.file}) {
+  for (const fs::path* file : {&case_->airways.file, &case_->lung->file, &case_->vessels.file}) {
     SCOPED_TRACE(file->string());
     const fs::path copy = dir_->path() / ("copy-" + file->filename().string());
     fs::copy_file(*file, copy, fs::copy_options::overwrite_existing);
     CaseFile changed = *case_;
     (file == &case_->airways.file ? changed.airways.file
-     : file == &case_->lung.file  ? changed.lung.file
+     : file == &case_->lung->file ? changed.lung->file
                                   : changed.vessels.file) = copy;
     EXPECT_EQ(anatomyCacheKey(changed, {}), base) << "the same bytes elsewhere share the key";
     std::ofstream(copy, std::ios::binary | std::ios::app) << '\0';

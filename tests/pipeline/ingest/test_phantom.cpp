@@ -1,6 +1,7 @@
 #include "ingest/phantom.hpp"
 
 #include <algorithm>
+#include <array>
 
 #include <gtest/gtest.h>
 
@@ -49,6 +50,25 @@ TEST(Phantom, AnatomyFollowsTheSpecification) {
     }
     EXPECT_EQ(overlap, 0u);
     EXPECT_GT(lung_airway, 0u);
+    // Five lobes inside the lung, off the airways and vessels, each where the fissure
+    // planes put it.
+    std::array<std::size_t, 6> per_lobe{};
+    std::size_t misplaced = 0;
+    for (int k = 0; k < p.lobes.grid.size.z(); ++k)
+      for (int j = 0; j < p.lobes.grid.size.y(); ++j)
+        for (int i = 0; i < p.lobes.grid.size.x(); ++i) {
+          const std::uint8_t lobe = p.lobes.at(i, j, k);
+          ASSERT_LE(lobe, 5);
+          ++per_lobe[lobe];
+          if (lobe == 0)
+            continue;
+          misplaced += p.lung.at(i, j, k) == 0 || p.airways.at(i, j, k) != 0 ||
+                       p.vessels.at(i, j, k) != 0 ||
+                       phantomLobeOf(p.lobes.grid.rasFromIndex(Eigen::Vector3d(i, j, k))) != lobe;
+        }
+    EXPECT_EQ(misplaced, 0u);
+    for (std::size_t lobe = 1; lobe <= 5; ++lobe)
+      EXPECT_GT(per_lobe[lobe], 10000u) << kPhantomLobes[lobe - 1];
     // HU: air outside, lung parenchyma, contrast vessels.
     EXPECT_FLOAT_EQ(p.ct.at(0, 0, 0), -1000.0f);
     const auto& v = p.vessel_branches.front();

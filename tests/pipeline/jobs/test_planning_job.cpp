@@ -666,3 +666,73 @@ TEST_F(PhantomPlanning, PathRisksMatchTheLabelMapsAndWarnAtTheirThresholds) {
 
 }  // namespace
 }  // namespace bullseye::pipeline
+
+namespace bullseye::pipeline {
+namespace {
+
+// The phantom's lobe masks instead of its lung map (case-lobes.yaml): every target and
+// the plan's entry are named by the lobe the phantom's fissure planes put them in, and
+// each change of lobe along the plan is a fissure crossing between those two lobes.
+TEST_F(PhantomPlanning, WithLobesEveryPlanSaysItsLobesAndTheFissuresItCrosses) {
+  const CaseFile lobes_case = loadCaseFile(dir_->path() / "phantom" / "case-lobes.yaml");
+  const BuiltEnvironment env = buildEnvironment(lobes_case);
+  const PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800);
+  const auto outcomes = planTargets(env, o);
+  const nlohmann::json results = resultsJson(lobes_case, env, o, outcomes);
+  EXPECT_EQ(results["environment"]["lung_from"], "segmentations.lobes");
+  ASSERT_EQ(results["environment"]["lobes"].size(), 5u);
+  const ResultsDocument document = readResultsDocument(results, "results.json");
+  const auto lobeName = [](const Eigen::Vector3d& p) {
+    const int lobe = phantomLobeOf(p);
+    return lobe == 0 ? std::string() : std::string(kPhantomLobes[lobe - 1]);
+  };
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    SCOPED_TRACE(outcomes[i].target.name);
+    ASSERT_TRUE(outcomes[i].search.best_plan);
+    EXPECT_GT(outcomes[i].search.best_radius_mm, 0.0) << "the airway wall has room";
+    const Plan& plan = *outcomes[i].search.best_plan;
+    const nlohmann::json& t = results["targets"][i];
+    const nlohmann::json& path = t["path"];
+    EXPECT_EQ(t["target_lobe"], lobeName(outcomes[i].target.ras));
+    EXPECT_EQ(path["target_lobe"], t["target_lobe"]);
+    EXPECT_EQ(path["fissures_from"], "lobes");
+    EXPECT_EQ(clearanceOf(t, "fissures")["segmented"], true);
+    // The phantom's lobes along the plan, from p_1.
+    std::vector<std::pair<double, std::string>> changes;
+    std::string entry;
+    std::string current;
+    for (const PlanSample& s : plan.sample(0.2)) {
+      const std::string here = lobeName(s.pose.position);
+      if (here.empty())
+        continue;
+      if (entry.empty())
+        entry = here;
+      if (!current.empty() && here != current)
+        changes.emplace_back(s.arc_length, current + " > " + here);
+      current = here;
+    }
+    EXPECT_EQ(path["entry_lobe"], entry);
+    EXPECT_EQ(path["target_across_fissure"], entry != t["target_lobe"].get<std::string>());
+    // Every change of lobe is a crossing there, between those lobes.
+    for (const auto& [at, lobes] : changes) {
+      bool found = false;
+      for (const nlohmann::json& c : path["fissure_crossings"])
+        found =
+            found ||
+            (std::abs(c["at_mm"].get<double>() - at) < 3.0 &&
+             c["from_lobe"].get<std::string>() + " > " + c["to_lobe"].get<std::string>() == lobes);
+      EXPECT_TRUE(found) << lobes << " at " << at << " mm: " << path["fissure_crossings"].dump();
+    }
+    EXPECT_GE(path["fissure_crossings"].size(), changes.size());
+    // The results reader reads them back.
+    const TargetRecord& read = document.targets[i];
+    EXPECT_EQ(read.target_lobe, t["target_lobe"]);
+    ASSERT_TRUE(read.path);
+    EXPECT_EQ(read.path->entry_lobe, entry);
+    EXPECT_EQ(read.path->fissures_from, "lobes");
+    ASSERT_EQ(read.path->fissure_crossings.size(), path["fissure_crossings"].size());
+  }
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline

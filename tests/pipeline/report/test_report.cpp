@@ -240,6 +240,36 @@ TEST(Report, ShowsTheStartRegionOfManyPlans) {
   EXPECT_EQ(html.find("<b>-1"), std::string::npos);
 }
 
+// With lobes: the target's lobe, the lobes where the plan enters and ends, and the
+// lobes each fissure crossing separates, escaped like every user string.
+TEST(Report, NamesTheLobesOfTheTargetThePlanAndItsFissureCrossings) {
+  json results = sampleResults();
+  json& target = results["targets"][0];
+  target["target_lobe"] = "lung_lower_lobe_right";
+  target["path"] = {{"clearances", json::array()},
+                    {"fissures_segmented", false},
+                    {"fissures_from", "lobes"},
+                    {"entry_lobe", "RUL <upper>"},
+                    {"target_lobe", "lung_lower_lobe_right"},
+                    {"fissure_crossings", json::array({{{"at_mm", 30.04},
+                                                        {"ras", {1.0, 2.0, 3.0}},
+                                                        {"from_lobe", "RUL <upper>"},
+                                                        {"to_lobe", "lung_lower_lobe_right"}}})},
+                    {"target_across_fissure", true},
+                    {"parenchyma_depth_mm", 40.0}};
+  const std::string html = reportFor(results);
+  EXPECT_NE(html.find("pleura; in lobe lung_lower_lobe_right"), std::string::npos);
+  EXPECT_NE(html.find("Fissures crossed (where the lobes meet): 1 (at 30.0 mm from the "
+                      "insertion point, from RUL &lt;upper&gt; into lung_lower_lobe_right)"),
+            std::string::npos);
+  EXPECT_NE(html.find("the plan enters lung tissue in RUL &lt;upper&gt;, target in "
+                      "lung_lower_lobe_right"),
+            std::string::npos);
+  EXPECT_EQ(html.find("RUL <upper>"), std::string::npos);
+  // A file without lobes says nothing of them.
+  EXPECT_EQ(reportFor(sampleResults()).find("in lobe"), std::string::npos);
+}
+
 TEST(Report, RejectsOtherDocuments) {
   testing::expectInputError(
       [] {
