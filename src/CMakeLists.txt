@@ -24,6 +24,7 @@ set(BULLSEYE_CORE_ENV_SOURCES
   env/wall_potential.cpp
   env/morphology.cpp
   env/lobes.cpp
+  env/airway_tree.cpp
   env/structure_mask.cpp
   env/brute_force_clearance.cpp
   env/voxel_cube_clearance.cpp

@@ -58,6 +58,7 @@ bullseye_add_test(NAME test_env LABELS unit
     env/test_distance_field.cpp
     env/test_morphology.cpp
     env/test_lobes.cpp
+    env/test_airway_tree.cpp
     env/test_scope_reach.cpp
     env/test_wall_potential.cpp
     env/test_surface_point_sampler.cpp
@@ -179,6 +180,7 @@ if(NOT BULLSEYE_CORE_ONLY)
       pipeline/ingest/test_phantom.cpp
       pipeline/ingest/test_environment_builder.cpp
       pipeline/ingest/test_lobe_lung.cpp
+      pipeline/ingest/test_airway_tree_anatomy.cpp
       pipeline/ingest/test_airway_surface.cpp
       pipeline/ingest/test_itk_bridge.cpp
       pipeline/ingest/test_environment_cache.cpp

@@ -1,0 +1,151 @@
+#include "env/airway_tree.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <vector>
+
+#include "env/grid_index_map.hpp"
+
+namespace bullseye {
+namespace {
+
+struct Tube {
+  Eigen::Vector3d a, b;
+  double radius;
+  int generation;
+};
+
+double segmentDistance(const Eigen::Vector3d& p, const Tube& t) {
+  const Eigen::Vector3d ab = t.b - t.a;
+  const double u = std::clamp((p - t.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return (t.a + u * ab - p).norm();
+}
+
+// A trachea down z from the top of the grid (cut by it), two main bronchi, four
+// lobar ones: generations 0, 1, 2 with known radii; a 2 mm bud on one main bronchus
+// (a spur, not a generation); a loose blob of lumen beside the tree.
+struct SyntheticTree {
+  GridGeometry grid;
+  std::vector<Tube> tubes;
+  LabelVolume lumen;
+  SyntheticTree() {
+    grid.size = Eigen::Vector3i(120, 60, 140);
+    grid.spacing = Eigen::Vector3d(0.5, 0.5, 0.5);
+    grid.origin = Eigen::Vector3d(-30.0, -15.0, -50.0);
+    const Eigen::Vector3d carina(0.0, 0.0, 0.0);
+    tubes.push_back({Eigen::Vector3d(0.0, 0.0, 25.0), carina, 4.0, 0});  // beyond the top
+    for (int side : {-1, 1}) {
+      const Eigen::Vector3d split(side * 12.0, 0.0, -12.0);
+      tubes.push_back({carina, split, 3.0, 1});
+      tubes.push_back({split, split + Eigen::Vector3d(side * 12.0, 0.0, -10.0), 2.0, 2});
+      tubes.push_back({split, split + Eigen::Vector3d(side * 2.0, 0.0, -20.0), 2.0, 2});
+    }
+    lumen = LabelVolume(grid, 0);
+    for (int k = 0; k < grid.size.z(); ++k)
+      for (int j = 0; j < grid.size.y(); ++j)
+        for (int i = 0; i < grid.size.x(); ++i) {
+          const Eigen::Vector3d p = grid.rasFromIndex(Eigen::Vector3d(i, j, k));
+          bool inside = (p - Eigen::Vector3d(20.0, 0.0, 15.0)).norm() <= 2.0;  // the blob
+          for (const Tube& t : tubes)
+            inside = inside || segmentDistance(p, t) <= t.radius;
+          // The bud: 2 mm out of the left main bronchus's middle.
+          inside = inside || segmentDistance(p, {Eigen::Vector3d(-6.0, 0.0, -6.0),
+                                                 Eigen::Vector3d(-6.0, 5.0, -6.0), 1.0, 1}) <= 1.0;
+          lumen.at(i, j, k) = inside ? 1 : 0;
+        }
+  }
+  // The tube whose axis lies nearest p.
+  const Tube& nearest(const Eigen::Vector3d& p) const {
+    return *std::min_element(tubes.begin(), tubes.end(), [&](const Tube& a, const Tube& b) {
+      return segmentDistance(p, a) < segmentDistance(p, b);
+    });
+  }
+};
+
+TEST(AirwayTree, TracesGenerationsRadiiAndLengthsOfAKnownTree) {
+  const SyntheticTree s;
+  const AirwayTree tree = extractAirwayTree(s.lumen);
+  ASSERT_EQ(tree.branches.size(), 7u) << "trachea, two main and four lobar bronchi; no bud";
+  EXPECT_EQ(tree.maxGeneration(), 2);
+  EXPECT_GT(tree.disconnected_voxels, 100u) << "the blob";
+  std::multiset<int> generations;
+  for (const AirwayBranch& b : tree.branches)
+    generations.insert(b.generation);
+  EXPECT_EQ(generations, (std::multiset<int>{0, 1, 1, 2, 2, 2, 2}));
+  const GridIndexMap map(tree.grid);
+  for (const AirwayNode& n : tree.nodes) {
+    // Inside the lumen, on the axis of its tube within a voxel, with its radius.
+    const Eigen::Vector3i v = GridIndexMap::nearestVoxel(map.indexFromRas(n.ras));
+    ASSERT_TRUE(tree.grid.inBounds(v.x(), v.y(), v.z()));
+    const Tube& t = s.nearest(n.ras);
+    const double off_axis = segmentDistance(n.ras, t);
+    // Where the front spans two branches (a fork) or a spur, its piece's centroid lies
+    // between their axes.
+    bool blurred = (n.ras - Eigen::Vector3d(-6.0, 0.0, -6.0)).norm() < 8.0 ||     // the bud
+                   (t.generation == 2 && (n.ras - t.b).norm() < 2.0 * t.radius);  // an end
+    for (const Eigen::Vector3d& fork :
+         {Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(-12.0, 0.0, -12.0),
+          Eigen::Vector3d(12.0, 0.0, -12.0)})
+      blurred = blurred || (n.ras - fork).norm() < 8.0;
+    if (blurred)
+      continue;
+    EXPECT_LT(off_axis, 0.75) << n.ras.transpose();
+    EXPECT_NEAR(n.radius_mm, t.radius, 0.6) << n.ras.transpose();
+    EXPECT_EQ(tree.branches[static_cast<std::size_t>(n.branch)].generation, t.generation)
+        << n.ras.transpose();
+  }
+  // Each lobar branch's length along the front: its tube's length and rounded end, less
+  // up to the fork's blur (the front splits past the fork's centre).
+  for (const AirwayBranch& b : tree.branches) {
+    if (b.generation != 2)
+      continue;
+    const Tube& t = s.nearest(tree.nodes[static_cast<std::size_t>(b.nodes.back())].ras);
+    const double tube = (t.b - t.a).norm() + t.radius;
+    EXPECT_LE(b.length_mm, tube + 1.0);
+    EXPECT_GE(b.length_mm, tube - 2.0 * 3.0 - 1.0) << "less than the parent's diameter short";
+    EXPECT_NEAR(b.min_radius_mm, t.radius, 0.6);
+  }
+  // Every traced lumen voxel knows its node, and a point names the nearest one.
+  EXPECT_EQ(tree.lumen_voxels.size(), tree.lumen_nodes.size());
+  EXPECT_TRUE(std::is_sorted(tree.lumen_voxels.begin(), tree.lumen_voxels.end()));
+  const int deep = tree.nodeNear(Eigen::Vector3d(22.0, 0.0, -21.0), 2.0);
+  ASSERT_GE(deep, 0);
+  EXPECT_EQ(
+      tree.branches[static_cast<std::size_t>(tree.nodes[static_cast<std::size_t>(deep)].branch)]
+          .generation,
+      2);
+  EXPECT_EQ(tree.nodeNear(Eigen::Vector3d(25.0, 10.0, 20.0), 1.0), -1);
+}
+
+TEST(AirwayTree, ParentsComeFirstAndEveryPathFallsBackToTheTrachea) {
+  const SyntheticTree s;
+  const AirwayTree tree = extractAirwayTree(s.lumen);
+  for (std::size_t n = 0; n < tree.nodes.size(); ++n) {
+    const int parent = tree.nodes[n].parent;
+    if (parent < 0) {
+      EXPECT_EQ(tree.nodes[n].branch, 0);
+      continue;
+    }
+    EXPECT_LT(static_cast<std::size_t>(parent), n);
+    EXPECT_LT(tree.nodes[static_cast<std::size_t>(parent)].path_mm, tree.nodes[n].path_mm);
+  }
+  for (std::size_t b = 1; b < tree.branches.size(); ++b) {
+    const int parent = tree.branches[b].parent;
+    ASSERT_GE(parent, 0);
+    EXPECT_EQ(tree.branches[b].generation,
+              tree.branches[static_cast<std::size_t>(parent)].generation + 1);
+  }
+}
+
+TEST(AirwayTree, RefusesAnEmptyMap) {
+  GridGeometry g;
+  g.size = Eigen::Vector3i(4, 4, 4);
+  EXPECT_THROW(extractAirwayTree(LabelVolume(g, 0)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace bullseye
