@@ -25,6 +25,7 @@ set(BULLSEYE_CORE_ENV_SOURCES
   env/morphology.cpp
   env/lobes.cpp
   env/airway_tree.cpp
+  env/airway_route.cpp
   env/structure_mask.cpp
   env/brute_force_clearance.cpp
   env/voxel_cube_clearance.cpp

@@ -320,6 +320,26 @@ PathRecord readPath(const Field& f) {
   return p;
 }
 
+RouteRecord readRoute(const Field& f) {
+  RouteRecord r;
+  r.found = f.at("found").boolean();
+  if (!r.found)
+    return r;
+  const Field generation = f.at("generation");
+  const long long g = generation.integer();
+  if (g < 0 || g > 1000)
+    generation.fail("must be a generation in 0..1000");
+  r.generation = static_cast<int>(g);
+  r.length_mm = f.at("length_mm").number();
+  r.narrowest_lumen_diameter_mm = f.at("narrowest_lumen_diameter_mm").number();
+  r.tightest_bend_radius_mm = optionalNumber(f, "tightest_bend_radius_mm");
+  r.arrival_direction = f.at("arrival_direction_ras").vector3();
+  r.scope_to_needle_angle_deg = f.at("scope_to_needle_angle_deg").number();
+  if (const auto fits = f.find("scope_fits"))
+    r.scope_fits = fits->boolean();
+  return r;
+}
+
 TargetRecord readTarget(const Field& f, std::size_t index, const std::string& source) {
   TargetRecord t;
   // Errors name the target by its name once it is known to be one.
@@ -355,6 +375,8 @@ TargetRecord readTarget(const Field& f, std::size_t index, const std::string& so
   }
   if (const auto path = named.find("path"))
     t.path = readPath(*path);
+  if (const auto route = named.find("route"))
+    t.route = readRoute(*route);
   if (const auto warnings = named.find("warnings"))
     for (const Field& w : warnings->elements())
       t.warnings.push_back({w.at("code").text(), optionalText(w, "reason")});

@@ -157,6 +157,18 @@ struct PathRecord {
   std::string error;  // the mask could not measure the plan
 };
 
+// The scope's way to p_1 along the airway tree (targets[i].route).
+struct RouteRecord {
+  bool found = false;
+  int generation = 0;
+  double length_mm = 0.0;
+  double narrowest_lumen_diameter_mm = 0.0;
+  std::optional<double> tightest_bend_radius_mm;  // none: straighter than its span
+  Eigen::Vector3d arrival_direction = Eigen::Vector3d::Zero();
+  double scope_to_needle_angle_deg = 0.0;
+  std::optional<bool> scope_fits;  // none: the case sets no bronchoscope
+};
+
 struct WarningRecord {
   std::string code, reason;
 };
@@ -177,6 +189,7 @@ struct TargetRecord {
   std::optional<EvaluationRecord> evaluation;
   std::optional<StartRegionRecord> start_region;  // absent before issue 33
   std::optional<PathRecord> path;
+  std::optional<RouteRecord> route;  // absent before issue 34
   std::vector<WarningRecord> warnings;
   std::optional<double> insertion_airway_width_mm, target_pleura_distance_mm, ceiling_mm,
       radius_over_ceiling;

@@ -535,7 +535,10 @@ class CaseReader {
     }
     if (root["bronchoscope"]) {
       const YAML::Node b = root["bronchoscope"];
-      checkKeys(b, "bronchoscope", {"outer_diameter_mm"});
+      checkKeys(b, "bronchoscope", {"outer_diameter_mm", "min_bend_radius_mm"});
+      if (b["min_bend_radius_mm"])
+        c.bronchoscope.min_bend_radius_mm =
+            positive(b["min_bend_radius_mm"], "bronchoscope.min_bend_radius_mm");
       if (b["outer_diameter_mm"]) {
         c.bronchoscope.outer_diameter_mm =
             positive(b["outer_diameter_mm"], "bronchoscope.outer_diameter_mm");

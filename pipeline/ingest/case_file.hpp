@@ -80,6 +80,8 @@ struct CaseLimits {
 // The bronchoscope that brings the needle to the airway wall (docs/case-format.md).
 struct BronchoscopeSettings {
   double outer_diameter_mm = 0.0;  // 0: not set, every airway wall is an insertion surface
+  // The tightest bend its route may take (results' route.scope_fits); 0: not judged.
+  double min_bend_radius_mm = 0.0;
 };
 
 // What the report judges a plan by (docs/case-format.md).

@@ -4,6 +4,7 @@
 bullseye_pipeline_room(bullseye_jobs
   planning_job.cpp
   path_report.cpp
+  route_report.cpp
   result_check.cpp
   experiment.cpp
   experiment_grid.cpp

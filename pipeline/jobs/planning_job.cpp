@@ -15,6 +15,7 @@
 #include "formats/results_document.hpp"
 #include "geometry/random.hpp"
 #include "jobs/path_report.hpp"
+#include "jobs/route_report.hpp"
 #include "parallel_for.hpp"
 
 namespace bullseye::pipeline {
@@ -130,6 +131,10 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
   for (const TargetOutcome& o : outcomes)
     names.push_back(o.target.name);
   const std::vector<std::string> stems = uniqueFileStems(names);
+  const auto tree_started = std::chrono::steady_clock::now();
+  const AirwayTree tree = airwayTreeOf(built);
+  const double tree_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - tree_started).count();
   parallelFor(outcomes.size(), options.threads, [&](std::size_t index) {
     const TargetOutcome& o = outcomes[index];
     json t = searchToJson(o.search, needle, o.target.ras);
@@ -150,6 +155,7 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
     const std::string lobe = lobeNameAt(built, o.target.ras);
     t["target_lobe"] = lobe.empty() ? json(nullptr) : json(lobe);
     t["path"] = pathRisksJson(case_file, built, o.search);
+    t["route"] = routeJson(tree, case_file, o.search);
     const TargetCeiling ceiling = targetCeiling(built.environment, o.target.ras);
     t["ceiling_mm"] = ceiling.triangle >= 0 ? json(ceiling.ceiling_mm) : json(nullptr);
     t["insertion_potential_mm"] =
@@ -195,6 +201,7 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
         {"obstacle_volume_ml", built.obstacle_volume_ml},
         {"lung_from", case_file.lung ? "segmentations.lung" : "segmentations.lobes"},
         {"lobes", lobesJson(built.lobes)},
+        {"airway_tree", airwayTreeJson(tree, tree_seconds)},
         {"min_vessel_diameter_mm", case_file.obstacles.min_vessel_diameter_mm},
         {"obstacle_voxel_model", toString(case_file.obstacles.voxel_model)},
         {"ingest_seconds", built.total_seconds},

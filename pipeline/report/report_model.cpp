@@ -470,6 +470,19 @@ json targetDetail(const json& row, const TargetFacts& f, const TargetMeasures& m
                     {"lobes", path.lobes},
                     {"fissures_from_lobes", path.fissures_from_lobes},
                     {"has_lobes", !path.lobes.empty()}};
+  detail["has_route"] = t.route.has_value() && t.route->found;
+  if (t.route && t.route->found) {
+    const RouteRecord& r = *t.route;
+    detail["route"] = {
+        {"generation", std::to_string(r.generation)},
+        {"length_mm", fixed(r.length_mm, 0)},
+        {"narrowest_mm", fixed(r.narrowest_lumen_diameter_mm, 1)},
+        {"bend_mm", fixedOrDash(r.tightest_bend_radius_mm, 0)},
+        {"angle_deg", fixed(r.scope_to_needle_angle_deg, 0)},
+        {"fits", !r.scope_fits   ? std::string("no bronchoscope set in the case")
+                 : *r.scope_fits ? std::string("the bronchoscope of the case fits")
+                                 : std::string("the bronchoscope of the case does not fit")}};
+  }
   detail["target_lobe"] = t.target_lobe;
   detail["has_target_lobe"] = !t.target_lobe.empty();
   detail["images"] = imageList(images, f.name());

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "env/grid_index_map.hpp"
 
 namespace bullseye {
@@ -145,6 +147,60 @@ TEST(AirwayTree, RefusesAnEmptyMap) {
   GridGeometry g;
   g.size = Eigen::Vector3i(4, 4, 4);
   EXPECT_THROW(extractAirwayTree(LabelVolume(g, 0)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace bullseye
+
+#include "env/airway_route.hpp"
+
+namespace bullseye {
+namespace {
+
+// The route to the wall of the right lower lobar bronchus: three branches deep, its
+// length the centreline's, the lobar lumen the narrowest, arriving along the lobar
+// tube, the tightest bend at the forks.
+TEST(AirwayRoute, FollowsTheCentrelineToTheExitPoint) {
+  const SyntheticTree s;
+  const AirwayTree tree = extractAirwayTree(s.lumen);
+  const Tube& lobar = s.tubes[3];  // split (12, 0, -12) to (24, 0, -22)
+  const Eigen::Vector3d axis = (lobar.b - lobar.a).normalized();
+  const Eigen::Vector3d on_axis = lobar.a + 0.7 * (lobar.b - lobar.a);
+  const Eigen::Vector3d exit = on_axis + lobar.radius * Eigen::Vector3d::UnitY();  // on its wall
+  const AirwayRoute route = routeTo(tree, exit);
+  ASSERT_TRUE(route.found);
+  EXPECT_EQ(route.generation, 2);
+  ASSERT_GE(route.path.size(), 3u);
+  EXPECT_EQ(tree.nodes[static_cast<std::size_t>(route.path.front())].parent, -1);
+  // The polyline: from the top of the grid (z 19.75) down the trachea, the main and the
+  // lobar bronchus to the exit's node.
+  double polyline = 0.0;
+  for (std::size_t k = 1; k < route.path.size(); ++k)
+    polyline += (tree.nodes[static_cast<std::size_t>(route.path[k])].ras -
+                 tree.nodes[static_cast<std::size_t>(route.path[k - 1])].ras)
+                    .norm();
+  EXPECT_NEAR(route.length_mm, polyline, 1e-9);
+  const double centreline =
+      (19.75 - 0.0) + (s.tubes[1].b - s.tubes[1].a).norm() + (on_axis - lobar.a).norm();
+  EXPECT_NEAR(route.length_mm, centreline, 0.08 * centreline)
+      << "the nodes wander off the axis at the forks";
+  EXPECT_LT(route.exit_offset_mm, lobar.radius + 1.0);
+  EXPECT_NEAR(route.narrowest_radius_mm, lobar.radius, 0.6);
+  EXPECT_GT(route.arrival_direction.dot(axis), std::cos(0.3))
+      << route.arrival_direction.transpose();
+  EXPECT_TRUE(std::isfinite(route.tightest_bend_radius_mm));
+  EXPECT_GT(route.tightest_bend_radius_mm, 3.0);
+  // Generations never fall along the way.
+  int generation = 0;
+  for (int n : route.path) {
+    const int g =
+        tree.branches[static_cast<std::size_t>(tree.nodes[static_cast<std::size_t>(n)].branch)]
+            .generation;
+    EXPECT_GE(g, generation);
+    generation = g;
+  }
+  // No lumen near: no route.
+  EXPECT_FALSE(routeTo(tree, Eigen::Vector3d(-25.0, 12.0, -40.0)).found);
 }
 
 }  // namespace

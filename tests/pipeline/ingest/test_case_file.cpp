@@ -135,6 +135,15 @@ TEST(CaseFile, WrongTypesAndRangesNameTheKey) {
       [&] { parseCaseFile(std::string(kMinimal) + "bronchoscope: {outer_diameter_mm: 0}\n", "/"); },
       {"bronchoscope.outer_diameter_mm", "> 0"});
   expectInputError(
+      [&] {
+        parseCaseFile(std::string(kMinimal) + "bronchoscope: {min_bend_radius_mm: -3}\n", "/");
+      },
+      {"bronchoscope.min_bend_radius_mm", "> 0"});
+  EXPECT_DOUBLE_EQ(
+      parseCaseFile(std::string(kMinimal) + "bronchoscope: {min_bend_radius_mm: 12}\n", "/")
+          .bronchoscope.min_bend_radius_mm,
+      12.0);
+  expectInputError(
       [&] { parseCaseFile(std::string(kMinimal) + "report: {tolerance_mm: 2}\n", "/"); },
       {"unknown key 'report.tolerance_mm'"});
   expectInputError([] { parseCaseFile("case_id: x\n", "/"); }, {"segmentations", "required"});

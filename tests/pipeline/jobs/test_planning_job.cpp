@@ -736,3 +736,59 @@ TEST_F(PhantomPlanning, WithLobesEveryPlanSaysItsLobesAndTheFissuresItCrosses) {
 
 }  // namespace
 }  // namespace bullseye::pipeline
+
+#include "env/airway_route.hpp"
+#include "jobs/route_report.hpp"
+
+namespace bullseye::pipeline {
+namespace {
+
+// Each plan's route: the scope's way along the airway tree to p_1, at the generation
+// of p_1's branch, at least as long as the straight line from the trachea's top, and
+// judged against the case's bronchoscope.
+TEST_F(PhantomPlanning, EveryPlanHasARouteAlongTheAirwayTree) {
+  const PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800);
+  const auto outcomes = planTargets(*env_, o);
+  const AirwayTree tree = airwayTreeOf(*env_);
+  ASSERT_FALSE(tree.nodes.empty());
+  CaseFile thin = *case_;
+  thin.bronchoscope.outer_diameter_mm = 1.0;
+  thin.bronchoscope.min_bend_radius_mm = 1.0;
+  CaseFile wide = *case_;
+  wide.bronchoscope.outer_diameter_mm = 30.0;
+  const nlohmann::json results = resultsJson(*case_, *env_, o, outcomes);
+  const nlohmann::json thin_results = resultsJson(thin, *env_, o, outcomes);
+  const nlohmann::json wide_results = resultsJson(wide, *env_, o, outcomes);
+  EXPECT_EQ(results["environment"]["airway_tree"]["branches"], tree.branches.size());
+  const ResultsDocument document = readResultsDocument(results, "results.json");
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    SCOPED_TRACE(outcomes[i].target.name);
+    ASSERT_TRUE(outcomes[i].search.best_plan);
+    const Eigen::Vector3d p1 = outcomes[i].search.best_plan->insertionPose().position;
+    const nlohmann::json& route = results["targets"][i]["route"];
+    ASSERT_TRUE(route["found"].get<bool>()) << route.dump();
+    const int node = tree.nodeNear(p1, 3.0);
+    ASSERT_GE(node, 0);
+    const AirwayNode& exit = tree.nodes[static_cast<std::size_t>(node)];
+    EXPECT_EQ(route["generation"], tree.branches[static_cast<std::size_t>(exit.branch)].generation);
+    const Eigen::Vector3d top = tree.nodes.front().ras;  // the first node is a root
+    EXPECT_GE(route["length_mm"].get<double>(), (exit.ras - top).norm() - 1e-9);
+    EXPECT_LE(route["exit_offset_mm"].get<double>(), 3.0 + exit.radius_mm + 2.0);
+    const Eigen::Vector3d arrival(route["arrival_direction_ras"][0].get<double>(),
+                                  route["arrival_direction_ras"][1].get<double>(),
+                                  route["arrival_direction_ras"][2].get<double>());
+    EXPECT_NEAR(arrival.norm(), 1.0, 1e-9);
+    const double angle = route["scope_to_needle_angle_deg"].get<double>();
+    EXPECT_NEAR(std::cos(degreesToRadians(angle)),
+                arrival.dot(outcomes[i].search.best_plan->insertionPose().heading()), 1e-9);
+    EXPECT_TRUE(route["scope_fits"].is_null()) << "the case sets no bronchoscope";
+    EXPECT_EQ(thin_results["targets"][i]["route"]["scope_fits"], true);
+    EXPECT_EQ(wide_results["targets"][i]["route"]["scope_fits"], false);
+    ASSERT_TRUE(document.targets[i].route);
+    EXPECT_EQ(document.targets[i].route->generation, route["generation"].get<int>());
+    EXPECT_FALSE(document.targets[i].route->scope_fits.has_value());
+  }
+}
+
+}  // namespace
+}  // namespace bullseye::pipeline

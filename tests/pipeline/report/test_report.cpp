@@ -270,6 +270,29 @@ TEST(Report, NamesTheLobesOfTheTargetThePlanAndItsFissureCrossings) {
   EXPECT_EQ(reportFor(sampleResults()).find("in lobe"), std::string::npos);
 }
 
+TEST(Report, SaysTheScopesRoute) {
+  json results = sampleResults();
+  results["targets"][0]["route"] = {{"found", true},
+                                    {"generation", 4},
+                                    {"length_mm", 131.4},
+                                    {"narrowest_lumen_diameter_mm", 3.26},
+                                    {"tightest_bend_radius_mm", nullptr},
+                                    {"arrival_direction_ras", {0.0, 0.0, -1.0}},
+                                    {"scope_to_needle_angle_deg", 41.6},
+                                    {"scope_fits", false}};
+  results["targets"][1]["route"] = {{"found", false}};
+  const std::string html = reportFor(results);
+  EXPECT_NE(html.find("Route: the exit point is at airway generation 4, 131 mm along the airway "
+                      "centreline"),
+            std::string::npos);
+  EXPECT_NE(
+      html.find("narrowest lumen on the way 3.3 mm, tightest bend radius — mm; the needle "
+                "leaves the scope's direction of arrival by 42&deg; (the bronchoscope of the case "
+                "does not fit)"),
+      std::string::npos);
+  EXPECT_EQ(html.find("Route:", html.find("Route:") + 1), std::string::npos) << "one route";
+}
+
 TEST(Report, RejectsOtherDocuments) {
   testing::expectInputError(
       [] {
