@@ -389,7 +389,7 @@ TEST_P(PatchAndItsPoints, APatchThatPassesPassesAtEveryPointOfIt) {
 INSTANTIATE_TEST_SUITE_P(ValidSurface, PatchAndItsPoints, ::testing::Bool(),
                          [](const ::testing::TestParamInfo<bool>& param) {
                            return param.param ? std::string("ObstacleBesideTheExtension")
-                                             : std::string("FreeExtension");
+                                              : std::string("FreeExtension");
                          });
 
 TEST(ValidSurface, HoleNearTheInsertionPointBoundsR) {

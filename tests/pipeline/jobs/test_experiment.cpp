@@ -206,8 +206,7 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     const std::string row = "| " + summary[i][0] + " | 3 x 2 | ";
     const std::size_t at = text.find(row);
     ASSERT_NE(at, std::string::npos) << row << " missing from summary.md:\n" << text;
-    EXPECT_NEAR(std::stod(text.substr(at + row.size())), std::stod(summary[i][3]), 0.0051)
-        << row;
+    EXPECT_NEAR(std::stod(text.substr(at + row.size())), std::stod(summary[i][3]), 0.0051) << row;
   }
 
   // Interrupted experiments continue: nothing left to do, and a lost run is redone.
