@@ -136,7 +136,9 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
   const std::vector<Offset> steps = neighbourOffsets(grid);
   const double longest_step = grid.spacing.norm();
   const double shell = std::max(options.shell_mm, longest_step);
-  std::vector<double> distance(airways.data.size(), std::numeric_limits<double>::infinity());
+  // Per voxel of the lumen's box: float distances and 32-bit slots keep the tree's
+  // memory at about 13 bytes a voxel of that box.
+  std::vector<float> distance(airways.data.size(), std::numeric_limits<float>::infinity());
   using Entry = std::pair<double, std::size_t>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> front;
   {
@@ -160,7 +162,7 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
     const double slab = grid.spacing.maxCoeff();
     for (std::size_t v : component) {
       if (rasOf(v).z() >= top_z - 0.5 * slab) {
-        distance[v] = 0.0;
+        distance[v] = 0.0f;
         front.push({0.0, v});
       }
     }
@@ -177,10 +179,12 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
       if (!grid.inBounds(i, j, k))
         continue;
       const std::size_t w = grid.linearIndex(i, j, k);
-      if (airways.data[w] == 0 || !(d + o.mm < distance[w]))
+      // Compared as stored: a candidate that rounds to the distance held is no gain.
+      const auto candidate = static_cast<float>(d + o.mm);
+      if (airways.data[w] == 0 || !(candidate < distance[w]))
         continue;
-      distance[w] = d + o.mm;
-      front.push({distance[w], w});
+      distance[w] = candidate;
+      front.push({candidate, w});
     }
   }
 
@@ -193,9 +197,12 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
   const auto shellOf = [&](std::size_t v) {
     return static_cast<long>(std::floor(distance[v] / shell));
   };
-  std::vector<std::size_t> slot(airways.data.size(), std::numeric_limits<std::size_t>::max());
+  constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
+  if (traced.size() >= kNoSlot)
+    throw std::invalid_argument("airway tree: more lumen voxels than it can index");
+  std::vector<std::uint32_t> slot(airways.data.size(), kNoSlot);
   for (std::size_t s = 0; s < traced.size(); ++s)
-    slot[traced[s]] = s;
+    slot[traced[s]] = static_cast<std::uint32_t>(s);
   UnionFind pieces(traced.size());
   for (std::size_t s = 0; s < traced.size(); ++s) {
     const Eigen::Vector3i c = ijkOf(traced[s]);
@@ -203,9 +210,8 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
       const int i = c.x() + o.di, j = c.y() + o.dj, k = c.z() + o.dk;
       if (!grid.inBounds(i, j, k))
         continue;
-      const std::size_t t = slot[grid.linearIndex(i, j, k)];
-      if (t != std::numeric_limits<std::size_t>::max() && t > s &&
-          shellOf(traced[t]) == shellOf(traced[s]))
+      const std::uint32_t t = slot[grid.linearIndex(i, j, k)];
+      if (t != kNoSlot && t > s && shellOf(traced[t]) == shellOf(traced[s]))
         pieces.unite(s, t);
     }
   }
@@ -237,8 +243,8 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
     sum[static_cast<std::size_t>(node_of[s])] += rasOf(traced[s]);
     ++n.voxels;
     n.radius_mm = std::max(n.radius_mm, static_cast<double>(to_wall.data[traced[s]]));
-    n.path_mm = std::min(n.path_mm, distance[traced[s]]);
-    n.far_mm = std::max(n.far_mm, distance[traced[s]]);
+    n.path_mm = std::min(n.path_mm, static_cast<double>(distance[traced[s]]));
+    n.far_mm = std::max(n.far_mm, static_cast<double>(distance[traced[s]]));
   }
   for (std::size_t n = 0; n < tree.nodes.size(); ++n)
     tree.nodes[n].ras = sum[n] / static_cast<double>(tree.nodes[n].voxels);
@@ -252,8 +258,8 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
       const int i = c.x() + o.di, j = c.y() + o.dj, k = c.z() + o.dk;
       if (!grid.inBounds(i, j, k))
         continue;
-      const std::size_t t = slot[grid.linearIndex(i, j, k)];
-      if (t != std::numeric_limits<std::size_t>::max() && shellOf(traced[t]) < shellOf(traced[s]))
+      const std::uint32_t t = slot[grid.linearIndex(i, j, k)];
+      if (t != kNoSlot && shellOf(traced[t]) < shellOf(traced[s]))
         ++touches[static_cast<std::size_t>(node_of[s])][node_of[t]];
     }
   }

@@ -83,4 +83,23 @@ void expectInputError(F&& f, std::initializer_list<std::string> parts,
   }
 }
 
+// The process's peak resident memory (Linux VmHWM), KiB; with `reset`, the peak is
+// first set back to the current resident memory (clear_refs 5), so that a later call
+// gives the peak of what ran in between. -1 where /proc does not tell.
+inline long peakRssKiB(bool reset) {
+  if (reset)
+    std::ofstream("/proc/self/clear_refs") << "5";
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmHWM:") {
+      long kib = -1;
+      status >> kib;
+      return kib;
+    }
+    status.ignore(1 << 20, '\n');
+  }
+  return -1;
+}
+
 }  // namespace bullseye::pipeline::testing

@@ -98,14 +98,18 @@ TEST_P(AirwayTreeMedRad, TracesTheBronchialTreeInsideTheLumen) {
     GTEST_SKIP() << "Med-RAD data not found (set BULLSEYE_MEDRAD_DIR)";
   const CaseFile c = loadCaseFile(case_file);
   const LabelVolume airways = readLabelVolume(c.airways.file);
+  const long before = testing::peakRssKiB(true);  // the peak from here on
   const auto t0 = std::chrono::steady_clock::now();
   const AirwayTree tree = extractAirwayTree(airways);
+  const long peak = testing::peakRssKiB(false);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "Patient" << GetParam() << ": " << tree.nodes.size() << " nodes, "
             << tree.branches.size() << " branches, deepest generation " << tree.maxGeneration()
             << ", " << tree.traced_voxels << " voxels traced, " << tree.disconnected_voxels
-            << " not connected to the trachea, " << seconds << " s\n";
+            << " not connected to the trachea, " << seconds << " s, "
+            << (before > 0 && peak > 0 ? std::to_string((peak - before) / 1024) : std::string("?"))
+            << " MiB above the map\n";
   EXPECT_GT(nodesInLumen(tree, airways), 0.97);
   EXPECT_GE(tree.maxGeneration(), 5);
   EXPECT_LT(tree.disconnected_voxels, tree.traced_voxels / 10);
