@@ -114,6 +114,16 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
                            static_cast<int>(v / (nx * ny)));
   };
   const auto rasOf = [&](std::size_t v) { return grid.rasFromIndex(ijkOf(v).cast<double>()); };
+  // Calls visit(w, step_mm) for each 26-neighbour w of voxel v inside the grid.
+  const std::vector<Offset> steps = neighbourOffsets(grid);
+  const auto forEachNeighbour = [&](std::size_t v, auto&& visit) {
+    const Eigen::Vector3i c = ijkOf(v);
+    for (const Offset& o : steps) {
+      const int i = c.x() + o.di, j = c.y() + o.dj, k = c.z() + o.dk;
+      if (grid.inBounds(i, j, k))
+        visit(grid.linearIndex(i, j, k), o.mm);
+    }
+  };
 
   // The most superior lumen voxel: the top of the trachea, wherever the image cuts it.
   std::size_t top = airways.data.size();
@@ -133,7 +143,6 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
     throw std::invalid_argument("airway tree: the airway map has no lumen voxel");
 
   // Geodesic distance through the lumen from the top slab of the trachea's component.
-  const std::vector<Offset> steps = neighbourOffsets(grid);
   const double longest_step = grid.spacing.norm();
   const double shell = std::max(options.shell_mm, longest_step);
   // Per voxel of the lumen's box: float distances and 32-bit slots keep the tree's
@@ -147,17 +156,12 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
     std::vector<std::uint8_t> seen(airways.data.size(), 0);
     seen[top] = 1;
     for (std::size_t q = 0; q < component.size(); ++q) {
-      const Eigen::Vector3i c = ijkOf(component[q]);
-      for (const Offset& o : steps) {
-        const int i = c.x() + o.di, j = c.y() + o.dj, k = c.z() + o.dk;
-        if (!grid.inBounds(i, j, k))
-          continue;
-        const std::size_t w = grid.linearIndex(i, j, k);
+      forEachNeighbour(component[q], [&](std::size_t w, double) {
         if (airways.data[w] != 0 && !seen[w]) {
           seen[w] = 1;
           component.push_back(w);
         }
-      }
+      });
     }
     const double slab = grid.spacing.maxCoeff();
     for (std::size_t v : component) {
@@ -173,19 +177,14 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
     front.pop();
     if (d > distance[v])
       continue;
-    const Eigen::Vector3i c = ijkOf(v);
-    for (const Offset& o : steps) {
-      const int i = c.x() + o.di, j = c.y() + o.dj, k = c.z() + o.dk;
-      if (!grid.inBounds(i, j, k))
-        continue;
-      const std::size_t w = grid.linearIndex(i, j, k);
+    forEachNeighbour(v, [&, d = d](std::size_t w, double step_mm) {
       // Compared as stored: a candidate that rounds to the distance held is no gain.
-      const auto candidate = static_cast<float>(d + o.mm);
+      const auto candidate = static_cast<float>(d + step_mm);
       if (airways.data[w] == 0 || !(candidate < distance[w]))
-        continue;
+        return;
       distance[w] = candidate;
       front.push({candidate, w});
-    }
+    });
   }
 
   // Shell pieces: 26-connected voxels of one shell.
@@ -205,15 +204,11 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
     slot[traced[s]] = static_cast<std::uint32_t>(s);
   UnionFind pieces(traced.size());
   for (std::size_t s = 0; s < traced.size(); ++s) {
-    const Eigen::Vector3i c = ijkOf(traced[s]);
-    for (const Offset& o : steps) {
-      const int i = c.x() + o.di, j = c.y() + o.dj, k = c.z() + o.dk;
-      if (!grid.inBounds(i, j, k))
-        continue;
-      const std::uint32_t t = slot[grid.linearIndex(i, j, k)];
+    forEachNeighbour(traced[s], [&](std::size_t w, double) {
+      const std::uint32_t t = slot[w];
       if (t != kNoSlot && t > s && shellOf(traced[t]) == shellOf(traced[s]))
         pieces.unite(s, t);
-    }
+    });
   }
   // Nodes in shell order (then by first voxel): parents before children.
   std::map<std::pair<long, std::size_t>, std::size_t> order;  // (shell, root slot) -> root
@@ -253,15 +248,11 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
   // touching voxel pairs first, then the lower node.
   std::vector<std::map<std::int32_t, std::size_t>> touches(tree.nodes.size());
   for (std::size_t s = 0; s < traced.size(); ++s) {
-    const Eigen::Vector3i c = ijkOf(traced[s]);
-    for (const Offset& o : steps) {
-      const int i = c.x() + o.di, j = c.y() + o.dj, k = c.z() + o.dk;
-      if (!grid.inBounds(i, j, k))
-        continue;
-      const std::uint32_t t = slot[grid.linearIndex(i, j, k)];
+    forEachNeighbour(traced[s], [&](std::size_t w, double) {
+      const std::uint32_t t = slot[w];
       if (t != kNoSlot && shellOf(traced[t]) < shellOf(traced[s]))
         ++touches[static_cast<std::size_t>(node_of[s])][node_of[t]];
-    }
+    });
   }
   for (std::size_t n = 0; n < tree.nodes.size(); ++n) {
     long best_shell = std::numeric_limits<long>::min();
