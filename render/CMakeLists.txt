@@ -20,6 +20,7 @@ add_library(bullseye_render STATIC
   overview_view.cpp
   slice_view.cpp
   chart_view.cpp
+  bronchoscopy_view.cpp
 )
 add_library(bullseye::render ALIAS bullseye_render)
 target_include_directories(bullseye_render PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

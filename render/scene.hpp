@@ -97,6 +97,17 @@ struct TargetScene {
   };
   std::optional<StartRegion> start_region;
 
+  // The bronchoscope's way to p_1 (results.json route): the centreline from the
+  // trachea's top to the exit point's node, and its forks (the first point past each,
+  // and the generation it enters). Empty without a route.
+  struct RouteFork {
+    std::size_t index = 0;
+    int generation = 0;
+  };
+  std::vector<Eigen::Vector3d> route_centreline;
+  std::vector<RouteFork> route_forks;
+  int route_generation = 0;  // at the exit point
+
   std::vector<HistorySeries> history;
 
   bool hasPlan() const { return plan.has_value() && !plan->empty(); }

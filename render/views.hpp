@@ -74,6 +74,26 @@ struct SliceViewOptions {
 RgbImage renderSlices(const OffscreenContext& context, const AnatomyScene& anatomy,
                       const TargetScene& target, const SliceViewOptions& options = {});
 
+// 5. Virtual bronchoscopy (issue 34): from inside the airway, a panel at each fork of
+// the scope's route (the latest max_panels - 1 of them) and one at the exit point,
+// in route order left to right, top to bottom. Each looks along the route with a
+// perspective camera, the wall in the airway colour with U in bullseye colours, the way
+// on as a thin green line; the exit panel looks at p_1 and shows the needle's heading
+// as an arrow ending there. Without a route (or a plan) one panel says so.
+struct BronchoscopyViewOptions {
+  BullseyeColourMap colours;
+  int max_panels = 9;
+  double view_angle_deg = 80.0;
+  double behind_fork_mm = 6.0;   // the camera stands this far back along the route ...
+  double ahead_mm = 6.0;         // ... looking at the centreline this far past the fork
+  double behind_exit_mm = 12.0;  // at the exit: back from its node, looking at p_1
+  double route_tube_radius_mm = 0.25;
+  double arrow_length_mm = 4.0;
+  std::array<double, 3> background = palette::kDarkBackground;
+};
+RgbImage renderBronchoscopy(const OffscreenContext& context, const AnatomyScene& anatomy,
+                            const TargetScene& target, const BronchoscopyViewOptions& options = {});
+
 // 4. Best R over time (seconds, mm), one line per history series.
 struct ChartViewOptions {
   std::string title = "Convergence: best robustness radius R";

@@ -21,6 +21,7 @@ set(BULLSEYE_CORE_ENV_SOURCES
   env/volume_ops.cpp
   env/distance_field.cpp
   env/scope_reach.cpp
+  env/wall_routes.cpp
   env/wall_potential.cpp
   env/morphology.cpp
   env/lobes.cpp

@@ -74,6 +74,7 @@ bullseye_add_test(NAME test_robustness LABELS unit
     robustness/test_funnel.cpp
     robustness/test_funnel_certificate.cpp
     robustness/test_heading_certificate.cpp
+    robustness/test_scope_axis_aiming.cpp
     robustness/test_valid_surface.cpp
     robustness/test_union_region.cpp
   LIBS bullseye_core)

@@ -28,9 +28,10 @@ struct EvaluateOptions {
 void runEvaluate(const EvaluateOptions& o) {
   const pipeline::CaseFile case_file = pipeline::loadCaseFile(o.case_file);
   const pipeline::PlanFile plan = pipeline::readPlanFile(o.plan);
-  const pipeline::PlanJobOptions options = pipeline::planJobOptionsFromCase(case_file);
   const pipeline::BuiltEnvironment env = pipeline::buildEnvironment(case_file, o.cache.options());
   reportCacheProblems(env);
+  const pipeline::PlanJobOptions options =
+      pipeline::withAimingAxes(pipeline::planJobOptionsFromCase(case_file), env);
   const NeedleParameters& needle = env.environment.needle;
   if (plan.needle.min_radius_mm != needle.min_radius_mm ||
       plan.needle.diameter_mm != needle.diameter_mm ||

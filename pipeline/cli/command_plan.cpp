@@ -171,6 +171,10 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   o->planning.add(*cmd, "--heading-tolerance", "heading_tolerance_deg",
                   "default: case, else 0 (degrees)");
   o->planning.add(*cmd, "--region", "region", "default: case, else single");
+  o->planning.add(*cmd, "--aiming-reference", "aiming_reference",
+                  "default: case, else wall_normal");
+  o->planning.add(*cmd, "--aiming-angle", "aiming_max_angle_deg",
+                  "default: case, else 90 (degrees)");
   o->cache.add(*cmd);
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--force", o->force,

@@ -160,11 +160,26 @@ std::vector<PlanOption> declare() {
       }));
   all.push_back(numeric(
       Kind::Number, "aiming_max_angle_deg", 1.0, 90.0, false,
-      "the aiming device's cone: it sets needle headings within this angle of the airway "
-      "wall's normal, so every plan starts and every certified heading lies in it, degrees",
+      "the aiming device's cone: it sets needle headings within this angle of its axis "
+      "(planner.aiming_reference), so every plan starts and every certified heading lies in "
+      "it, degrees",
       [](PlanJobOptions& o, double v) { o.evaluation.surface.insertion.aiming_max_angle_deg = v; },
       [](const PlanJobOptions& o) {
         return json(o.evaluation.surface.insertion.aiming_max_angle_deg);
+      }));
+  all.push_back(choice(
+      "aiming_reference", {"wall_normal", "scope_axis"},
+      "the aiming cone's axis: wall_normal (the airway wall's normal at the start) or "
+      "scope_axis (the direction the bronchoscope arrives in along the airway tree, the "
+      "device at its tip); the needle still enters within max_insertion_angle_deg of the "
+      "normal",
+      [](PlanJobOptions& o, const std::string& c) {
+        o.aiming_reference =
+            c == "scope_axis" ? AimingReference::ScopeAxis : AimingReference::WallNormal;
+      },
+      [](const PlanJobOptions& o) {
+        return json(o.aiming_reference == AimingReference::ScopeAxis ? "scope_axis"
+                                                                     : "wall_normal");
       }));
   all.push_back(numeric(
       Kind::Number, "heading_tolerance_deg", 0.0, 20.0, false,

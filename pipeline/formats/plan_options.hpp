@@ -13,6 +13,10 @@
 namespace bullseye::pipeline {
 
 enum class EvaluatorKind { Funnel, Sampling };
+// The aiming cone's axis (planner.aiming_reference): the wall's normal, or the scope's
+// arrival direction (InsertionLimits::scope_axes, set from the case's airway tree by
+// withAimingAxes).
+enum class AimingReference { WallNormal, ScopeAxis };
 EvaluatorKind parseEvaluatorKind(const std::string& name);  // "funnel" or "sampling"
 std::string toString(EvaluatorKind kind);
 
@@ -36,6 +40,7 @@ struct PlanJobOptions {
   }();
   SamplingEvaluationOptions sampling;
   RegionOptions region;  // U* and R* of the plans the search keeps (funnel evaluator)
+  AimingReference aiming_reference = AimingReference::WallNormal;
 };
 
 // One declaration per planning option: its key (`planner.KEY` in a case file, the

@@ -337,6 +337,22 @@ RouteRecord readRoute(const Field& f) {
   r.scope_to_needle_angle_deg = f.at("scope_to_needle_angle_deg").number();
   if (const auto fits = f.find("scope_fits"))
     r.scope_fits = fits->boolean();
+  if (const auto centreline = f.find("centreline_ras")) {
+    for (const Field& point : centreline->elements())
+      r.centreline.push_back(point.vector3());
+  }
+  if (const auto forks = f.find("forks")) {
+    for (const Field& fork : forks->elements()) {
+      const Field index = fork.at("index");
+      const long long i = index.integer();
+      if (i < 1 || static_cast<std::size_t>(i) >= r.centreline.size())
+        index.fail("must index a point of centreline_ras after the first");
+      const long long entered = fork.at("generation").integer();
+      if (entered < 0 || entered > 1000)
+        fork.at("generation").fail("must be a generation in 0..1000");
+      r.forks.push_back({static_cast<int>(i), static_cast<int>(entered)});
+    }
+  }
   return r;
 }
 

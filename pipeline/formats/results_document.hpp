@@ -167,6 +167,15 @@ struct RouteRecord {
   Eigen::Vector3d arrival_direction = Eigen::Vector3d::Zero();
   double scope_to_needle_angle_deg = 0.0;
   std::optional<bool> scope_fits;  // none: the case sets no bronchoscope
+  // The centreline from the trachea's top to the exit's node, and its forks: the
+  // index of the first point of each new generation, and that generation (empty in
+  // results from before them).
+  std::vector<Eigen::Vector3d> centreline;
+  struct Fork {
+    int index = 0;
+    int generation = 0;
+  };
+  std::vector<Fork> forks;
 };
 
 struct WarningRecord {

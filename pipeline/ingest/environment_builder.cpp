@@ -19,8 +19,10 @@
 #include "env/kdtree_clearance.hpp"
 #include "geometry/mesh_refinement.hpp"
 #endif
+#include "env/airway_tree.hpp"
 #include "env/scope_reach.hpp"
 #include "env/structure_mask.hpp"
+#include "env/wall_routes.hpp"
 #include "errors.hpp"
 #include "formats/mesh_io.hpp"
 #include "ingest/environment_cache.hpp"
@@ -411,30 +413,42 @@ std::shared_ptr<const ClearanceField> buildClearance(const LabelVolume& obstacle
   return std::make_shared<VoxelCubeClearance>(std::move(centres), obstacles.grid.spacing);
 }
 
-// The wall a bronchoscope of the case's outer diameter brings the needle to
-// (env/scope_reach.hpp); none of it is an input error naming the key.
-TriangleMesh keepWallTheScopeReaches(TriangleMesh wall, const CaseFile& c,
-                                     const EnvironmentBuildOptions& options, const Domain& d) {
-  ScopeReachOptions reach_options;
-  reach_options.outer_diameter_mm = c.bronchoscope.outer_diameter_mm;
-  reach_options.threads = options.threads;
-  const ScopeReach reach = scopeReach(d.airways, wall, reach_options);
-  std::ostringstream diameter;
-  diameter << c.bronchoscope.outer_diameter_mm;
-  const std::string key =
-      caseName(c) + ": bronchoscope.outer_diameter_mm: a " + diameter.str() + " mm scope ";
-  if (reach.seed_voxels == 0)
+// The wall a bronchoscope of the case's size brings the needle to, along the airway
+// tree (env/scope_reach.hpp), and the kept triangles' routes; none of it is an input
+// error naming the key.
+TriangleMesh keepWallTheScopeReaches(TriangleMesh wall, const CaseFile& c, const AirwayTree& tree,
+                                     WallRoutes& routes) {
+  const ScopeSize scope{c.bronchoscope.outer_diameter_mm, c.bronchoscope.min_bend_radius_mm};
+  std::ostringstream size;
+  const bool by_diameter = scope.outer_diameter_mm > 0.0;
+  size << (by_diameter ? scope.outer_diameter_mm : scope.min_bend_radius_mm);
+  const std::string key = caseName(c) + ": bronchoscope." +
+                          (by_diameter ? "outer_diameter_mm" : "min_bend_radius_mm") + ": a " +
+                          size.str() + " mm scope ";
+  if (tree.nodes.empty())
+    throw InputError(key + "needs the airway lumen (segmentations.airways) inside the lung");
+  const ScopeReach reach = scopeReach(tree, routes, scope);
+  if (!reach.fits_trachea)
     throw InputError(key + "does not fit the airway lumen at its superior end (the trachea)");
-  TriangleMesh kept = keepTriangles(wall, reach.reached);
-  if (kept.triangles.empty())
-    throw InputError(key + "reaches none of the airway wall inside the lung");
-  return kept;
+  if (reach.reached_triangles == 0)
+    throw InputError(key + "reaches none of the airway wall inside the lung along the airways");
+  routes = routes.kept(reach.reached);
+  return keepTriangles(wall, reach.reached);
+}
+
+// The airway tree of the lumen in the domain (the trachea enters at the domain's top);
+// empty where the domain holds no lumen (a case whose insertion surface is a mesh).
+AirwayTree airwayTreeOfDomain(const Domain& d) {
+  if (countNonZero(d.airways) == 0)
+    return {};
+  return extractAirwayTree(d.airways);
 }
 
 // The airway wall inside the lung (read, or extracted from the airway labels), normals
 // out of the lumen, triangles capped in size; fills out.surface.
 TriangleMesh buildInsertionSurface(const CaseFile& c, const EnvironmentBuildOptions& options,
-                                   const Domain& d, BuiltEnvironment& out) {
+                                   const Domain& d, const AirwayTree& tree, WallRoutes& routes,
+                                   BuiltEnvironment& out) {
   TriangleMesh m;
   if (c.insertion_surface) {
     m = readTriangleMesh(*c.insertion_surface);
@@ -468,8 +482,11 @@ TriangleMesh buildInsertionSurface(const CaseFile& c, const EnvironmentBuildOpti
                               : 2.0 * d.airways.grid.spacing.minCoeff();
   m = subdivideLongEdges(std::move(m), max_edge);
   const double area_before_scope = summarizeMesh(m).area_mm2;
-  if (c.bronchoscope.outer_diameter_mm > 0.0)
-    m = keepWallTheScopeReaches(std::move(m), c, options, d);
+  if (!tree.nodes.empty())
+    routes = wallRoutes(tree, m, {}, options.threads);
+  const ScopeSize scope{c.bronchoscope.outer_diameter_mm, c.bronchoscope.min_bend_radius_mm};
+  if (scope.limited())
+    m = keepWallTheScopeReaches(std::move(m), c, tree, routes);
   const std::size_t raw = out.surface.raw_triangles;
   const std::string source = out.surface.source;
   out.surface = summarizeMesh(m);
@@ -573,6 +590,8 @@ CachedAnatomy anatomyOf(const BuiltEnvironment& out, Domain& domain) {
   a.lobe_territories = std::move(domain.lobes);
   a.surface = out.environment.surface->mesh();
   a.surface_summary = out.surface;
+  if (out.airway_tree)
+    a.airway_tree = *out.airway_tree;
   a.lung_voxels = out.lung_voxels;
   a.obstacle_voxels = out.obstacle_voxels;
   a.obstacle_volume_ml = out.obstacle_volume_ml;
@@ -609,6 +628,12 @@ Domain useCachedAnatomy(CachedAnatomy anatomy, const CaseFile& c,
   out.environment.surface = timeStage(out.stages, "surface index", [&] {
     return std::make_shared<const InsertionSurface>(std::move(anatomy.surface));
   });
+  out.airway_tree = std::make_shared<const AirwayTree>(std::move(anatomy.airway_tree));
+  if (!out.airway_tree->nodes.empty())
+    out.wall_routes = timeStage(out.stages, "wall routes", [&] {
+      return std::make_shared<const WallRoutes>(
+          wallRoutes(*out.airway_tree, out.environment.surface->mesh(), {}, options.threads));
+    });
   out.environment.needle = c.needle;
   out.environment.safety_margin_mm = c.obstacles.safety_margin_mm;
   return d;
@@ -774,8 +799,15 @@ BuiltEnvironment buildEnvironment(const CaseFile& c, const EnvironmentBuildOptio
   out.environment.clearance = timeStage(stages, "clearance", [&] {
     return buildClearance(domain.obstacles, options, c.obstacles.voxel_model);
   });
-  TriangleMesh mesh =
-      timeStage(stages, "surface", [&] { return buildInsertionSurface(c, options, domain, out); });
+  auto tree = std::make_shared<AirwayTree>(
+      timeStage(stages, "airway tree", [&] { return airwayTreeOfDomain(domain); }));
+  WallRoutes routes;
+  TriangleMesh mesh = timeStage(stages, "surface", [&] {
+    return buildInsertionSurface(c, options, domain, *tree, routes, out);
+  });
+  out.airway_tree = std::move(tree);
+  if (!out.airway_tree->nodes.empty())
+    out.wall_routes = std::make_shared<const WallRoutes>(std::move(routes));
   out.environment.surface = timeStage(stages, "surface index", [&] {
     return std::make_shared<const InsertionSurface>(std::move(mesh));
   });

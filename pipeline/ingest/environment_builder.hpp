@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "env/airway_tree.hpp"
 #include "env/environment.hpp"
 #include "env/voxel_grid.hpp"
+#include "env/wall_routes.hpp"
 #include "ingest/airway_surface.hpp"
 #include "ingest/case_file.hpp"
 #include "ingest/lobe_maps.hpp"
@@ -116,6 +118,11 @@ struct BuiltEnvironment {
   // segmented fissures the fissures are where the lobes meet (lobeBoundaries).
   std::vector<LobeSummary> lobes;
   std::shared_ptr<const LabelVolume> lobe_territories;
+  // The airway tree of the lumen in the domain (env/airway_tree.hpp; no nodes where the
+  // domain holds no lumen), and each insertion-surface triangle's route on it
+  // (env/wall_routes.hpp; null without a tree). Cached with the anatomy.
+  std::shared_ptr<const AirwayTree> airway_tree;
+  std::shared_ptr<const WallRoutes> wall_routes;
 };
 
 // The lobe a point lies in (the territory of the nearest lung voxel within 10 mm),

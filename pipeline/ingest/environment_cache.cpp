@@ -30,7 +30,8 @@ constexpr std::size_t kMagicLength = 16;
 constexpr const char* kAnatomyMagic = "BULLSEYE-ANATOMY";
 constexpr const char* kViewsMagic = "BULLSEYE-VIEWS--";
 constexpr const char* kTargetMapMagic = "BULLSEYE-TARGET-";
-constexpr std::uint32_t kFormatVersion = 4;  // 2: the bronchoscope's reach; 3: structures; 4: lobes
+constexpr std::uint32_t kFormatVersion = 5;       // 2: the bronchoscope's reach; 3: structures; 4:
+                                                  // lobes; 5: the airway tree
 constexpr std::uint32_t kViewsFormatVersion = 2;  // 2: one slice label map
 constexpr std::uint32_t kTargetMapFormatVersion = 1;
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
@@ -114,6 +115,101 @@ ImageSummary getImage(ByteReader& r) {
   return image;
 }
 
+void putTree(ByteWriter& w, const AirwayTree& tree) {
+  w.put<std::uint8_t>(tree.nodes.empty() ? 0 : 1);
+  if (tree.nodes.empty())
+    return;
+  w.grid(tree.grid);
+  w.put<std::uint64_t>(tree.nodes.size());
+  for (const AirwayNode& n : tree.nodes) {
+    w.vector3(n.ras);
+    w.put(n.radius_mm);
+    w.put(n.path_mm);
+    w.put(n.far_mm);
+    w.put<std::int32_t>(n.parent);
+    w.put<std::int32_t>(n.branch);
+    w.put<std::uint64_t>(n.voxels);
+  }
+  w.put<std::uint64_t>(tree.branches.size());
+  for (const AirwayBranch& b : tree.branches) {
+    w.put<std::int32_t>(b.parent);
+    w.put<std::int32_t>(b.generation);
+    w.array(b.nodes);
+    w.put(b.length_mm);
+    w.put(b.min_radius_mm);
+    w.array(b.children);
+  }
+  w.array(tree.lumen_voxels);
+  w.array(tree.lumen_nodes);
+  w.put<std::uint64_t>(tree.traced_voxels);
+  w.put<std::uint64_t>(tree.disconnected_voxels);
+}
+
+// Every index checked: parents before children, nodes and branches in range, the
+// lumen voxels ascending on the tree's grid.
+AirwayTree getTree(ByteReader& r) {
+  AirwayTree tree;
+  if (r.get<std::uint8_t>() == 0)
+    return tree;
+  tree.grid = r.grid();
+  const auto nodes = r.get<std::uint64_t>();
+  if (nodes > tree.grid.voxelCount())
+    throw std::runtime_error("implausible airway node count");
+  tree.nodes.resize(static_cast<std::size_t>(nodes));
+  for (AirwayNode& n : tree.nodes) {
+    n.ras = r.vector3();
+    n.radius_mm = r.get<double>();
+    n.path_mm = r.get<double>();
+    n.far_mm = r.get<double>();
+    n.parent = r.get<std::int32_t>();
+    n.branch = r.get<std::int32_t>();
+    n.voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
+  }
+  const auto branches = r.get<std::uint64_t>();
+  if (branches > nodes)
+    throw std::runtime_error("implausible airway branch count");
+  tree.branches.resize(static_cast<std::size_t>(branches));
+  const auto valid = [](int index, std::size_t count) {
+    return index >= 0 && static_cast<std::size_t>(index) < count;
+  };
+  for (std::size_t b = 0; b < tree.branches.size(); ++b) {
+    AirwayBranch& branch = tree.branches[b];
+    branch.parent = r.get<std::int32_t>();
+    branch.generation = r.get<std::int32_t>();
+    branch.nodes = r.array<int>();
+    branch.length_mm = r.get<double>();
+    branch.min_radius_mm = r.get<double>();
+    branch.children = r.array<int>();
+    if (branch.parent >= static_cast<int>(b) || branch.parent < -1)
+      throw std::runtime_error("an airway branch comes before its parent");
+    for (int n : branch.nodes)
+      if (!valid(n, tree.nodes.size()))
+        throw std::runtime_error("an airway branch names a node that is not there");
+    for (int c : branch.children)
+      if (!valid(c, tree.branches.size()))
+        throw std::runtime_error("an airway branch names a child that is not there");
+  }
+  for (std::size_t n = 0; n < tree.nodes.size(); ++n) {
+    const AirwayNode& node = tree.nodes[n];
+    if (node.parent >= static_cast<int>(n) || node.parent < -1 ||
+        !valid(node.branch, tree.branches.size()))
+      throw std::runtime_error("an airway node comes before its parent or names no branch");
+  }
+  tree.lumen_voxels = r.array<std::size_t>();
+  tree.lumen_nodes = r.array<std::int32_t>();
+  if (tree.lumen_nodes.size() != tree.lumen_voxels.size())
+    throw std::runtime_error("the airway lumen voxels and their nodes differ in number");
+  for (std::size_t k = 0; k < tree.lumen_voxels.size(); ++k) {
+    if (tree.lumen_voxels[k] >= tree.grid.voxelCount() ||
+        (k > 0 && tree.lumen_voxels[k] <= tree.lumen_voxels[k - 1]) ||
+        !valid(tree.lumen_nodes[k], tree.nodes.size()))
+      throw std::runtime_error("an airway lumen voxel is out of order or names no node");
+  }
+  tree.traced_voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
+  tree.disconnected_voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
+  return tree;
+}
+
 std::string payloadOf(const CachedAnatomy& a) {
   ByteWriter w;
   w.grid(a.reference_grid);
@@ -149,6 +245,7 @@ std::string payloadOf(const CachedAnatomy& a) {
   w.put<std::uint64_t>(a.lung_voxels);
   w.put<std::uint64_t>(a.obstacle_voxels);
   w.put(a.obstacle_volume_ml);
+  putTree(w, a.airway_tree);
   return std::move(w.bytes());
 }
 
@@ -201,6 +298,7 @@ CachedAnatomy anatomyFrom(ByteReader& r) {
   a.lung_voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
   a.obstacle_voxels = static_cast<std::size_t>(r.get<std::uint64_t>());
   a.obstacle_volume_ml = r.get<double>();
+  a.airway_tree = getTree(r);
   if (!r.atEnd())
     throw std::runtime_error("bytes follow the last field");
   return a;
@@ -288,7 +386,8 @@ std::string anatomyCacheKey(const CaseFile& c, const EnvironmentBuildOptions& o)
   k << "obstacles " << c.obstacles.fissures_are_obstacles << " "
     << exact(c.obstacles.min_vessel_diameter_mm) << "\n";
   k << "max_voxels " << c.limits.max_voxels << "\n";
-  k << "bronchoscope " << exact(c.bronchoscope.outer_diameter_mm) << "\n";
+  k << "bronchoscope " << exact(c.bronchoscope.outer_diameter_mm) << " "
+    << exact(c.bronchoscope.min_bend_radius_mm) << "\n";
   k << "build " << exact(o.crop_margin_mm) << " " << exact(o.grid_tolerance_mm) << " "
     << o.surface.smoothing_iterations << " " << exact(o.surface.smoothing_pass_band) << " "
     << exact(o.surface.target_edge_mm) << " " << exact(o.surface.max_reduction) << " "

@@ -32,6 +32,7 @@ struct CachedAnatomy {
   std::size_t lung_voxels = 0;
   std::size_t obstacle_voxels = 0;
   double obstacle_volume_ml = 0.0;
+  AirwayTree airway_tree;  // no nodes where the domain holds no lumen
 };
 
 // What the planning views take from the anatomy besides the insertion surface (which

@@ -163,8 +163,8 @@ std::size_t runExperiment(const CaseFile& case_file, const ExperimentOptions& op
          "run again");
   }
   // The planning settings come from the case as given: only its targets are replaced.
-  runPendingJobs(pending.jobs, built, planJobOptionsFromCase(case_file), options, setup_key, files,
-                 progress);
+  runPendingJobs(pending.jobs, built, withAimingAxes(planJobOptionsFromCase(case_file), built),
+                 options, setup_key, files, progress);
   if (options.shard.count == 1) {
     writeSummaries(out, summarizeRuns(c.case_id, built.targets.size(), options,
                                       c.report.placement_tolerance_mm, files));

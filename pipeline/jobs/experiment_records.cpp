@@ -1,6 +1,7 @@
 #include "jobs/experiment_records.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -11,6 +12,7 @@
 #include "formats/file_names.hpp"
 #include "formats/plan_json.hpp"
 #include "formats/plan_options.hpp"
+#include "geometry/angles.hpp"
 #include "sha256.hpp"
 
 namespace bullseye::pipeline::experiment_detail {
@@ -169,6 +171,22 @@ std::string setupKey(const json& setup) {
   return hash.hexDigest();
 }
 
+// The angle between the best plan's heading at p_1 and the aiming cone's axis there
+// (the wall's normal, or the scope's arrival direction), degrees; null without a plan
+// or an axis.
+json bestStartAimingAngleOrNull(const Environment& env, const InsertionLimits& insertion,
+                                const TargetSearchResult& result) {
+  if (!result.best_plan)
+    return json(nullptr);
+  const Pose start = result.best_plan->insertionPose();
+  const int triangle = env.surface->closestPoint(start.position).triangle;
+  const Eigen::Vector3d axis = insertion.aimingAxis(triangle, env.surface->normal(triangle));
+  if (!(axis.squaredNorm() > 0.0))
+    return json(nullptr);
+  return json(
+      radiansToDegrees(std::acos(std::clamp(axis.normalized().dot(start.heading()), -1.0, 1.0))));
+}
+
 json runRecord(const Job& j, const ExperimentVariant& variant, const Target& target,
                const PlanJobOptions& variant_options, std::uint64_t seed,
                const ExperimentOptions& options, const std::string& setup_key,
@@ -205,6 +223,7 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
   return {{"variant", variant.name},
           {"region_mode", toString(variant_options.region.mode)},
           {"goal_sampling", toString(variant_options.planner_options.goal_sampling)},
+          {"aiming_reference", planOptionsJson(variant_options)["aiming_reference"]},
           {"direct_connections", variant_options.planner_options.direct_connections},
           {"target", target.name},
           {"target_ras", toJson(target.ras)},
@@ -238,6 +257,8 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
           {"best_start_potential_mm",
            result.best_plan ? json(pointPotential(env, result.best_plan->insertionPose().position))
                             : json(nullptr)},
+          {"best_start_aiming_angle_deg",
+           bestStartAimingAngleOrNull(env, variant_options.evaluation.surface.insertion, result)},
           {"heading_radius_mm", heading},
           {"start_region", region},
           {"history", history}};

@@ -29,6 +29,21 @@ PlanJobOptions planJobOptionsFromCase(const CaseFile& c) {
   return o;
 }
 
+PlanJobOptions withAimingAxes(PlanJobOptions options, const BuiltEnvironment& built) {
+  InsertionLimits& insertion = options.evaluation.surface.insertion;
+  if (options.aiming_reference != AimingReference::ScopeAxis) {
+    insertion.scope_axes.reset();
+    return options;
+  }
+  if (!built.wall_routes)
+    throw InputError(
+        "planner.aiming_reference: scope_axis needs the airway tree, and the case's domain "
+        "holds no airway lumen (segmentations.airways)");
+  insertion.scope_axes = std::shared_ptr<const std::vector<Eigen::Vector3d>>(
+      built.wall_routes, &built.wall_routes->axes);
+  return options;
+}
+
 std::unique_ptr<RobustnessEvaluator> makeEvaluator(const PlanJobOptions& o,
                                                    const std::shared_ptr<const Environment>& env,
                                                    const Eigen::Vector3d& target,
@@ -67,8 +82,10 @@ void finishSearch(TargetSearchResult& search, const Environment& environment,
   search.region_members.reset();
 }
 
-std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built, const PlanJobOptions& options,
+std::vector<TargetOutcome> planTargets(const BuiltEnvironment& built,
+                                       const PlanJobOptions& requested,
                                        const TargetProgress& progress) {
+  const PlanJobOptions options = withAimingAxes(requested, built);
   // The planners share one immutable environment; it outlives every worker.
   const std::shared_ptr<const Environment> env(&built.environment, [](const Environment*) {});
   if (options.evaluator == EvaluatorKind::Sampling &&
@@ -131,10 +148,10 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
   for (const TargetOutcome& o : outcomes)
     names.push_back(o.target.name);
   const std::vector<std::string> stems = uniqueFileStems(names);
-  const auto tree_started = std::chrono::steady_clock::now();
-  const AirwayTree tree = airwayTreeOf(built);
-  const double tree_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - tree_started).count();
+  double tree_seconds = 0.0;  // 0 when the tree came from the cache
+  for (const StageRecord& stage : built.stages)
+    if (stage.name == "airway tree")
+      tree_seconds = stage.seconds;
   parallelFor(outcomes.size(), options.threads, [&](std::size_t index) {
     const TargetOutcome& o = outcomes[index];
     json t = searchToJson(o.search, needle, o.target.ras);
@@ -155,7 +172,7 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
     const std::string lobe = lobeNameAt(built, o.target.ras);
     t["target_lobe"] = lobe.empty() ? json(nullptr) : json(lobe);
     t["path"] = pathRisksJson(case_file, built, o.search);
-    t["route"] = routeJson(tree, case_file, o.search);
+    t["route"] = routeJson(built, case_file, o.search);
     const TargetCeiling ceiling = targetCeiling(built.environment, o.target.ras);
     t["ceiling_mm"] = ceiling.triangle >= 0 ? json(ceiling.ceiling_mm) : json(nullptr);
     t["insertion_potential_mm"] =
@@ -201,7 +218,8 @@ json resultsJson(const CaseFile& case_file, const BuiltEnvironment& built,
         {"obstacle_volume_ml", built.obstacle_volume_ml},
         {"lung_from", case_file.lung ? "segmentations.lung" : "segmentations.lobes"},
         {"lobes", lobesJson(built.lobes)},
-        {"airway_tree", airwayTreeJson(tree, tree_seconds)},
+        {"airway_tree",
+         built.airway_tree ? airwayTreeJson(*built.airway_tree, tree_seconds) : json(nullptr)},
         {"min_vessel_diameter_mm", case_file.obstacles.min_vessel_diameter_mm},
         {"obstacle_voxel_model", toString(case_file.obstacles.voxel_model)},
         {"ingest_seconds", built.total_seconds},

@@ -21,6 +21,13 @@ namespace bullseye::pipeline {
 // Throws InputError naming the case file and the key for a bad value.
 PlanJobOptions planJobOptionsFromCase(const CaseFile& case_file);
 
+// `options` with the aiming cone's axes taken from the case (InsertionLimits::
+// scope_axes: each wall triangle's route, BuiltEnvironment::wall_routes) when
+// options.aiming_reference is scope_axis; as they are otherwise. Throws InputError
+// when the case has no airway tree to take them from. planTargets calls it; so must
+// whatever else plans, scores or checks with options read from a case or a result.
+PlanJobOptions withAimingAxes(PlanJobOptions options, const BuiltEnvironment& built);
+
 // The evaluator of `options` for one target (the sampling evaluation re-plans
 // with the same planner kind and stays inside options.budget_s).
 std::unique_ptr<RobustnessEvaluator> makeEvaluator(

@@ -11,6 +11,7 @@
 #include "errors.hpp"
 #include "geometry/angles.hpp"
 #include "geometry/random.hpp"
+#include "jobs/planning_job.hpp"
 #include "planning/start_region.hpp"
 #include "robustness/heading_certificate.hpp"
 #include "robustness/plan_evaluation.hpp"
@@ -79,8 +80,8 @@ bool verifyRadiusCircle(const std::string& label, double radius_mm,
   std::vector<WitnessSample> starts;
   int uncertified = 0;
   for (const CirclePoint& p : points) {
-    if (!isCertifiedPoint(certificate, p.point, wall.normal(p.triangle), surface_options,
-                          heading)) {
+    if (!isCertifiedPoint(certificate, p.point, p.triangle, wall.normal(p.triangle),
+                          surface_options, heading)) {
       if (++uncertified <= 5)
         log << "  " << label << " covers a point that is not certified: (" << p.point.transpose()
             << ") RAS mm, " << p.projected_mm << " mm from p1, triangle " << p.triangle << "\n";
@@ -192,8 +193,8 @@ bool verifyRegionCircle(const std::string& label, double radius_mm, const ValidI
     const auto k = static_cast<std::size_t>(plan);
     const bool certified =
         plan >= 0 && k < plans.size() &&
-        isCertifiedPoint(*landings[k], p.point, wall.normal(p.triangle), surface_options,
-                         headings.empty() ? nullptr : headings[k].get());
+        isCertifiedPoint(*landings[k], p.point, p.triangle, wall.normal(p.triangle),
+                         surface_options, headings.empty() ? nullptr : headings[k].get());
     if (!certified) {
       if (++uncertified <= 5)
         log << "  " << label << " covers a point that "
@@ -349,7 +350,7 @@ ResultCheck checkResults(const ResultsDocument& results, const BuiltEnvironment&
   if (!results.options)
     throw InputError(results.source + ": options: missing (needed to score the plans again)");
   // The evaluation the file was scored with, read through the options' declarations.
-  EvaluationOptions evaluation = results.options->evaluation;
+  EvaluationOptions evaluation = withAimingAxes(*results.options, planned).evaluation;
   evaluation.heading_errors_deg.push_back(evaluation.scored_heading_error_deg);
 
   ResultCheck check;

@@ -62,6 +62,12 @@ render::TargetScene targetSceneFromRecord(const TargetRecord& t) {
     scene.heading_rings.push_back({h.heading_error_deg, h.radius_mm});
   for (const FunnelDiscRecord& d : e.discs)
     scene.funnel.push_back({d.centre, d.tangent, d.radius_mm});
+  if (t.route && t.route->found && t.route->centreline.size() >= 2) {
+    scene.route_centreline = t.route->centreline;
+    for (const RouteRecord::Fork& fork : t.route->forks)
+      scene.route_forks.push_back({static_cast<std::size_t>(fork.index), fork.generation});
+    scene.route_generation = t.route->generation;
+  }
   if (t.start_region) {
     const StartRegionRecord& r = *t.start_region;
     render::TargetScene::StartRegion region;

@@ -27,8 +27,8 @@ double millisecondsSince(Clock::time_point start) {
 }  // namespace
 
 const std::vector<std::string>& renderViewNames() {
-  static const std::vector<std::string> names = {"bullseye", "region", "overview", "slices",
-                                                 "chart"};
+  static const std::vector<std::string> names = {"bullseye", "region",       "overview",
+                                                 "slices",   "bronchoscopy", "chart"};
   return names;
 }
 
@@ -42,7 +42,7 @@ std::vector<std::string> parseRenderViews(const std::string& list) {
     const auto& known = renderViewNames();
     if (std::find(known.begin(), known.end(), view) == known.end())
       throw InputError("--views: unknown view '" + view +
-                       "' (expected bullseye, region, overview, slices or chart)");
+                       "' (expected bullseye, region, overview, slices, bronchoscopy or chart)");
     if (std::find(views.begin(), views.end(), view) == views.end())
       views.push_back(view);
   }
@@ -85,6 +85,8 @@ json renderInputs(const RenderInputs& inputs, const RenderOptions& options,
         image = render::renderOverview(*context, inputs.anatomy, target, options.overview);
       else if (view == "slices")
         image = render::renderSlices(*context, inputs.anatomy, target, options.slices);
+      else if (view == "bronchoscopy")
+        image = render::renderBronchoscopy(*context, inputs.anatomy, target, options.bronchoscopy);
       else if (view == "chart")
         image = render::renderConvergence(*context, target, options.chart);
       else

@@ -33,6 +33,7 @@ struct RenderOptions {
   render::BullseyeViewOptions bullseye;
   render::OverviewViewOptions overview;
   render::SliceViewOptions slices;
+  render::BronchoscopyViewOptions bronchoscopy;
   render::ChartViewOptions chart;
   bool force = false;  // move a foreign destination aside (StagedOutput) instead of refusing
 };

@@ -96,6 +96,9 @@ constexpr ViewSpec kViews[] = {
     {"region", "Start region of many plans: U* by the plan that certifies it, R* and R"},
     {"overview", "3D overview: airways, obstacles, plan and funnel"},
     {"slices", "CT slices through the target"},
+    {"bronchoscopy",
+     "Virtual bronchoscopy along the scope's route: each fork, then the exit point with U and "
+     "the needle's heading (in route order, left to right, top to bottom)"},
     {"chart", "Convergence: best R over planning time"},
 };
 
@@ -173,7 +176,11 @@ void addPlanningSettings(json& model, const ResultsDocument& results,
     model["planner"] = valueText(recorded["planner"]);
     model["evaluator"] = valueText(recorded["evaluator"]);
     model["budget_s"] = fixed(results.options->budget_s, 1);
+    model["aiming_about_scope"] = results.options->aiming_reference == AimingReference::ScopeAxis;
+    model["aiming_cone_deg"] =
+        fixed(results.options->evaluation.surface.insertion.aiming_max_angle_deg, 0);
   } else {
+    model["aiming_about_scope"] = false;
     model["planner"] = "n/a";
     model["evaluator"] = "n/a";
     model["budget_s"] = "n/a";

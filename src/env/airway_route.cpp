@@ -21,10 +21,23 @@ double circumradius(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ei
 
 AirwayRoute routeTo(const AirwayTree& tree, const Eigen::Vector3d& exit_ras,
                     const AirwayRouteOptions& options) {
+  AirwayRoute route = routeToNode(tree, tree.nodeNear(exit_ras, options.exit_search_mm), options);
+  if (route.found)
+    route.exit_offset_mm = (exit_ras - tree.nodes[static_cast<std::size_t>(route.node)].ras).norm();
+  return route;
+}
+
+bool scopeFits(double narrowest_diameter_mm, double tightest_bend_radius_mm,
+               const ScopeSize& scope) {
+  return (scope.outer_diameter_mm <= 0.0 || narrowest_diameter_mm >= scope.outer_diameter_mm) &&
+         (scope.min_bend_radius_mm <= 0.0 || tightest_bend_radius_mm >= scope.min_bend_radius_mm);
+}
+
+AirwayRoute routeToNode(const AirwayTree& tree, int exit_node, const AirwayRouteOptions& options) {
   AirwayRoute route;
-  route.node = tree.nodeNear(exit_ras, options.exit_search_mm);
-  if (route.node < 0)
+  if (exit_node < 0 || static_cast<std::size_t>(exit_node) >= tree.nodes.size())
     return route;
+  route.node = exit_node;
   route.found = true;
   const AirwayNode& exit = tree.nodes[static_cast<std::size_t>(route.node)];
   route.branch = exit.branch;
@@ -43,7 +56,6 @@ AirwayRoute routeTo(const AirwayTree& tree, const Eigen::Vector3d& exit_ras,
     route.narrowest_radius_mm = std::min(route.narrowest_radius_mm, node.radius_mm);
   }
   route.length_mm = along.back();
-  route.exit_offset_mm = (exit_ras - exit.ras).norm();
   // The point of the way at arc length s (linear between nodes).
   const auto at = [&](double s) {
     const auto upper = std::lower_bound(along.begin(), along.end(), s);

@@ -37,5 +37,17 @@ struct AirwayRoute {
 
 AirwayRoute routeTo(const AirwayTree& tree, const Eigen::Vector3d& exit_ras,
                     const AirwayRouteOptions& options = {});
+// The same way to a node of the tree (exit_offset_mm 0); not found for -1.
+AirwayRoute routeToNode(const AirwayTree& tree, int node, const AirwayRouteOptions& options = {});
+
+// What a bronchoscope fits through: a lumen at least its outer diameter wide all the way
+// and no bend tighter than its bending radius (either 0: not limited).
+struct ScopeSize {
+  double outer_diameter_mm = 0.0;
+  double min_bend_radius_mm = 0.0;
+  bool limited() const { return outer_diameter_mm > 0.0 || min_bend_radius_mm > 0.0; }
+};
+bool scopeFits(double narrowest_diameter_mm, double tightest_bend_radius_mm,
+               const ScopeSize& scope);
 
 }  // namespace bullseye

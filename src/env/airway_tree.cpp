@@ -62,29 +62,46 @@ int AirwayTree::nodeNear(const Eigen::Vector3d& ras, double max_mm) const {
   if (lumen_voxels.empty() || !ras.allFinite() || !(max_mm >= 0.0))
     return -1;
   const Eigen::Vector3d centre = GridIndexMap(grid).indexFromRas(ras);
-  Eigen::Vector3i lo, hi;
-  for (int a = 0; a < 3; ++a) {
-    const double reach = max_mm / grid.spacing[a];
-    lo[a] = std::max(0, static_cast<int>(std::floor(centre[a] - reach)));
-    hi[a] = std::min(grid.size[a] - 1, static_cast<int>(std::ceil(centre[a] + reach)));
-  }
+  Eigen::Vector3i nearest_voxel;
+  for (int a = 0; a < 3; ++a)
+    nearest_voxel[a] = static_cast<int>(std::lround(centre[a]));
+  const double finest = grid.spacing.minCoeff();
+  int widest = 0;
+  for (int a = 0; a < 3; ++a)
+    widest = std::max(widest, static_cast<int>(std::ceil(max_mm / grid.spacing[a])) + 1);
+  // Boxes of growing half-width h about the nearest voxel: every voxel outside one
+  // lies more than (h + 0.5) x the finest spacing away, so a lumen voxel nearer than
+  // that is the nearest (a wall point has one within a voxel or two).
   int best = -1;
   double best_squared = max_mm * max_mm;
-  for (int k = lo.z(); k <= hi.z(); ++k)
-    for (int j = lo.y(); j <= hi.y(); ++j)
-      for (int i = lo.x(); i <= hi.x(); ++i) {
-        const std::size_t v = grid.linearIndex(i, j, k);
-        const auto found = std::lower_bound(lumen_voxels.begin(), lumen_voxels.end(), v);
-        if (found == lumen_voxels.end() || *found != v)
-          continue;
-        const double squared =
-            (Eigen::Vector3d(i, j, k) - centre).cwiseProduct(grid.spacing).squaredNorm();
-        if (squared <= best_squared && (best < 0 || squared < best_squared)) {
-          best_squared = squared;
-          best = lumen_nodes[static_cast<std::size_t>(found - lumen_voxels.begin())];
+  for (int h = 1;; h = std::min(2 * h, widest)) {
+    Eigen::Vector3i lo, hi;
+    for (int a = 0; a < 3; ++a) {
+      const double reach = max_mm / grid.spacing[a];
+      lo[a] = std::max({0, nearest_voxel[a] - h, static_cast<int>(std::floor(centre[a] - reach))});
+      hi[a] = std::min(
+          {grid.size[a] - 1, nearest_voxel[a] + h, static_cast<int>(std::ceil(centre[a] + reach))});
+    }
+    best = -1;
+    best_squared = max_mm * max_mm;
+    for (int k = lo.z(); k <= hi.z(); ++k)
+      for (int j = lo.y(); j <= hi.y(); ++j)
+        for (int i = lo.x(); i <= hi.x(); ++i) {
+          const std::size_t v = grid.linearIndex(i, j, k);
+          const auto found = std::lower_bound(lumen_voxels.begin(), lumen_voxels.end(), v);
+          if (found == lumen_voxels.end() || *found != v)
+            continue;
+          const double squared =
+              (Eigen::Vector3d(i, j, k) - centre).cwiseProduct(grid.spacing).squaredNorm();
+          if (squared <= best_squared && (best < 0 || squared < best_squared)) {
+            best_squared = squared;
+            best = lumen_nodes[static_cast<std::size_t>(found - lumen_voxels.begin())];
+          }
         }
-      }
-  return best;
+    const double outside = (h + 0.5) * finest;
+    if ((best >= 0 && best_squared < outside * outside) || h >= widest)
+      return best;
+  }
 }
 
 int AirwayTree::maxGeneration() const {

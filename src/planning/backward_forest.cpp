@@ -37,7 +37,6 @@ BackwardForest::BackwardForest(const PlanningProblem& problem, const PlannerOpti
   if (!(options.max_step_mm > 0.0))
     throw std::invalid_argument("planner max_step_mm must be positive (got " +
                                 std::to_string(options.max_step_mm) + ")");
-  min_insertion_cosine_ = std::cos(degreesToRadians(problem_.insertion.nominalDeg())) - 1e-12;
 
   const Environment& env = *problem_.environment;
   if (!env.isFree(problem_.target)) {
@@ -248,8 +247,9 @@ std::optional<FoundPlan> BackwardForest::extendFrom(const Node& from, int from_i
       }
       const double s_hit = 0.5 * (lo + hi);
       const Eigen::Vector3d insertion_heading = -arc.tangentAt(s_hit);
-      if (insertion_heading.dot(n) < min_insertion_cosine_) {
-        ++statistics_.collision_rejections;  // would pierce the wall from the wrong side
+      if (!problem_.insertion.admitsNominal(insertion_heading, hit->triangle, n)) {
+        // From the wrong side, too obliquely, or outside the aiming cone.
+        ++statistics_.collision_rejections;
         return std::nullopt;
       }
       FoundPlan found;

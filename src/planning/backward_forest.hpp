@@ -125,7 +125,6 @@ class BackwardForest {
   bool restricted_goals_ = false;
   Eigen::Vector3d sample_lo_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d sample_hi_ = Eigen::Vector3d::Zero();
-  double min_insertion_cosine_ = 0.0;
 };
 
 }  // namespace bullseye

@@ -151,11 +151,16 @@ class WitnessSearch {
         required_(clearanceCoveringReach(needle.radius_mm() + options.safety_margin_mm, 0.5 * step_,
                                          needle.min_radius_mm)),
         min_cosine_(std::cos(degreesToRadians(options.insertion.max_insertion_angle_deg)) - 1e-12),
+        insertion_(options.insertion),
+        // Without a heading error the witness's own heading is the one the device sets:
+        // about the scope it must lie in the aiming cone too. With one, the certified
+        // heading is checked against the cone and the perturbed ones only enter the wall.
+        witness_aims_(options.insertion.aboutScope() && !(options.heading_error_deg > 0.0)),
         length_(nominal.totalLength()),
         nominal_samples_(nominal.sample(step_)),
         suffix_clearance_(clearanceToTarget(nominal_samples_, oracle)),
         joins_(joinCandidates(length_, needle, options)),
-        insertion_(nominal.insertionPose()) {}
+        insertion_pose_(nominal.insertionPose()) {}
 
   // Fills in the sample's witness, or the counts of why it has none.
   void findWitness(WitnessSample& sample) const {
@@ -163,6 +168,13 @@ class WitnessSearch {
     steerFromPlanParallel(sample, normal);
     if (!sample.found)
       joinPlanTangentially(sample, normal);
+  }
+
+  // Whether a witness may enter the wall at `triangle` with `heading`.
+  bool enters(const Eigen::Vector3d& heading, int triangle, const Eigen::Vector3d& normal) const {
+    if (heading.dot(normal) < min_cosine_)
+      return false;
+    return !witness_aims_ || insertion_.admitsNominal(heading, triangle, normal);
   }
 
   // With a heading error: a witness from each perturbed heading as well.
@@ -173,7 +185,7 @@ class WitnessSearch {
     const Eigen::Matrix3d frame = frameWithHeading(nominal);
     const double alpha = degreesToRadians(options.heading_error_deg);
     bool all = true;
-    if (nominal.dot(normal) <
+    if (nominal.dot(options.insertion.aimingAxis(sample.triangle, normal)) <
         std::cos(degreesToRadians(options.insertion.aiming_max_angle_deg)) - 1e-12) {
       ++sample.rejected.insertion_angle;  // outside the aiming device's cone
       all = false;
@@ -233,7 +245,7 @@ class WitnessSearch {
   void steerFromPlanParallel(WitnessSample& sample, const Eigen::Vector3d& normal) const {
     const double u0 = closestArcLength(nominal_samples_, sample.point);
     const Eigen::Matrix3d parallel = nominal_.poseAt(u0).rotation;
-    if (parallel.col(2).dot(normal) >= min_cosine_) {
+    if (enters(parallel.col(2), sample.triangle, normal)) {
       const Pursuit pursuit{nominal_, nominal_samples_, oracle_, needle_, step_, required_};
       for (const double lookahead : {1e9, 40.0, 20.0, 10.0}) {
         const auto found = pursuit.run(Pose(parallel, sample.point), lookahead, 2.0);
@@ -262,7 +274,7 @@ class WitnessSearch {
       }
       const Pose join = poseOnPlanOrLine(u);
       const std::optional<Arc> approach =
-          approachArc(join, u, sample.point, normal, sample.rejected);
+          approachArc(join, u, sample.point, sample.triangle, normal, sample.rejected);
       if (!approach)
         continue;
       const double clearance = minClearanceAlong(*approach, oracle_, step_, required_);
@@ -281,7 +293,7 @@ class WitnessSearch {
   // backward from the join (heading reversed); nullopt, counted in `rejected`, when
   // it is too tight, too long or too oblique to the surface.
   std::optional<Arc> approachArc(const Pose& join, double u, const Eigen::Vector3d& point,
-                                 const Eigen::Vector3d& normal,
+                                 int triangle, const Eigen::Vector3d& normal,
                                  WitnessSample::Rejections& rejected) const {
     const SteeringArc back = steerToPoint(join.headingReversed(), point);
     if (!back.ahead || back.radius < needle_.min_radius_mm * (1.0 - 1e-9)) {
@@ -293,7 +305,7 @@ class WitnessSearch {
       ++rejected.too_long;
       return std::nullopt;
     }
-    if (approach.start.heading().dot(normal) < min_cosine_) {
+    if (!enters(approach.start.heading(), triangle, normal)) {
       ++rejected.insertion_angle;
       return std::nullopt;
     }
@@ -327,8 +339,8 @@ class WitnessSearch {
   Pose poseOnPlanOrLine(double u) const {
     if (u >= 0.0)
       return nominal_.poseAt(u);
-    Pose pose = insertion_;
-    pose.position += u * insertion_.heading();
+    Pose pose = insertion_pose_;
+    pose.position += u * insertion_pose_.heading();
     return pose;
   }
 
@@ -349,11 +361,13 @@ class WitnessSearch {
   const double step_;
   const double required_;
   const double min_cosine_;
+  const InsertionLimits insertion_;
+  const bool witness_aims_;
   const double length_;
   const std::vector<PlanSample> nominal_samples_;
   const std::vector<double> suffix_clearance_;  // of nominal_samples_
   const std::vector<double> joins_;
-  const Pose insertion_;
+  const Pose insertion_pose_;
 };
 
 // `samples` points of U uniform by area, then `rim_samples` more on U's rim when it
@@ -485,7 +499,7 @@ HeadingMonteCarloResult estimateHeadingRegion(
     }
     const Eigen::Vector3d normal = surface.normal(triangle);
     const Eigen::Vector3d reference = arcToTargetHeading(nominal, point);
-    if (reference.dot(normal) < aiming_cosine)
+    if (reference.dot(witness_options.insertion.aimingAxis(triangle, normal)) < aiming_cosine)
       return false;
     const Eigen::Matrix3d frame = frameWithHeading(reference);
     for (int i = 0; i < std::max(1, options.headings); ++i) {

@@ -72,7 +72,7 @@ std::vector<CirclePoint> sampleRadiusCircle(const RadiusCircle& circle,
   return points;
 }
 
-bool isCertifiedPoint(LandingCertificate& certificate, const Eigen::Vector3d& point,
+bool isCertifiedPoint(LandingCertificate& certificate, const Eigen::Vector3d& point, int triangle,
                       const Eigen::Vector3d& normal, const ValidSurfaceOptions& options,
                       HeadingCertificate* heading) {
   const Funnel& funnel = certificate.funnel();
@@ -81,7 +81,8 @@ bool isCertifiedPoint(LandingCertificate& certificate, const Eigen::Vector3d& po
   // From the insertion disc: the circle lies about p_1, where the descent starts.
   const auto hint = static_cast<std::size_t>(&funnel.atInsertion() - funnel.samples.data());
   // A point has no area; any positive one makes classifyPatch judge its facing.
-  return classifyPatch(certificate, point, 0.0, normal, 1.0, hint, options, heading).valid();
+  return classifyPatch(certificate, point, 0.0, normal, 1.0, hint, options, heading, triangle)
+      .valid();
 }
 
 }  // namespace bullseye

@@ -47,8 +47,9 @@ std::vector<CirclePoint> sampleRadiusCircle(const RadiusCircle& circle,
                                             std::uint64_t seed);
 
 // Whether one wall point is certified: the funnel's test of the point alone (no
-// extent) with its triangle's normal, under the heading certificate too when given.
-bool isCertifiedPoint(LandingCertificate& certificate, const Eigen::Vector3d& point,
+// extent) with its triangle's normal (and aiming axis), under the heading certificate too when
+// given.
+bool isCertifiedPoint(LandingCertificate& certificate, const Eigen::Vector3d& point, int triangle,
                       const Eigen::Vector3d& normal, const ValidSurfaceOptions& options,
                       HeadingCertificate* heading = nullptr);
 

@@ -70,7 +70,7 @@ FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point
 PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& centroid,
                         double enclosing_radius, const Eigen::Vector3d& normal, double area,
                         std::size_t hint, const ValidSurfaceOptions& options,
-                        HeadingCertificate* heading) {
+                        HeadingCertificate* heading, int triangle) {
   const Funnel& funnel = certificate.funnel();
   PatchTest test;
   test.where = locateInFunnel(funnel, centroid, hint);
@@ -112,11 +112,18 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
       return test;
   }
   const double max_angle = degreesToRadians(options.insertion.max_insertion_angle_deg) + 1e-12;
-  const double nominal_angle = degreesToRadians(options.insertion.nominalDeg()) + 1e-12;
+  const double nominal_angle = degreesToRadians(options.insertion.normalConeDeg()) + 1e-12;
+  // About the scope: the aiming cone is about the triangle's scope axis instead.
+  const bool about_scope = options.insertion.aboutScope();
+  const Eigen::Vector3d axis = options.insertion.aimingAxis(triangle, normal);
+  const double aiming_angle = degreesToRadians(options.insertion.aiming_max_angle_deg) + 1e-12;
   // The offset grows by at most r_t^2 / r_min between neighbouring discs' planes.
   const double offset = farthest + enclosing_radius * enclosing_radius / funnel.min_radius_mm;
   test.inside = true;
-  bool faces = area > 0.0;
+  bool faces = area > 0.0 && (!about_scope || axis.squaredNorm() > 0.0);
+  const auto angleTo = [](const Eigen::Vector3d& direction, const Eigen::Vector3d& tangent) {
+    return std::acos(std::clamp(direction.normalized().dot(tangent), -1.0, 1.0));
+  };
   for (std::size_t k = first; k <= last; ++k) {
     // Within the funnel at every disc of the range (so at both discs about each point's
     // foot), and points of the patch between disc k's plane and the next one's are reached by
@@ -153,13 +160,19 @@ PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& 
       return test;
     }
     if (faces) {
+      // Every certified heading lies within tilt + turn of the tangent, so within
+      // to_tangent + tilt + turn of the normal (and to_axis + ... of the scope's axis).
       const double to_tangent =
           std::acos(std::clamp(normal.dot(funnel.samples[k].tangent), -1.0, 1.0));
-      faces = to_tangent + certificate.tiltBound(k, reach) + turn <= nominal_angle;
+      const double to_axis = about_scope ? angleTo(axis, funnel.samples[k].tangent) : 0.0;
+      const double tilt = certificate.tiltBound(k, reach) + turn;
+      faces =
+          to_tangent + tilt <= nominal_angle && (!about_scope || to_axis + tilt <= aiming_angle);
       if (faces && heading != nullptr) {
         const double spread = heading->headingSpread(k, heading_reach) + heading_turn;
-        faces = to_tangent + spread <= max_angle &&
-                to_tangent + spread - heading->tolerance() <= nominal_angle;
+        const double certified = spread - heading->tolerance();
+        faces = to_tangent + spread <= max_angle && to_tangent + certified <= nominal_angle &&
+                (!about_scope || to_axis + certified <= aiming_angle);
       }
     }
   }
@@ -248,8 +261,9 @@ class TriangleClassifier {
     for (std::size_t n = 0; n < count; ++n) {
       const std::size_t m = (last_success_ + n) % count;
       const WallCertifier& certifier = certifiers_[m];
-      const PatchTest test = classifyPatch(*certifier.landing, centroid, enclosing, normal_,
-                                           patch_area, hints_[m], options_, certifier.heading);
+      const PatchTest test =
+          classifyPatch(*certifier.landing, centroid, enclosing, normal_, patch_area, hints_[m],
+                        options_, certifier.heading, triangle_index_);
       hints_[m] = test.where.sample;
       if (wholes != nullptr)
         (*wholes)[m] = test.where;

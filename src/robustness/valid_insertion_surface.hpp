@@ -135,7 +135,10 @@ FunnelLocation locateInFunnel(const Funnel& funnel, const Eigen::Vector3d& point
 //    tilt of that heading from the disc's tangent t (tiltBound, plus the arc's turn
 //    across the gap), plus the largest angle between the normal and those tangents,
 //    is within the insertion angle and the aiming cone. A patch of zero area has no normal and
-//    never faces the needle.
+//    never faces the needle. With the aiming cone about the scope
+//    (options.insertion.scope_axes), the same bound about the axis of `triangle` (the
+//    patch's wall triangle) must lie within the aiming cone, and the one about the
+//    normal within the insertion angle; a triangle without an axis faces nothing.
 // With `heading`, both also hold for its certificate: the heading-robust offset of
 // each disc, its certified heading within the aiming cone, and every heading within
 // the tolerance of it (headingSpread) within the insertion angle.
@@ -148,6 +151,6 @@ struct PatchTest {
 PatchTest classifyPatch(LandingCertificate& certificate, const Eigen::Vector3d& centroid,
                         double enclosing_radius, const Eigen::Vector3d& normal, double area,
                         std::size_t hint, const ValidSurfaceOptions& options,
-                        HeadingCertificate* heading = nullptr);
+                        HeadingCertificate* heading = nullptr, int triangle = -1);
 
 }  // namespace bullseye

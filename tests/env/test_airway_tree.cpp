@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "env/grid_index_map.hpp"
+#include "geometry/random.hpp"
 
 namespace bullseye {
 namespace {
@@ -140,6 +141,43 @@ TEST(AirwayTree, ParentsComeFirstAndEveryPathFallsBackToTheTrachea) {
     ASSERT_GE(parent, 0);
     EXPECT_EQ(tree.branches[b].generation,
               tree.branches[static_cast<std::size_t>(parent)].generation + 1);
+  }
+}
+
+// nodeNear searches boxes that grow until nothing outside can be nearer: the same node
+// as a scan of every traced voxel, for points in the lumen, on its walls and beside it.
+TEST(AirwayTree, NodeNearIsTheBruteForceNearest) {
+  const SyntheticTree s;
+  const AirwayTree tree = extractAirwayTree(s.lumen);
+  Random random(17);
+  const Eigen::Vector3d lo = tree.grid.rasFromIndex(Eigen::Vector3d::Zero());
+  const Eigen::Vector3d hi =
+      tree.grid.rasFromIndex((tree.grid.size - Eigen::Vector3i::Ones()).cast<double>());
+  for (int k = 0; k < 400; ++k) {
+    Eigen::Vector3d p;
+    for (int a = 0; a < 3; ++a)
+      p[a] = random.uniform(std::min(lo[a], hi[a]) - 2.0, std::max(lo[a], hi[a]) + 2.0);
+    for (double max_mm : {0.4, 3.0, 8.0}) {
+      // Distances as nodeNear measures them, in index space scaled by the spacing, and
+      // ties to the lower voxel index as its scan breaks them.
+      const Eigen::Vector3d centre = GridIndexMap(tree.grid).indexFromRas(p);
+      int expected = -1;
+      double best = max_mm * max_mm;
+      for (std::size_t v = 0; v < tree.lumen_voxels.size(); ++v) {
+        const std::size_t index = tree.lumen_voxels[v];
+        const auto nx = static_cast<std::size_t>(tree.grid.size.x());
+        const auto ny = static_cast<std::size_t>(tree.grid.size.y());
+        const Eigen::Vector3d ijk(static_cast<double>(index % nx),
+                                  static_cast<double>((index / nx) % ny),
+                                  static_cast<double>(index / (nx * ny)));
+        const double squared = (ijk - centre).cwiseProduct(tree.grid.spacing).squaredNorm();
+        if (squared <= best && (expected < 0 || squared < best)) {
+          best = squared;
+          expected = tree.lumen_nodes[v];
+        }
+      }
+      EXPECT_EQ(tree.nodeNear(p, max_mm), expected) << p.transpose() << " within " << max_mm;
+    }
   }
 }
 

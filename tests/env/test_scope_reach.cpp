@@ -69,10 +69,21 @@ Airway analyticAirway() {
   return a;
 }
 
-std::vector<int> reachedPerPart(const Airway& a, double diameter) {
-  ScopeReachOptions options;
-  options.outer_diameter_mm = diameter;
-  const ScopeReach reach = scopeReach(a.lumen, a.wall, options);
+struct Reach {
+  AirwayTree tree;
+  WallRoutes routes;
+};
+
+Reach routesOf(const Airway& a) {
+  Reach r;
+  r.tree = extractAirwayTree(a.lumen);
+  r.routes = wallRoutes(r.tree, a.wall);
+  return r;
+}
+
+std::vector<int> reachedPerPart(const Airway& a, const ScopeSize& scope) {
+  const Reach r = routesOf(a);
+  const ScopeReach reach = scopeReach(r.tree, r.routes, scope);
   EXPECT_EQ(reach.reached.size(), a.wall.triangleCount());
   std::vector<int> count(kParts, 0);
   for (std::size_t t = 0; t < reach.reached.size(); ++t)
@@ -85,26 +96,59 @@ std::vector<int> reachedPerPart(const Airway& a, double diameter) {
 // everywhere; one wider than the trachea enters nowhere.
 TEST(ScopeReach, TheScopeReachesWhatIsWideEnoughAllTheWay) {
   const Airway a = analyticAirway();
-  EXPECT_EQ(reachedPerPart(a, 6.0), (std::vector<int>{12, 12, 0, 0}));
-  EXPECT_EQ(reachedPerPart(a, 2.0), (std::vector<int>{12, 12, 12, 12}));
-  ScopeReachOptions too_wide;
-  too_wide.outer_diameter_mm = 13.0;
-  const ScopeReach none = scopeReach(a.lumen, a.wall, too_wide);
-  EXPECT_EQ(none.seed_voxels, 0U);
-  EXPECT_EQ(none.reached_voxels, 0U);
-  for (bool r : none.reached)
-    EXPECT_FALSE(r);
+  EXPECT_EQ(reachedPerPart(a, {6.0, 0.0}), (std::vector<int>{12, 12, 0, 0}));
+  EXPECT_EQ(reachedPerPart(a, {2.0, 0.0}), (std::vector<int>{12, 12, 12, 12}));
+  const Reach r = routesOf(a);
+  const ScopeReach none = scopeReach(r.tree, r.routes, {13.0, 0.0});
+  EXPECT_FALSE(none.fits_trachea);
+  EXPECT_EQ(none.reached_triangles, 0U);
+  for (bool reached : none.reached)
+    EXPECT_FALSE(reached);
+}
+
+// The trachea is straight; every way into a bronchus turns through a right angle at
+// the junction, a bend of a few millimetres' radius: a scope that cannot bend that
+// tightly stays in the trachea.
+TEST(ScopeReach, AStiffScopeStaysWhereTheWayIsStraight) {
+  const Airway a = analyticAirway();
+  EXPECT_EQ(reachedPerPart(a, {0.0, 100.0}), (std::vector<int>{12, 0, 0, 0}));
+  EXPECT_EQ(reachedPerPart(a, {0.0, 0.5}), (std::vector<int>{12, 12, 12, 12}));
+}
+
+// Each wall triangle's route arrives along its airway: down the trachea, out along
+// the bronchi; the routes of kept triangles are theirs.
+TEST(WallRoutes, EachTriangleArrivesAlongItsAirway) {
+  const Airway a = analyticAirway();
+  const Reach r = routesOf(a);
+  ASSERT_EQ(r.routes.size(), a.wall.triangleCount());
+  const Eigen::Vector3d expected[kParts] = {-Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(),
+                                            -Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX()};
+  for (std::size_t t = 0; t < r.routes.size(); ++t) {
+    SCOPED_TRACE(t);
+    ASSERT_GE(r.routes.nodes[t], 0);
+    EXPECT_NEAR(r.routes.axes[t].norm(), 1.0, 1e-9);
+    const auto part = static_cast<std::size_t>(a.part[t]);
+    if (part == kChamber)
+      continue;  // the way into the ball ends anywhere in it
+    EXPECT_GT(r.routes.axes[t].dot(expected[part]), std::cos(0.35)) << r.routes.axes[t].transpose();
+  }
+  std::vector<bool> keep(r.routes.size(), false);
+  keep[3] = keep[7] = true;
+  const WallRoutes kept = r.routes.kept(keep);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept.nodes[1], r.routes.nodes[7]);
+  EXPECT_EQ(kept.axes[0], r.routes.axes[3]);
+  EXPECT_THROW(r.routes.kept({true}), std::invalid_argument);
 }
 
 // A wider scope never reaches more wall.
 TEST(ScopeReach, ReachShrinksAsTheScopeWidens) {
   const Airway a = analyticAirway();
+  const Reach r = routesOf(a);
   std::vector<bool> previous(a.wall.triangleCount(), true);
   for (double d : {1.0, 2.5, 4.0, 6.0, 8.0, 9.5, 11.0}) {
     SCOPED_TRACE(d);
-    ScopeReachOptions options;
-    options.outer_diameter_mm = d;
-    const ScopeReach reach = scopeReach(a.lumen, a.wall, options);
+    const ScopeReach reach = scopeReach(r.tree, r.routes, {d, 0.0});
     for (std::size_t t = 0; t < previous.size(); ++t)
       EXPECT_TRUE(previous[t] || !reach.reached[t]) << "triangle " << t;
     previous = reach.reached;
@@ -113,10 +157,11 @@ TEST(ScopeReach, ReachShrinksAsTheScopeWidens) {
 
 TEST(ScopeReach, BadInputsAreRefused) {
   const Airway a = analyticAirway();
-  ScopeReachOptions options;
-  EXPECT_THROW(scopeReach(a.lumen, a.wall, options), std::invalid_argument);
-  options.outer_diameter_mm = 3.0;
-  EXPECT_THROW(scopeReach(LabelVolume(a.lumen.grid, 0), a.wall, options), std::invalid_argument);
+  const Reach r = routesOf(a);
+  EXPECT_THROW(scopeReach(r.tree, r.routes, {0.0, 0.0}), std::invalid_argument);
+  EXPECT_THROW(scopeReach(r.tree, r.routes, {-1.0, 0.0}), std::invalid_argument);
+  EXPECT_THROW(scopeReach(AirwayTree{}, r.routes, {3.0, 0.0}), std::invalid_argument);
+  EXPECT_THROW(wallRoutes(AirwayTree{}, a.wall), std::invalid_argument);
 }
 
 }  // namespace

@@ -6,12 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <vector>
 
 #include "ingest/phantom.hpp"
 #include "offscreen_context.hpp"
@@ -92,6 +94,49 @@ TargetScene fixedTarget(const AnatomyScene& anatomy, const Eigen::Vector3d& targ
   return scene;
 }
 
+// The scope's route to p_1 along the phantom's known airway tree: down the branches
+// from the trachea to the one whose wall lies nearest p_1, a centreline point every
+// millimetre, a fork where each branch begins.
+void addFixedRoute(TargetScene& scene, const std::vector<pipeline::PhantomBranch>& branches) {
+  const auto wallDistance = [&](const pipeline::PhantomBranch& b, const Eigen::Vector3d& p) {
+    const Eigen::Vector3d ab = b.end - b.start;
+    const double t = std::clamp((p - b.start).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    return std::abs((p - (b.start + t * ab)).norm() - b.radius_mm);
+  };
+  std::size_t last = 0;
+  for (std::size_t b = 1; b < branches.size(); ++b)
+    if (wallDistance(branches[b], scene.insertion_point) <
+        wallDistance(branches[last], scene.insertion_point))
+      last = b;
+  std::vector<std::size_t> chain = {last};
+  while (branches[chain.back()].generation > 0) {
+    const pipeline::PhantomBranch& child = branches[chain.back()];
+    std::size_t parent = chain.back();
+    for (std::size_t b = 0; b < branches.size(); ++b)
+      if (branches[b].generation + 1 == child.generation &&
+          (branches[b].end - child.start).norm() < 1e-6)
+        parent = b;
+    ASSERT_NE(parent, chain.back()) << "the phantom's branch " << chain.back() << " has no parent";
+    chain.push_back(parent);
+  }
+  std::reverse(chain.begin(), chain.end());
+  for (std::size_t c = 0; c < chain.size(); ++c) {
+    const pipeline::PhantomBranch& b = branches[chain[c]];
+    Eigen::Vector3d end = b.end;
+    if (c + 1 == chain.size()) {  // to the foot of p_1 on the last branch's axis
+      const Eigen::Vector3d ab = b.end - b.start;
+      end = b.start +
+            std::clamp((scene.insertion_point - b.start).dot(ab) / ab.squaredNorm(), 0.0, 1.0) * ab;
+    }
+    if (c > 0)
+      scene.route_forks.push_back({scene.route_centreline.size(), b.generation});
+    const int steps = std::max(1, static_cast<int>(std::ceil((end - b.start).norm())));
+    for (int k = c == 0 ? 0 : 1; k <= steps; ++k)
+      scene.route_centreline.push_back(b.start + (end - b.start) * k / steps);
+  }
+  scene.route_generation = branches[last].generation;
+}
+
 GoldenWorld& world() {
   static GoldenWorld* w = [] {
     unsetenv("DISPLAY");
@@ -111,6 +156,7 @@ GoldenWorld& world() {
                                     {"targets", nlohmann::json::array()}};
     out->inputs = pipeline::loadRenderInputs(results);
     out->target = fixedTarget(out->inputs.anatomy, phantom.nodule_list.front().centre);
+    addFixedRoute(out->target, phantom.airway_branches);
     out->no_plan = out->target;
     out->no_plan.plan.reset();
     out->no_plan.status = "no_plan";
@@ -157,6 +203,21 @@ TEST(Golden, SlicesFromLabelMapsWhenThereIsNoCt) {
   labels_only.ct.reset();
   const RgbImage image = renderSlices(*w.context, labels_only, w.target);
   const std::string problem = checkGolden("slices_labels", image);
+  EXPECT_TRUE(problem.empty()) << problem;
+}
+
+TEST(Golden, Bronchoscopy) {
+  GoldenWorld& w = world();
+  ASSERT_GE(w.target.route_forks.size(), 2u);
+  const RgbImage image = renderBronchoscopy(*w.context, w.inputs.anatomy, w.target);
+  const std::string problem = checkGolden("bronchoscopy", image);
+  EXPECT_TRUE(problem.empty()) << problem;
+}
+
+TEST(Golden, BronchoscopyWithoutPlan) {
+  GoldenWorld& w = world();
+  const RgbImage image = renderBronchoscopy(*w.context, w.inputs.anatomy, w.no_plan);
+  const std::string problem = checkGolden("bronchoscopy_no_plan", image);
   EXPECT_TRUE(problem.empty()) << problem;
 }
 
@@ -313,6 +374,29 @@ TEST(GoldenProperties, TheStartRegionViewShowsEachPlanAndRStar) {
   EXPECT_FALSE(compareImages(shown, render(none)).matches({})) << "U* must show";
   EXPECT_FALSE(
       compareImages(shown, renderBullseye(*w.context, w.inputs.anatomy, region)).matches({}));
+}
+
+// The panels follow the route: a fork fewer is a panel fewer, and the exit panel draws
+// the needle's heading.
+TEST(GoldenProperties, TheBronchoscopyFollowsTheRouteAndTheHeading) {
+  GoldenWorld& w = world();
+  const RgbImage base = renderBronchoscopy(*w.context, w.inputs.anatomy, w.target);
+  TargetScene fewer = w.target;
+  fewer.route_forks.erase(fewer.route_forks.begin());
+  EXPECT_FALSE(
+      compareImages(base, renderBronchoscopy(*w.context, w.inputs.anatomy, fewer)).matches({}));
+  TargetScene turned = w.target;
+  turned.insertion_direction =
+      (w.target.insertion_direction + 0.8 * w.target.insertion_direction.unitOrthogonal())
+          .normalized();
+  // The arrow is small at this size: any pixel that moved counts.
+  EXPECT_FALSE(compareImages(base, renderBronchoscopy(*w.context, w.inputs.anatomy, turned))
+                   .matches({16, 0.0}));
+  TargetScene no_route = w.target;
+  no_route.route_centreline.clear();
+  no_route.route_forks.clear();
+  EXPECT_FALSE(
+      compareImages(base, renderBronchoscopy(*w.context, w.inputs.anatomy, no_route)).matches({}));
 }
 
 TEST(GoldenProperties, NoPlanDiffersFromThePlanView) {

@@ -72,22 +72,51 @@ TEST(RenderResults, WritesEveryViewOfEveryTargetAndAnIndex) {
   EXPECT_EQ(index["size"], nlohmann::json::array({160, 128}));
   ASSERT_EQ(index["targets"].size(), plannedResults()["targets"].size());
   for (const auto& target : index["targets"]) {
-    ASSERT_EQ(target["views"].size(), 5U);
-    for (const std::string view : {"bullseye", "region", "overview", "slices", "chart"}) {
+    ASSERT_EQ(target["views"].size(), 6U);
+    for (const std::string view :
+         {"bullseye", "region", "overview", "slices", "bronchoscopy", "chart"}) {
       const std::string file = target["views"][view];
       EXPECT_EQ(file, fileStem(target["name"]) + "_" + view + ".png");
       const render::RgbImage image = render::readPng(out / file);
       EXPECT_EQ(image.width, 160);
-      EXPECT_EQ(image.height, 128);
+      // The bronchoscopy strip keeps the rows of panels it fills.
+      if (view == "bronchoscopy") {
+        EXPECT_GT(image.height, 0);
+        EXPECT_LE(image.height, 128);
+      } else {
+        EXPECT_EQ(image.height, 128);
+      }
     }
   }
   for (const std::string key :
-       {"load", "context", "bullseye", "region", "overview", "slices", "chart"})
+       {"load", "context", "bullseye", "region", "overview", "slices", "bronchoscopy", "chart"})
     EXPECT_TRUE(index["milliseconds"].contains(key)) << key;
   EXPECT_TRUE(fs::exists(out / "index.json"));
   // No staging folder is left beside the output.
   for (const auto& entry : fs::directory_iterator(out.parent_path()))
     EXPECT_EQ(entry.path().filename().string().find(".render-results.partial"), std::string::npos);
+}
+
+// Each planned target's route reaches the views: its centreline and forks as
+// results.json has them, and a strip of more than one row of panels for a deep one.
+TEST(RenderResults, TheRouteReachesTheBronchoscopyView) {
+  const RenderInputs inputs = loadRenderInputs(plannedResults());
+  const nlohmann::json& targets = plannedResults()["targets"];
+  ASSERT_EQ(inputs.targets.size(), targets.size());
+  int routed = 0;
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    const nlohmann::json& route = targets[i]["route"];
+    if (!route.is_object() || !route.value("found", false))
+      continue;
+    ++routed;
+    const render::TargetScene& scene = inputs.targets[i];
+    ASSERT_EQ(scene.route_centreline.size(), route["centreline_ras"].size());
+    EXPECT_EQ(scene.route_forks.size(), route["forks"].size());
+    EXPECT_EQ(scene.route_generation, route["generation"].get<int>());
+    EXPECT_DOUBLE_EQ(scene.route_centreline.back().x(),
+                     route["centreline_ras"].back()[0].get<double>());
+  }
+  EXPECT_GE(routed, 1);
 }
 
 // plan and demo hand the renderer their own surface instead of rebuilding the case:

@@ -67,7 +67,8 @@ inline long expectCircleCertified(const PlanEvaluation& e, const InsertionSurfac
       surface, e.surface.start_triangle,
       InsertionPlane{e.surface.insertion_point, e.surface.insertion_normal}, radius_mm, spacing_mm,
       what, [&](const Eigen::Vector3d& p, int triangle) {
-        return isCertifiedPoint(certificate, p, surface.normal(triangle), options, heading);
+        return isCertifiedPoint(certificate, p, triangle, surface.normal(triangle), options,
+                                heading);
       });
 }
 
@@ -88,7 +89,8 @@ inline long expectUnionCircleCertified(const UnionRegion& region,
         if (member < 0 || static_cast<std::size_t>(member) >= members.size())
           return false;
         const WallCertifier& c = members[static_cast<std::size_t>(member)].certifier;
-        return isCertifiedPoint(*c.landing, p, surface.normal(triangle), options, c.heading);
+        return isCertifiedPoint(*c.landing, p, triangle, surface.normal(triangle), options,
+                                c.heading);
       });
 }
 

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iomanip>
 #include <memory>
 #include <set>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -405,8 +408,31 @@ TEST_F(PhantomCase, ABronchoscopeKeepsOnlyTheWallItReaches) {
               scoped.surface.area_mm2 / all.surface.area_mm2, 1e-12);
   EXPECT_NE(inspectText(scoped_case, scoped).find("bronchoscope: a 7.00 mm scope reaches"),
             std::string::npos);
-  expectInputError([&] { build(caseText("", "bronchoscope: {outer_diameter_mm: 16}\n")); },
-                   {"case.yaml: bronchoscope.outer_diameter_mm", "16 mm scope", "trachea"});
+  // The trachea is 16 mm wide, the main bronchi 12.8 mm.
+  expectInputError([&] { build(caseText("", "bronchoscope: {outer_diameter_mm: 17}\n")); },
+                   {"case.yaml: bronchoscope.outer_diameter_mm", "17 mm scope", "trachea"});
+  expectInputError([&] { build(caseText("", "bronchoscope: {outer_diameter_mm: 14}\n")); },
+                   {"case.yaml: bronchoscope.outer_diameter_mm", "14 mm scope",
+                    "reaches none of the airway wall"});
+  // Every kept triangle's route fits the scope; a stiff scope keeps less.
+  ASSERT_TRUE(scoped.wall_routes);
+  ASSERT_EQ(scoped.wall_routes->size(), kept.triangleCount());
+  for (std::size_t t = 0; t < kept.triangleCount(); ++t)
+    ASSERT_GE(scoped.wall_routes->narrowest_diameter_mm[t], 7.0) << t;
+  std::vector<double> bends = scoped.wall_routes->tightest_bend_radius_mm;
+  std::sort(bends.begin(), bends.end());
+  const double median_bend = bends[bends.size() / 2];
+  ASSERT_GT(median_bend, bends.front());
+  std::ostringstream stiff_scope;
+  stiff_scope << std::setprecision(17)
+              << "bronchoscope: {outer_diameter_mm: 7, min_bend_radius_mm: " << median_bend
+              << "}\n";
+  const BuiltEnvironment stiff =
+      buildEnvironment(parseCaseFile(caseText("", stiff_scope.str()), ph(), "case.yaml"));
+  EXPECT_LT(stiff.environment.surface->triangleCount(), kept.triangleCount());
+  EXPECT_GE(stiff.environment.surface->triangleCount(), kept.triangleCount() / 3);
+  for (std::size_t t = 0; t < stiff.wall_routes->size(); ++t)
+    ASSERT_GE(stiff.wall_routes->tightest_bend_radius_mm[t], median_bend) << t;
 }
 
 }  // namespace

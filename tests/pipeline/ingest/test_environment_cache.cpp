@@ -69,6 +69,24 @@ class EnvironmentCacheTest : public ::testing::Test {
     const TriangleMesh& mb = b.environment.surface->mesh();
     EXPECT_EQ(ma.vertices, mb.vertices);
     EXPECT_EQ(ma.triangles, mb.triangles);
+    // The airway tree, read back node for node, gives every triangle the same route.
+    ASSERT_TRUE(a.airway_tree && b.airway_tree && a.wall_routes && b.wall_routes);
+    ASSERT_EQ(a.airway_tree->nodes.size(), b.airway_tree->nodes.size());
+    for (std::size_t n = 0; n < a.airway_tree->nodes.size(); ++n) {
+      EXPECT_EQ(a.airway_tree->nodes[n].ras, b.airway_tree->nodes[n].ras);
+      EXPECT_EQ(a.airway_tree->nodes[n].parent, b.airway_tree->nodes[n].parent);
+      EXPECT_EQ(a.airway_tree->nodes[n].radius_mm, b.airway_tree->nodes[n].radius_mm);
+    }
+    ASSERT_EQ(a.airway_tree->branches.size(), b.airway_tree->branches.size());
+    for (std::size_t k = 0; k < a.airway_tree->branches.size(); ++k) {
+      EXPECT_EQ(a.airway_tree->branches[k].generation, b.airway_tree->branches[k].generation);
+      EXPECT_EQ(a.airway_tree->branches[k].nodes, b.airway_tree->branches[k].nodes);
+    }
+    EXPECT_EQ(a.airway_tree->lumen_voxels, b.airway_tree->lumen_voxels);
+    EXPECT_EQ(a.airway_tree->lumen_nodes, b.airway_tree->lumen_nodes);
+    EXPECT_EQ(a.wall_routes->nodes, b.wall_routes->nodes);
+    EXPECT_EQ(a.wall_routes->axes, b.wall_routes->axes);
+    EXPECT_EQ(a.wall_routes->narrowest_diameter_mm, b.wall_routes->narrowest_diameter_mm);
     const auto& da = distanceField(*a.environment.clearance);
     const auto& db = distanceField(*b.environment.clearance);
     EXPECT_EQ(da.distances().data, db.distances().data);
@@ -171,6 +189,9 @@ TEST_F(EnvironmentCacheTest, AChangedInputByteOrBuildOptionMisses) {
   CaseFile scoped = *case_;
   scoped.bronchoscope.outer_diameter_mm = 4.0;
   EXPECT_NE(anatomyCacheKey(scoped, {}), base);
+  CaseFile stiff = *case_;
+  stiff.bronchoscope.min_bend_radius_mm = 20.0;
+  EXPECT_NE(anatomyCacheKey(stiff, {}), base);
   CaseFile tolerant = *case_;
   tolerant.report.placement_tolerance_mm = 4.0;
   EXPECT_EQ(anatomyCacheKey(tolerant, {}), base) << "the report's tolerance shapes no anatomy";

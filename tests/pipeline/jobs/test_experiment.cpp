@@ -215,6 +215,38 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
   EXPECT_EQ(runExperiment(c, options, out), 1U);
 }
 
+// The case's planner.aiming_reference holds in the experiment too: about the scope's
+// axis every run's best plan starts within the cone of it (the record says the angle),
+// about the wall's normal within the cone of the normal.
+TEST(Experiment, EveryRunAimsAboutTheCasesReference) {
+  testing::TempDir dir("experiment-aiming");
+  CaseFile c = phantomCaseIn(dir);
+  ExperimentOptions options;
+  options.random_targets = 3;
+  options.runs = 1;
+  options.max_iterations = 200;
+  options.budget_s = 600.0;
+  options.time_points = 3;
+  options.variants = parseExperimentVariants("rrt-funnel");
+  for (const char* reference : {"wall_normal", "scope_axis"}) {
+    SCOPED_TRACE(reference);
+    c.planner["aiming_reference"] = reference;
+    c.planner["aiming_max_angle_deg"] = "70";
+    const fs::path out = dir / (std::string("experiment-") + reference);
+    EXPECT_EQ(runExperiment(c, options, out), 3U);
+    int planned = 0;
+    for (const auto& entry : fs::directory_iterator(out / "runs")) {
+      const nlohmann::json run = readJsonFile(entry.path());
+      EXPECT_EQ(run["aiming_reference"], reference);
+      if (run["best_start_aiming_angle_deg"].is_null())
+        continue;
+      ++planned;
+      EXPECT_LE(run["best_start_aiming_angle_deg"].get<double>(), 70.0 + 1e-6) << entry.path();
+    }
+    EXPECT_GE(planned, 2);
+  }
+}
+
 TEST(Experiment, BadVariantIsAnInputError) {
   testing::expectInputError([] { parseExperimentVariants("rrt-funnel,rrt-magic"); }, {"magic"});
   testing::expectInputError([] { parseExperimentVariants("bogus"); }, {"--variants", "bogus"});

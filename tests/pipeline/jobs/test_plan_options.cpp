@@ -49,7 +49,7 @@ TEST(PlanOptions, ACaseFileSetsEveryOption) {
       "  region_plans: 16\n"
       "  new_tree_probability: 0.1\n  max_step_mm: 4.5\n  max_insertion_angle_deg: 60\n"
       "  extension_mm: 7\n  funnel_step_mm: 0.25\n  heading_tolerance_deg: 1.5\n"
-      "  aiming_max_angle_deg: 45\n"
+      "  aiming_max_angle_deg: 45\n  aiming_reference: scope_axis\n"
       "  heading_ring_inner_deg: 3\n  heading_ring_outer_deg: 0\n";
   const CaseFile c = parseCaseFile(yaml, ".", "case.yaml");
   EXPECT_EQ(c.planner.size(), planOptions().size()) << "a key of the table is missing above";
@@ -72,7 +72,8 @@ TEST(PlanOptions, ACaseFileSetsEveryOption) {
   EXPECT_EQ(o.evaluation.funnel.step_mm, 0.25);
   EXPECT_EQ(o.evaluation.scored_heading_error_deg, 1.5);
   EXPECT_EQ(o.evaluation.surface.insertion.aiming_max_angle_deg, 45.0);
-  EXPECT_EQ(o.evaluation.surface.insertion.nominalDeg(), 45.0);
+  EXPECT_EQ(o.aiming_reference, AimingReference::ScopeAxis);
+  EXPECT_EQ(o.evaluation.surface.insertion.aiming_max_angle_deg, 45.0);
   EXPECT_EQ(o.evaluation.heading_errors_deg, (std::vector<double>{3.0, 0.0}));
   EXPECT_EQ(PlanJobOptions{}.evaluation.heading_errors_deg, (std::vector<double>{2.0, 5.0}));
   // results.json records them all, and verify reads the same values back.

@@ -749,7 +749,8 @@ namespace {
 TEST_F(PhantomPlanning, EveryPlanHasARouteAlongTheAirwayTree) {
   const PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800);
   const auto outcomes = planTargets(*env_, o);
-  const AirwayTree tree = airwayTreeOf(*env_);
+  ASSERT_TRUE(env_->airway_tree);
+  const AirwayTree& tree = *env_->airway_tree;
   ASSERT_FALSE(tree.nodes.empty());
   CaseFile thin = *case_;
   thin.bronchoscope.outer_diameter_mm = 1.0;
@@ -767,7 +768,10 @@ TEST_F(PhantomPlanning, EveryPlanHasARouteAlongTheAirwayTree) {
     const Eigen::Vector3d p1 = outcomes[i].search.best_plan->insertionPose().position;
     const nlohmann::json& route = results["targets"][i]["route"];
     ASSERT_TRUE(route["found"].get<bool>()) << route.dump();
-    const int node = tree.nodeNear(p1, 3.0);
+    // p_1's triangle's route (env/wall_routes.hpp), its node near the wall.
+    ASSERT_TRUE(env_->wall_routes);
+    const int node = env_->wall_routes->nodes.at(
+        static_cast<std::size_t>(env_->environment.surface->closestPoint(p1).triangle));
     ASSERT_GE(node, 0);
     const AirwayNode& exit = tree.nodes[static_cast<std::size_t>(node)];
     EXPECT_EQ(route["generation"], tree.branches[static_cast<std::size_t>(exit.branch)].generation);
@@ -785,9 +789,64 @@ TEST_F(PhantomPlanning, EveryPlanHasARouteAlongTheAirwayTree) {
     EXPECT_EQ(thin_results["targets"][i]["route"]["scope_fits"], true);
     EXPECT_EQ(wide_results["targets"][i]["route"]["scope_fits"], false);
     ASSERT_TRUE(document.targets[i].route);
-    EXPECT_EQ(document.targets[i].route->generation, route["generation"].get<int>());
-    EXPECT_FALSE(document.targets[i].route->scope_fits.has_value());
+    const RouteRecord& record = *document.targets[i].route;
+    EXPECT_EQ(record.generation, route["generation"].get<int>());
+    EXPECT_FALSE(record.scope_fits.has_value());
+    // The centreline the virtual bronchoscopy follows: one point per node, from a root
+    // to the exit's node, its forks in order with growing generations up to p_1's.
+    ASSERT_EQ(record.centreline.size(), route["nodes"].get<std::size_t>());
+    EXPECT_EQ(record.centreline.front(), tree.nodes.front().ras);
+    EXPECT_EQ(record.centreline.back(), exit.ras);
+    int previous_index = 0;
+    int previous_generation = 0;
+    for (const RouteRecord::Fork& fork : record.forks) {
+      EXPECT_GT(fork.index, previous_index);
+      EXPECT_GT(fork.generation, previous_generation);
+      previous_index = fork.index;
+      previous_generation = fork.generation;
+    }
+    EXPECT_EQ(previous_generation, record.generation);
   }
+}
+
+// planner.aiming_reference: scope_axis, end to end: every plan starts within the
+// aiming cone of the scope's arrival direction at p_1's triangle (the route results.json
+// reports), the options say so, and verify, which reads them back, passes.
+TEST_F(PhantomPlanning, AimingAboutTheScopeKeepsEveryPlanInItsConeAndVerifies) {
+  PlanJobOptions o = options(PlannerKind::Rrt, EvaluatorKind::Funnel, 800);
+  o.aiming_reference = AimingReference::ScopeAxis;
+  o.evaluation.surface.insertion.aiming_max_angle_deg = 85.0;
+  const auto outcomes = planTargets(*env_, o);
+  const nlohmann::json results = resultsJson(*case_, *env_, o, outcomes);
+  EXPECT_EQ(results["options"]["aiming_reference"], "scope_axis");
+  int planned = 0;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    SCOPED_TRACE(outcomes[i].target.name);
+    if (!outcomes[i].search.best_plan)
+      continue;
+    ++planned;
+    const nlohmann::json& route = results["targets"][i]["route"];
+    ASSERT_TRUE(route["found"].get<bool>()) << route.dump();
+    EXPECT_LE(route["scope_to_needle_angle_deg"].get<double>(), 85.0 + 1e-6);
+  }
+  EXPECT_GE(planned, 1);
+  ResultCheckOptions settings;
+  settings.samples = 40;
+  settings.rim_samples = 20;
+  settings.circle_samples = 60;
+  std::ostringstream log;
+  const ResultCheck check =
+      checkResults(readResultsDocument(results, "results.json"), *env_, *oracle_, settings, log);
+  for (const TargetCheck& t : check.targets)
+    EXPECT_TRUE(t.passed()) << t.name << "\n" << log.str();
+  EXPECT_EQ(check.failures(), 0);
+  // A case with no airway lumen has no axes to aim about.
+  BuiltEnvironment no_tree;
+  no_tree.environment = env_->environment;
+  testing::expectInputError([&] { withAimingAxes(o, no_tree); },
+                            {"planner.aiming_reference", "scope_axis", "airway"});
+  EXPECT_FALSE(withAimingAxes(options(PlannerKind::Rrt, EvaluatorKind::Funnel, 1), no_tree)
+                   .evaluation.surface.insertion.aboutScope());
 }
 
 }  // namespace

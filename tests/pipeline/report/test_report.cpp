@@ -291,6 +291,15 @@ TEST(Report, SaysTheScopesRoute) {
                 "does not fit)"),
       std::string::npos);
   EXPECT_EQ(html.find("Route:", html.find("Route:") + 1), std::string::npos) << "one route";
+  EXPECT_EQ(html.find("The aiming device sits at the scope's tip"), std::string::npos)
+      << "about the wall's normal by default";
+  // About the scope's axis the route says the cone it aims in.
+  results["options"]["aiming_reference"] = "scope_axis";
+  results["options"]["aiming_max_angle_deg"] = 70.0;
+  EXPECT_NE(reportFor(results).find("The aiming device sits at the scope's tip: every plan "
+                                    "starts, and every certified heading lies, within 70&deg; of "
+                                    "that direction."),
+            std::string::npos);
 }
 
 TEST(Report, RejectsOtherDocuments) {
@@ -331,6 +340,28 @@ TEST(Report, EmbedsIndexedImagesAndMarksMissingOnes) {
   const ReportImages none = loadReportImages(dir / "no-such-folder");
   EXPECT_TRUE(none.data_uris.empty());
   EXPECT_FALSE(none.note.empty());
+}
+
+// The virtual bronchoscopy strip is one of the report's views, titled for what it shows.
+TEST(Report, ShowsTheVirtualBronchoscopyStrip) {
+  testing::TempDir dir("report-bronchoscopy");
+  render::RgbImage image;
+  image.width = 8;
+  image.height = 4;
+  image.pixels.assign(8 * 4 * 3, 90);
+  render::writePng(image, dir / "best_bronchoscopy.png");
+  const json index = {
+      {"format", "bullseye-renders/1"},
+      {"size", {8, 8}},
+      {"targets", {{{"name", "best"}, {"views", {{"bronchoscopy", "best_bronchoscopy.png"}}}}}}};
+  testing::writeFile(dir / "index.json", index.dump());
+  const ReportImages images = loadReportImages(dir.path());
+  ASSERT_NE(images.find("best", "bronchoscopy"), nullptr);
+  const std::string html = reportFor(sampleResults(), images);
+  const std::size_t title = html.find("Virtual bronchoscopy along the scope&apos;s route");
+  ASSERT_NE(title, std::string::npos);
+  EXPECT_NE(html.find("alt=\"bronchoscopy view of best\""), std::string::npos);
+  EXPECT_NE(html.find(*images.find("best", "bronchoscopy")), std::string::npos);
 }
 
 TEST(Report, Base64MatchesRfc4648) {
