@@ -49,11 +49,14 @@ AirwayRoute routeToNode(const AirwayTree& tree, int exit_node, const AirwayRoute
   std::vector<Eigen::Vector3d> points;
   std::vector<double> along;
   route.narrowest_radius_mm = std::numeric_limits<double>::infinity();
-  for (int n : route.path) {
-    const AirwayNode& node = tree.nodes[static_cast<std::size_t>(n)];
+  for (std::size_t k = 0; k < route.path.size(); ++k) {
+    const AirwayNode& node = tree.nodes[static_cast<std::size_t>(route.path[k])];
     along.push_back(points.empty() ? 0.0 : along.back() + (node.ras - points.back()).norm());
     points.push_back(node.ras);
-    route.narrowest_radius_mm = std::min(route.narrowest_radius_mm, node.radius_mm);
+    // The lumen the scope passes to reach the exit's piece: the piece itself may be the
+    // thin cap of a branch's rounded end, which the needle crosses, not the scope.
+    if (k + 1 < route.path.size() || route.path.size() == 1)
+      route.narrowest_radius_mm = std::min(route.narrowest_radius_mm, node.radius_mm);
   }
   route.length_mm = along.back();
   // The point of the way at arc length s (linear between nodes).

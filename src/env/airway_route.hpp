@@ -23,10 +23,12 @@ struct AirwayRoute {
   int node = -1;       // the exit point's node
   int branch = -1;
   int generation = 0;
-  std::vector<int> path;             // nodes from the trachea's top to `node`
-  double length_mm = 0.0;            // along the centreline polyline of `path`
-  double exit_offset_mm = 0.0;       // from the last node to the exit point
-  double narrowest_radius_mm = 0.0;  // the smallest node radius on the way
+  std::vector<int> path;        // nodes from the trachea's top to `node`
+  double length_mm = 0.0;       // along the centreline polyline of `path`
+  double exit_offset_mm = 0.0;  // from the last node to the exit point
+  // The smallest node radius on the way to the exit's node (the node itself left out:
+  // at a branch's rounded end it is a thin cap the needle crosses, not the scope).
+  double narrowest_radius_mm = 0.0;
   // The smallest radius of the circle through three centreline points bend_span_mm
   // apart along the way; +infinity when the way is straighter or shorter than that.
   double tightest_bend_radius_mm = std::numeric_limits<double>::infinity();

@@ -258,8 +258,14 @@ AirwayTree extractAirwayTree(const LabelVolume& full, const AirwayTreeOptions& o
     n.path_mm = std::min(n.path_mm, static_cast<double>(distance[traced[s]]));
     n.far_mm = std::max(n.far_mm, static_cast<double>(distance[traced[s]]));
   }
-  for (std::size_t n = 0; n < tree.nodes.size(); ++n)
+  // The wall lies between a lumen voxel's centre and the nearest outside one's: the
+  // free radius is the distance between them less half the finest spacing (about the
+  // tube's radius, and on the safe side for a scope that must fit).
+  const double half_voxel = 0.5 * grid.spacing.minCoeff();
+  for (std::size_t n = 0; n < tree.nodes.size(); ++n) {
     tree.nodes[n].ras = sum[n] / static_cast<double>(tree.nodes[n].voxels);
+    tree.nodes[n].radius_mm = std::max(0.0, tree.nodes[n].radius_mm - half_voxel);
+  }
 
   // Each piece's parent: the piece of the nearest earlier shell it touches, most
   // touching voxel pairs first, then the lower node.

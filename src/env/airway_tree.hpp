@@ -45,10 +45,12 @@ struct AirwayTreeOptions {
 
 struct AirwayNode {
   Eigen::Vector3d ras = Eigen::Vector3d::Zero();  // RAS mm: the shell piece's centroid
-  double radius_mm = 0.0;  // the largest distance from a voxel of the piece to the wall
-  double path_mm = 0.0;    // geodesic distance from the trachea's top to the piece
-  double far_mm = 0.0;     // ... and to its farthest voxel
-  int parent = -1;         // the node of the previous shell it joins (-1: a root)
+  // The largest free radius of a voxel of the piece: its distance to the nearest voxel
+  // outside the lumen, less half the finest spacing (the wall lies between the two).
+  double radius_mm = 0.0;
+  double path_mm = 0.0;  // geodesic distance from the trachea's top to the piece
+  double far_mm = 0.0;   // ... and to its farthest voxel
+  int parent = -1;       // the node of the previous shell it joins (-1: a root)
   int branch = -1;
   std::size_t voxels = 0;
 };
