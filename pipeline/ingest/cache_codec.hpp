@@ -33,7 +33,8 @@ class ByteWriter {
   template <typename T>
   void array(const std::vector<T>& values) {
     put<std::uint64_t>(values.size());
-    bytes_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+    if (!values.empty())  // an empty vector's data() may be null
+      bytes_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
   }
   void grid(const GridGeometry& g) {
     for (int a = 0; a < 3; ++a)
@@ -82,7 +83,8 @@ class ByteReader {
     if (n > (size_ - at_) / sizeof(T))
       throw std::runtime_error("an array runs past the end of the entry");
     std::vector<T> values(static_cast<std::size_t>(n));
-    std::memcpy(values.data(), data_ + at_, values.size() * sizeof(T));
+    if (!values.empty())  // memcpy to an empty vector's data(), maybe null, is undefined
+      std::memcpy(values.data(), data_ + at_, values.size() * sizeof(T));
     at_ += values.size() * sizeof(T);
     return values;
   }
