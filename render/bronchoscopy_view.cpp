@@ -197,7 +197,8 @@ RgbImage renderBronchoscopy(const OffscreenContext& context, const AnatomyScene&
         panel->AddActor(pieces);
     }
     // The way on, to the exit point.
-    const std::vector<Eigen::Vector3d> ahead = line.from(stop.exit ? line.length() : stop.along_mm);
+    const std::vector<Eigen::Vector3d> ahead =
+        line.from(stop.exit ? line.length() : stop.along_mm + options.route_gap_mm);
     if (!stop.exit && ahead.size() >= 2)
       panel->AddActor(tubeActor(ahead, options.route_tube_radius_mm, palette::kPlan));
     if (stop.exit) {
@@ -206,11 +207,11 @@ RgbImage renderBronchoscopy(const OffscreenContext& context, const AnatomyScene&
       const double cone = 0.35 * options.arrow_length_mm;
       const Eigen::Vector3d tail = target.insertion_point - options.arrow_length_mm * heading;
       panel->AddActor(tubeActor({tail, target.insertion_point - cone * heading},
-                                options.route_tube_radius_mm, palette::kPlan));
+                                options.arrow_radius_mm, palette::kPlan));
       panel->AddActor(coneActor(target.insertion_point, heading, cone,
-                                2.5 * options.route_tube_radius_mm, palette::kPlan));
-      panel->AddActor(sphereActor(target.insertion_point, options.route_tube_radius_mm * 1.6,
-                                  palette::kTarget));
+                                2.5 * options.arrow_radius_mm, palette::kPlan));
+      panel->AddActor(
+          sphereActor(target.insertion_point, options.arrow_radius_mm * 1.6, palette::kTarget));
     }
     if (p == 0) {
       panel->AddActor2D(

@@ -84,11 +84,13 @@ struct BronchoscopyViewOptions {
   BullseyeColourMap colours;
   int max_panels = 9;
   double view_angle_deg = 80.0;
-  double behind_fork_mm = 6.0;   // the camera stands this far back along the route ...
-  double ahead_mm = 6.0;         // ... looking at the centreline this far past the fork
-  double behind_exit_mm = 12.0;  // at the exit: back from its node, looking at p_1
-  double route_tube_radius_mm = 0.25;
-  double arrow_length_mm = 4.0;
+  double behind_fork_mm = 6.0;         // the camera stands this far back along the route ...
+  double ahead_mm = 6.0;               // ... looking at the centreline this far past the fork
+  double behind_exit_mm = 12.0;        // at the exit: back from its node, looking at p_1
+  double route_tube_radius_mm = 0.12;  // the way on, from route_gap_mm past the fork
+  double route_gap_mm = 1.5;
+  double arrow_length_mm = 4.0;  // the needle's heading at the exit
+  double arrow_radius_mm = 0.25;
   std::array<double, 3> background = palette::kDarkBackground;
 };
 RgbImage renderBronchoscopy(const OffscreenContext& context, const AnatomyScene& anatomy,
