@@ -180,16 +180,59 @@ void addCentreCross(vtkRenderer& overlay, const BullseyeFrame& frame, bool has_p
       tubeActor({centre - arm * up, centre + arm * up}, line_radius, cross_colour, false, true));
 }
 
-// Parallel projection from the lumen side, clipping to the wall's depth slab.
-void placeCamera(vtkCamera& camera, const BullseyeFrame& frame) {
+// How far in front of p_1 (along the view direction, mm) the scene is cut: just in front
+// of the shallowest wall the view is about (U's triangles and pieces, or U*'s), so that
+// no wall between the camera and U hides it (the near side of a narrow bronchus, a fold,
+// another branch); within the depth slab of wallTrianglesInView.
+double cutDepth(const BullseyeFrame& frame, const std::vector<Eigen::Vector3d>& shown) {
+  if (frame.radius <= 0.0)  // no plan, no U: the whole depth slab
+    return -2.0 * frame.half_extent;
+  double shallowest = 0.0;
+  for (const Eigen::Vector3d& point : shown)
+    shallowest = std::min(shallowest, (point - frame.centre).dot(frame.direction));
+  const double margin = 0.05 * frame.half_extent;
+  return std::max(shallowest - margin, -2.0 * frame.half_extent);
+}
+
+// The corners of the wall a view is about (besides its centre): U's triangles and pieces, and with
+// `with_union` U*'s too.
+std::vector<Eigen::Vector3d> shownWall(const AnatomyScene& anatomy, const TargetScene& target,
+                                       bool with_union) {
+  std::vector<Eigen::Vector3d> corners;
+  const auto add_triangles = [&](const std::vector<int>& triangles) {
+    if (!anatomy.airway_wall)
+      return;
+    const TriangleMesh& wall = *anatomy.airway_wall;
+    for (int t : triangles) {
+      if (t < 0 || static_cast<std::size_t>(t) >= wall.triangles.size())
+        continue;
+      for (int corner = 0; corner < 3; ++corner)
+        corners.push_back(wall.corner(static_cast<std::size_t>(t), corner));
+    }
+  };
+  add_triangles(target.valid_triangles);
+  for (const TargetScene::ValidPiece& piece : target.valid_pieces)
+    corners.insert(corners.end(), piece.corners.begin(), piece.corners.end());
+  if (with_union && target.start_region) {
+    add_triangles(target.start_region->triangles);
+    for (const TargetScene::StartRegion::Piece& piece : target.start_region->pieces)
+      corners.insert(corners.end(), piece.corners.begin(), piece.corners.end());
+  }
+  return corners;
+}
+
+// Parallel projection from the lumen side, the near plane `cut_depth` in front of p_1
+// (negative: toward the camera), the far one at the wall's depth slab.
+void placeCamera(vtkCamera& camera, const BullseyeFrame& frame, double cut_depth) {
   const Eigen::Vector3d& centre = frame.centre;
   camera.ParallelProjectionOn();
   camera.SetFocalPoint(centre.x(), centre.y(), centre.z());
-  const Eigen::Vector3d eye = centre - 4.0 * frame.half_extent * frame.direction;
+  const double eye_distance = 4.0 * frame.half_extent;
+  const Eigen::Vector3d eye = centre - eye_distance * frame.direction;
   camera.SetPosition(eye.x(), eye.y(), eye.z());
   camera.SetViewUp(frame.up.x(), frame.up.y(), frame.up.z());
   camera.SetParallelScale(frame.parallel_scale);
-  camera.SetClippingRange(0.5 * frame.half_extent, 8.0 * frame.half_extent);
+  camera.SetClippingRange(eye_distance + cut_depth, 8.0 * frame.half_extent);
 }
 
 // Title and subtitle; with a plan, the legend line and the colour bar.
@@ -230,13 +273,14 @@ void addCaptions(vtkRenderer& overlay, const TargetScene& target,
   }
 }
 
-// Patient directions of the image edges.
+// Patient directions of the image edges; the top one below the captions, which can run
+// past the middle (the start region's title).
 void addDirectionLetters(vtkRenderer& overlay, const BullseyeFrame& frame, int height) {
   const Eigen::Vector3d& up = frame.up;
   const Eigen::Vector3d& screen_right = frame.screen_right;
   const int letters = fontPx(height, 0.028);
   overlay.AddActor2D(
-      textActor(directionLetters(up), 0.5, 0.985, letters, kLightGrey, Anchor::TopCentre, true));
+      textActor(directionLetters(up), 0.5, 0.88, letters, kLightGrey, Anchor::TopCentre, true));
   overlay.AddActor2D(
       textActor(directionLetters(-up), 0.5, 0.13, letters, kLightGrey, Anchor::BottomCentre, true));
   overlay.AddActor2D(textActor(directionLetters(-screen_right), 0.01, 0.5, letters, kLightGrey,
@@ -331,7 +375,7 @@ RgbImage renderStartRegion(const OffscreenContext& context, const AnatomyScene& 
   const BullseyeFrame frame = frameView(anatomy, framed, options, width, height);
 
   const auto scene = makeSceneRenderer(options.background);
-  placeCamera(*scene->GetActiveCamera(), frame);
+  placeCamera(*scene->GetActiveCamera(), frame, cutDepth(frame, shownWall(anatomy, target, true)));
   if (anatomy.airway_wall && !anatomy.airway_wall->triangles.empty()) {
     TargetScene::StartRegion none;
     addStartRegionWall(*scene, *anatomy.airway_wall, region ? *region : none, options, frame);
@@ -362,7 +406,7 @@ RgbImage renderBullseye(const OffscreenContext& context, const AnatomyScene& ana
 
   const auto scene = makeSceneRenderer(options.background);
   const double max_distance = maxBoundaryDistance(target);
-  placeCamera(*scene->GetActiveCamera(), frame);
+  placeCamera(*scene->GetActiveCamera(), frame, cutDepth(frame, shownWall(anatomy, target, false)));
   if (anatomy.airway_wall && !anatomy.airway_wall->triangles.empty()) {
     const TriangleMesh& wall = *anatomy.airway_wall;
     scene->AddActor(lumenSideWallActor(

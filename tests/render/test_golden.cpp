@@ -406,5 +406,69 @@ TEST(GoldenProperties, NoPlanDiffersFromThePlanView) {
   EXPECT_FALSE(compareImages(with, without).matches({}));
 }
 
+// Wall between the camera and U (a fold, another branch, the near side of a narrow
+// bronchus; lumen side toward the camera, so culling keeps it) does not hide U in the
+// bullseye and the start-region views: both cut the scene just in front of U's
+// shallowest corner. The occluder covers p_1 and lies in the views' depth slab, so
+// without the cut both pictures would change.
+TEST(GoldenProperties, WallInFrontOfTheStartRegionIsCutAway) {
+  GoldenWorld& w = world();
+  const TriangleMesh& wall = *w.inputs.anatomy.airway_wall;
+  const Eigen::Vector3d& p1 = w.target.insertion_point;
+  const Eigen::Vector3d& d = w.target.insertion_direction;
+  double shallowest = 0.0;
+  for (int t : w.target.valid_triangles)
+    for (int k = 0; k < 3; ++k)
+      shallowest = std::min(shallowest, (wall.corner(static_cast<std::size_t>(t), k) - p1).dot(d));
+  const BullseyeViewOptions options;
+  const double half_extent =
+      std::max(options.extent_factor * w.target.robustness_radius_mm, options.min_half_extent_mm);
+  const double depth = 0.5 * (shallowest - 0.05 * half_extent - 2.0 * half_extent);
+  ASSERT_LT(depth, shallowest - 0.05 * half_extent);
+  ASSERT_GT(depth, -2.0 * half_extent);
+  // A triangle about p_1 at that depth, 3 mm across, its normal along d.
+  const Eigen::Vector3d e1 = d.unitOrthogonal();
+  const Eigen::Vector3d e2 = d.cross(e1);
+  TriangleMesh occluded = wall;
+  const Eigen::Vector3d centre = p1 + depth * d;
+  const int first = static_cast<int>(occluded.vertices.size());
+  for (int k = 0; k < 3; ++k) {
+    const double a = 2.0 * 3.14159265358979 * k / 3.0;
+    occluded.vertices.push_back(centre + 3.0 * (std::cos(a) * e1 + std::sin(a) * e2));
+  }
+  occluded.triangles.push_back({first, first + 1, first + 2});
+  ASSERT_GT(occluded.normal(occluded.triangleCount() - 1).dot(d), 0.99);
+  AnatomyScene anatomy = w.inputs.anatomy;
+  anatomy.airway_wall = std::make_shared<const TriangleMesh>(occluded);
+
+  TargetScene region = w.target;
+  TargetScene::StartRegion u;
+  u.centre = p1;
+  u.normal = w.target.insertion_normal;
+  u.radius_mm = w.target.robustness_radius_mm;
+  u.plans = 1;
+  u.triangles = w.target.valid_triangles;
+  u.triangle_plans.assign(u.triangles.size(), 0);
+  region.start_region = u;
+  const ImageComparison bullseye =
+      compareImages(renderBullseye(*w.context, w.inputs.anatomy, w.target),
+                    renderBullseye(*w.context, anatomy, w.target));
+  EXPECT_TRUE(bullseye.matches({})) << bullseye.describe();
+  const ImageComparison start_region =
+      compareImages(renderStartRegion(*w.context, w.inputs.anatomy, region),
+                    renderStartRegion(*w.context, anatomy, region));
+  EXPECT_TRUE(start_region.matches({})) << start_region.describe();
+  // Behind the cut, the same triangle does show: the test can tell.
+  TriangleMesh behind = occluded;
+  for (int k = 0; k < 3; ++k)
+    behind.vertices[static_cast<std::size_t>(first + k)] +=
+        (shallowest - 0.02 * half_extent - depth) * d;
+  AnatomyScene visible = w.inputs.anatomy;
+  visible.airway_wall = std::make_shared<const TriangleMesh>(behind);
+  EXPECT_FALSE(compareImages(renderBullseye(*w.context, w.inputs.anatomy, w.target),
+                             renderBullseye(*w.context, visible, w.target))
+                   .matches({}));
+}
+
 }  // namespace
 }  // namespace bullseye::render
