@@ -22,6 +22,11 @@ class BruteForceClearance : public ClearanceField {
   explicit BruteForceClearance(const LabelVolume& obstacles);
 
   double clearance(const Eigen::Vector3d& ras) const override;
+  // The exact distance to the nearest obstacle centre.
+  double clearanceAtMost(const Eigen::Vector3d& ras, double needed) const override {
+    (void)needed;
+    return distanceToNearestObstacle(ras);
+  }
   double resolution() const override { return resolution_; }
   std::string name() const override { return "brute-force"; }
 

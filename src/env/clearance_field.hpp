@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <string>
 
 #include <Eigen/Core>
@@ -24,6 +25,16 @@ class ClearanceField {
   virtual double clearanceAtLeast(const Eigen::Vector3d& ras, double needed) const {
     (void)needed;
     return clearance(ras);
+  }
+  // For the opposite decision, "is the point surely nearer an obstacle than `needed`?"
+  // (what no certified start can be: the start region ceiling): a value never below
+  // the distance to the obstacles this field models, so a value below `needed` proves
+  // the point that near; +infinity where the field cannot say, and it may be wherever
+  // the distance is not below `needed`. The default knows no obstacle point.
+  virtual double clearanceAtMost(const Eigen::Vector3d& ras, double needed) const {
+    (void)ras;
+    (void)needed;
+    return std::numeric_limits<double>::infinity();
   }
   // Finest grid spacing of the underlying obstacle voxels, mm: the resolution
   // collision checks and funnel steps are derived from.

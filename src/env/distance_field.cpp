@@ -337,6 +337,10 @@ double DistanceFieldClearance::clearanceAtLeast(const Eigen::Vector3d& ras, doub
   return b.certified >= needed ? b.certified : refine(ras, b);
 }
 
+double DistanceFieldClearance::clearanceAtMost(const Eigen::Vector3d& ras, double needed) const {
+  return exactWithin(ras, needed);
+}
+
 double DistanceFieldClearance::exactWithin(const Eigen::Vector3d& ras, double search_mm) const {
   const Eigen::Vector3d ijk = index_map_.indexFromRas(ras);
   const GridGeometry& grid = distances_.grid;

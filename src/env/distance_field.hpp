@@ -68,6 +68,9 @@ class DistanceFieldClearance : public ClearanceField {
   double clearance(const Eigen::Vector3d& ras) const override;
   // The bound alone when it already reaches `needed`; the refined value otherwise.
   double clearanceAtLeast(const Eigen::Vector3d& ras, double needed) const override;
+  // The exact distance to the nearest obstacle voxel centre when it is within
+  // `needed` (a centre is an obstacle point whatever the voxel model), else +infinity.
+  double clearanceAtMost(const Eigen::Vector3d& ras, double needed) const override;
   double resolution() const override { return resolution_; }
   // The trilinear interpolant I(x) alone, without the error bound (it may overstate
   // the clearance by up to about 0.16 mm on Med-RAD voxels): for tests and display.

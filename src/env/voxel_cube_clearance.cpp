@@ -1,6 +1,7 @@
 #include "env/voxel_cube_clearance.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace bullseye {
@@ -22,6 +23,11 @@ double VoxelCubeClearance::clearance(const Eigen::Vector3d& ras) const {
 
 double VoxelCubeClearance::clearanceAtLeast(const Eigen::Vector3d& ras, double needed) const {
   return std::max(0.0, centres_->clearanceAtLeast(ras, needed + half_diagonal_) - half_diagonal_);
+}
+
+double VoxelCubeClearance::clearanceAtMost(const Eigen::Vector3d& ras, double needed) const {
+  const double centre = centres_->clearanceAtMost(ras, needed + half_smallest_);
+  return std::isinf(centre) ? centre : std::max(0.0, centre - half_smallest_);
 }
 
 std::string toString(VoxelModel model) {

@@ -29,6 +29,8 @@ class VoxelCubeClearance final : public ClearanceField {
 
   double clearance(const Eigen::Vector3d& ras) const override;
   double clearanceAtLeast(const Eigen::Vector3d& ras, double needed) const override;
+  // The cell's ball of radius e about each centre: the centres' upper bound less e.
+  double clearanceAtMost(const Eigen::Vector3d& ras, double needed) const override;
   double resolution() const override { return centres_->resolution(); }
   std::string name() const override { return centres_->name() + " (voxel cells)"; }
 

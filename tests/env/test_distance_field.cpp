@@ -257,6 +257,42 @@ TEST(DistanceFieldClearance, CertifiedClearanceNeverOverstatesAndStaysTight) {
   }
 }
 
+// The opposite decision (the start region ceiling's): never below the exact distance
+// to the nearest obstacle centre, and exactly it wherever it is below what is asked,
+// inside the grid and beyond it; +infinity where no centre is that near.
+TEST(DistanceFieldClearance, ItsUpperBoundIsTheExactDistanceWhereItIsBelowWhatIsAsked) {
+  const GridGeometry grid = anisotropicGrid({40, 36, 32}, true);
+  const LabelVolume mask = blobsAndSpeckle(grid);
+  const DistanceFieldClearance field(euclideanDistanceTransform(mask));
+  const BruteForceClearance oracle(mask);
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> ui(-2.0, grid.size.x() + 1.0);
+  std::uniform_real_distribution<double> uj(-2.0, grid.size.y() + 1.0);
+  std::uniform_real_distribution<double> uk(-2.0, grid.size.z() + 1.0);
+  int proved = 0;
+  for (int n = 0; n < 5000; ++n) {
+    const Eigen::Vector3d p = grid.rasFromIndex(Eigen::Vector3d(ui(rng), uj(rng), uk(rng)));
+    const double needed = 0.3 + 1.5 * (n % 5) / 5.0;
+    const double exact = oracle.distanceToNearestObstacle(p);
+    const double at_most = field.clearanceAtMost(p, needed);
+    EXPECT_GE(at_most, exact - 1e-9) << p.transpose();
+    if (exact < needed) {
+      EXPECT_NEAR(at_most, exact, 1e-9) << p.transpose();
+      ++proved;
+    } else {
+      EXPECT_FALSE(at_most < needed) << p.transpose();
+    }
+  }
+  EXPECT_GT(proved, 50);
+  // A ClearanceField that knows no obstacle point never proves one near.
+  struct Silent : ClearanceField {
+    double clearance(const Eigen::Vector3d&) const override { return 0.0; }
+    double resolution() const override { return 1.0; }
+    std::string name() const override { return "silent"; }
+  };
+  EXPECT_TRUE(std::isinf(Silent{}.clearanceAtMost(Eigen::Vector3d::Zero(), 10.0)));
+}
+
 TEST(DistanceFieldClearance, OutsideTheOutermostCentresIsZero) {
   const GridGeometry grid = anisotropicGrid({6, 7, 8}, true);
   LabelVolume mask(grid);

@@ -69,6 +69,30 @@ TEST(VoxelCubeClearance, IsALowerBoundOfTheDistanceToTheCellsWithinItsStatedBoun
   EXPECT_GT(worst_gap, 0.0);
 }
 
+// The opposite decision: never below the exact distance to the cells (each holds
+// the ball of radius e about its centre), and below what is asked on points that near.
+TEST(VoxelCubeClearance, ItsUpperBoundIsNeverBelowTheDistanceToTheCells) {
+  const GridGeometry grid = anisotropicGrid({16, 14, 12}, true);
+  const LabelVolume mask = randomMask(grid, 0.01, 3);
+  const VoxelCubeClearance cells(std::make_shared<const BruteForceClearance>(mask), grid.spacing);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ui(1.0, grid.size.x() - 2.0);
+  std::uniform_real_distribution<double> uj(1.0, grid.size.y() - 2.0);
+  std::uniform_real_distribution<double> uk(1.0, grid.size.z() - 2.0);
+  int proved = 0;
+  for (int n = 0; n < 800; ++n) {
+    const Eigen::Vector3d p = grid.rasFromIndex(Eigen::Vector3d(ui(rng), uj(rng), uk(rng)));
+    const double exact = distanceToCells(mask, p);
+    for (const double needed : {0.3, 1.0}) {
+      const double at_most = cells.clearanceAtMost(p, needed);
+      EXPECT_GE(at_most, exact - 1e-9) << p.transpose();
+      EXPECT_LE(at_most, exact + cells.maxUnderestimate() + 1e-9) << p.transpose();
+      proved += at_most < needed ? 1 : 0;
+    }
+  }
+  EXPECT_GT(proved, 20);
+}
+
 // Two voxels of one vessel that touch along an edge: between their centres a needle
 // line passes 0.71 voxel from each centre, clear of the centres but through the
 // vessel. The cell model closes the gap; the paper's centres leave it open.
