@@ -1,4 +1,5 @@
-// Evaluation of Med-RAD plans (funnel + surface search + R), single thread. Reads
+// Evaluation of Med-RAD plans (funnel + surface search + R), and the ceiling of any
+// start region about their starts, single thread. Reads
 // Patient 1 from $BULLSEYE_MEDRAD_DIR or ../shared/data/medrad-lungs; the plans are
 // found once by the RRT with an iteration budget (deterministic).
 #include <benchmark/benchmark.h>
@@ -12,6 +13,7 @@
 #include "ingest/environment_builder.hpp"
 #include "planning/planner.hpp"
 #include "robustness/plan_evaluation.hpp"
+#include "robustness/start_region_ceiling.hpp"
 
 namespace {
 
@@ -52,12 +54,21 @@ const MedRad& medrad() {
   return data;
 }
 
-void BM_EvaluateMedRadPlan(benchmark::State& state) {
+// Patient 1 and its plans, or null with the benchmark skipped where it is not found.
+const MedRad* medradOrSkip(benchmark::State& state) {
   const MedRad& m = medrad();
   if (!m.env || m.plans.empty()) {
     state.SkipWithError("Med-RAD Patient 1 not found (set BULLSEYE_MEDRAD_DIR)");
-    return;
+    return nullptr;
   }
+  return &m;
+}
+
+void BM_EvaluateMedRadPlan(benchmark::State& state) {
+  const MedRad* found = medradOrSkip(state);
+  if (found == nullptr)
+    return;
+  const MedRad& m = *found;
   std::size_t i = 0;
   double funnel = 0.0, search = 0.0, metric = 0.0, length = 0.0;
   for (auto _ : state) {
@@ -77,6 +88,61 @@ void BM_EvaluateMedRadPlan(benchmark::State& state) {
 }
 BENCHMARK(BM_EvaluateMedRadPlan)
     ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+// The ceiling about each plan's start in turn (one at a time: the vertex table is
+// built each time, as for the region's centre), and its radius.
+void BM_StartRegionCeilingMedRad(benchmark::State& state) {
+  const MedRad* found = medradOrSkip(state);
+  if (found == nullptr)
+    return;
+  const MedRad& m = *found;
+  const Environment& env = m.env->environment;
+  std::size_t i = 0;
+  double radius = 0.0;
+  for (auto _ : state) {
+    const Plan& plan = m.plans[i % m.plans.size()];
+    const StartRegionCeiling c =
+        startRegionCeiling(*env.surface, plan.insertionPose().position, plan.target(), env.needle,
+                           {}, ceilingObstaclesOf(env));
+    radius += c.radius_mm;
+    benchmark::DoNotOptimize(c.radius_mm);
+    ++i;
+  }
+  state.counters["ceiling_mm"] = radius / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_StartRegionCeilingMedRad)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+// The largest ceiling anywhere on the wall for each plan's target in turn: every
+// centroid a needle may enter as a centre (what `experiment` records per target).
+void BM_LargestStartRegionCeilingMedRad(benchmark::State& state) {
+  const MedRad* found = medradOrSkip(state);
+  if (found == nullptr)
+    return;
+  const MedRad& m = *found;
+  const Environment& env = m.env->environment;
+  std::size_t i = 0;
+  double radius = 0.0;
+  double centres = 0.0;
+  for (auto _ : state) {
+    const Plan& plan = m.plans[i % m.plans.size()];
+    const LargestStartRegionCeiling c = largestStartRegionCeiling(
+        *env.surface, plan.target(), env.needle, {}, ceilingObstaclesOf(env));
+    radius += c.ceiling.radius_mm;
+    centres += c.centres;
+    benchmark::DoNotOptimize(c.ceiling.radius_mm);
+    ++i;
+  }
+  state.counters["ceiling_mm"] = radius / static_cast<double>(state.iterations());
+  state.counters["centres"] = centres / static_cast<double>(state.iterations());
+  state.counters["triangles"] = static_cast<double>(env.surface->triangleCount());
+}
+BENCHMARK(BM_LargestStartRegionCeilingMedRad)
+    ->Unit(benchmark::kMillisecond)
     ->Repetitions(5)
     ->ReportAggregatesOnly(true);
 

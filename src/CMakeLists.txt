@@ -48,6 +48,7 @@ set(BULLSEYE_CORE_ROBUSTNESS_SOURCES
   robustness/valid_insertion_surface.cpp
   robustness/robustness_metric.cpp
   robustness/radius_claim.cpp
+  robustness/start_region_ceiling.cpp
   robustness/union_region.cpp
   robustness/plan_evaluation.cpp
   robustness/guarantee_check.cpp

@@ -77,6 +77,7 @@ bullseye_add_test(NAME test_robustness LABELS unit
     robustness/test_scope_axis_aiming.cpp
     robustness/test_valid_surface.cpp
     robustness/test_union_region.cpp
+    robustness/test_start_region_ceiling.cpp
   LIBS bullseye_core)
 
 # --- planning (pure Eigen) ---------------------------------------------------

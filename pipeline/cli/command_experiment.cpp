@@ -30,6 +30,7 @@ struct ExperimentCommandOptions {
   int threads = 0;
   long long iterations = 0;
   std::string shard = "1/1";
+  bool largest_region_ceiling = false;
   CacheFlags cache;
 };
 
@@ -110,6 +111,7 @@ void runExperimentCommand(const ExperimentCommandOptions& o) {
   options.threads = o.threads;
   options.shard = pipeline::parseExperimentShard(o.shard);
   options.environment = o.cache.options();
+  options.largest_region_ceiling = o.largest_region_ceiling;
   const std::filesystem::path out(o.out);
   std::vector<std::string> written = claimExperimentFolder(out);
   std::cerr << "Experiment on " << case_file.source.string() << " into " << out.string()
@@ -183,6 +185,9 @@ void addExperimentCommand(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "Seed")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", o->threads, "Runs at once (0 = all cores)")
       ->check(CLI::Range(0, 256));
+  cmd->add_flag("--largest-region-ceiling", o->largest_region_ceiling,
+                "Also record, per target, the most any start region anywhere on the wall can "
+                "promise (every wall triangle as a centre; seconds per target)");
   o->cache.add(*cmd);
   auto m = std::make_shared<MergeCommandOptions>();
   CLI::App* merge = cmd->add_subcommand(

@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -140,7 +141,14 @@ int runPlan(const PlanCommandOptions& o) {
     std::cout << "  " << outcome.target.name << ": ";
     if (outcome.search.best_plan) {
       std::cout << "R = " << std::fixed << std::setprecision(2) << outcome.search.best_radius_mm
-                << " mm (" << outcome.search.plans_found << " plans)\n";
+                << " mm";
+      // R* of the plans kept, and the most any start region about its centre can hold.
+      if (const auto& region = outcome.search.start_region) {
+        std::cout << ", R* = " << region->region.radius.radius_mm << " mm";
+        if (std::isfinite(region->ceiling.radius_mm))
+          std::cout << " (at most " << region->ceiling.radius_mm << " mm there)";
+      }
+      std::cout << " (" << outcome.search.plans_found << " plans)\n";
     } else {
       std::cout << "no plan found (" << toString(outcome.search.status)
                 << (outcome.target.unplannable_reason.empty()

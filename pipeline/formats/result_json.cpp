@@ -175,6 +175,13 @@ json startRegionToJson(const StartRegion& region, const NeedleParameters& needle
   out["seconds"] = region.seconds;
   out["keep_seconds"] = region.keep_seconds;
   out["kept_bytes"] = region.kept_bytes;
+  const StartRegionCeiling& ceiling = region.ceiling;
+  const bool bounded = std::isfinite(ceiling.radius_mm);
+  const bool pointed = ceiling.hasLimitingPoint();
+  out["ceiling"] = {
+      {"radius_mm", bounded ? json(ceiling.radius_mm) : json(nullptr)},
+      {"limited_by", toString(ceiling.limited_by)},
+      {"limiting_point_ras", pointed ? toJson(ceiling.limiting_point) : json(nullptr)}};
   return out;
 }
 

@@ -281,6 +281,12 @@ StartRegionRecord readStartRegion(const Field& f, const std::string& source) {
   r.seconds = optionalNumber(f, "seconds");
   if (const auto candidates = f.find("candidates"))
     r.candidates = candidates->integer();
+  if (const auto ceiling = f.find("ceiling")) {
+    r.ceiling_mm = optionalNumber(*ceiling, "radius_mm");
+    if (r.ceiling_mm && !(*r.ceiling_mm >= 0.0))
+      ceiling->at("radius_mm").fail("must be >= 0");
+    r.ceiling_limited_by = optionalText(*ceiling, "limited_by", "unknown");
+  }
   return r;
 }
 

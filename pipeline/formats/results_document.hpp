@@ -131,6 +131,10 @@ struct StartRegionRecord {
   std::vector<RegionHeadingRecord> heading;  // increasing alpha
   std::optional<double> seconds;
   std::optional<long long> candidates;
+  // The most any start region about c can promise (ceiling.radius_mm; absent in
+  // results from before it, or where the bound does not apply), and what bounds it.
+  std::optional<double> ceiling_mm;
+  std::string ceiling_limited_by;
 };
 
 // One obstacle kind's distance from the plan (path.clearances[]).

@@ -16,6 +16,7 @@
 #include "jobs/experiment_records.hpp"
 #include "jobs/experiment_summary.hpp"
 #include "parallel_for.hpp"
+#include "robustness/start_region_ceiling.hpp"
 
 namespace bullseye::pipeline {
 
@@ -103,14 +104,18 @@ void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& bui
     potential_needed = potential_needed || variant_options.back().planner_options.goal_sampling ==
                                                GoalSampling::Potential;
   }
-  // Shared by every run: the wall's potential and each target's ceiling.
+  // Shared by every run: the wall's potential and each target's ceilings.
   const std::shared_ptr<const std::vector<double>> potential =
       potential_needed
           ? std::make_shared<const std::vector<double>>(wallPotential(*env, options.threads))
           : nullptr;
-  std::vector<double> ceilings(built.targets.size(), 0.0);
-  parallelFor(ceilings.size(), options.threads, [&](std::size_t t) {
-    ceilings[t] = targetCeiling(*env, built.targets[t].ras).ceiling_mm;
+  std::vector<TargetBounds> bounds(built.targets.size());
+  parallelFor(bounds.size(), options.threads, [&](std::size_t t) {
+    bounds[t].ceiling_mm = targetCeiling(*env, built.targets[t].ras).ceiling_mm;
+    if (options.largest_region_ceiling && env->surface)
+      bounds[t].largest_region_ceiling = largestStartRegionCeiling(
+          *env->surface, built.targets[t].ras, env->needle,
+          case_options.evaluation.surface.insertion, ceilingObstaclesOf(*env));
   });
   std::atomic<std::size_t> done{0};
   std::mutex mutex;
@@ -122,8 +127,8 @@ void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& bui
     const std::uint64_t seed = runSeed(options.seed, j);
     TargetSearchResult result = searchOnce(env, target, o, potential, seed, options);
     finishSearch(result, *env, o);
-    const json record = runRecord(j, variant, target, o, seed, options, setup_key, result, *env,
-                                  ceilings[j.target]);
+    const json record =
+        runRecord(j, variant, target, o, seed, options, setup_key, result, *env, bounds[j.target]);
     writeFileAtomically(files.of(j), record.dump() + "\n");
     const std::size_t count = ++done;
     if (progress) {

@@ -54,6 +54,9 @@ struct ExperimentOptions {
   int time_points = 21;                 // the common grid of runs.csv, 0 .. budget
   ExperimentShard shard;                // the part of the grid to run
   EnvironmentBuildOptions environment;  // the cache, threads of the distance transform
+  // Also the largest ceiling of any start region anywhere on the wall, per target
+  // (largestStartRegionCeiling: seconds per target on Med-RAD, so asked for).
+  bool largest_region_ceiling = false;
 };
 
 // Reproduces the paper's section V experiment on a case: every variant on every

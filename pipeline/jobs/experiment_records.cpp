@@ -154,15 +154,20 @@ json experimentSetup(const CaseFile& case_file, const std::string& anatomy_key,
   json planning = planOptionsJson(planJobOptionsFromCase(case_file));
   for (const char* per_run : {"budget_s", "iterations", "seed", "threads"})
     planning.erase(per_run);  // the experiment's own, or irrelevant to the result
-  return {{"anatomy_key", anatomy_key},
-          {"needle",
-           {{"r_min_mm", case_file.needle.min_radius_mm},
-            {"max_length_mm", case_file.needle.max_length_mm},
-            {"diameter_mm", case_file.needle.diameter_mm}}},
-          {"safety_margin_mm", case_file.obstacles.safety_margin_mm},
-          {"planning", planning},
-          {"budget_s", options.budget_s},
-          {"max_iterations", options.max_iterations}};
+  json setup = {{"anatomy_key", anatomy_key},
+                {"needle",
+                 {{"r_min_mm", case_file.needle.min_radius_mm},
+                  {"max_length_mm", case_file.needle.max_length_mm},
+                  {"diameter_mm", case_file.needle.diameter_mm}}},
+                {"safety_margin_mm", case_file.obstacles.safety_margin_mm},
+                {"planning", planning},
+                {"budget_s", options.budget_s},
+                {"max_iterations", options.max_iterations}};
+  // Only when asked, so the records of every other experiment keep their key; a
+  // resume that asks for it runs again the records made without it.
+  if (options.largest_region_ceiling)
+    setup["largest_region_ceiling"] = true;
+  return setup;
 }
 
 std::string setupKey(const json& setup) {
@@ -187,10 +192,31 @@ json bestStartAimingAngleOrNull(const Environment& env, const InsertionLimits& i
       radiansToDegrees(std::acos(std::clamp(axis.normalized().dot(start.heading()), -1.0, 1.0))));
 }
 
+// Null when not asked for; its radius null where the turn bound does not hold. The
+// lumen and the potential at its centre say what wall it is (env/wall_potential.hpp).
+json largestRegionCeilingOrNull(const Environment& env, const TargetBounds& bounds) {
+  if (!bounds.largest_region_ceiling)
+    return nullptr;
+  const LargestStartRegionCeiling& c = *bounds.largest_region_ceiling;
+  const auto finiteOrNull = [](double value) {
+    return std::isfinite(value) ? json(value) : json(nullptr);
+  };
+  const bool centred = c.centres > 0;
+  return {{"radius_mm", finiteOrNull(c.ceiling.radius_mm)},
+          {"limited_by", toString(c.ceiling.limited_by)},
+          {"centre_ras", centred ? toJson(c.centre) : json(nullptr)},
+          {"centre_lumen_mm",
+           centred ? finiteOrNull(env.surface->lumenWidth(c.centre)) : json(nullptr)},
+          {"centre_potential_mm", centred ? json(pointPotential(env, c.centre)) : json(nullptr)},
+          {"centres", c.centres},
+          {"seconds", c.seconds}};
+}
+
 json runRecord(const Job& j, const ExperimentVariant& variant, const Target& target,
                const PlanJobOptions& variant_options, std::uint64_t seed,
                const ExperimentOptions& options, const std::string& setup_key,
-               const TargetSearchResult& result, const Environment& env, double ceiling_mm) {
+               const TargetSearchResult& result, const Environment& env,
+               const TargetBounds& bounds) {
   json history = json::array();
   for (const HistoryPoint& h : result.history)
     history.push_back({h.seconds, h.best_radius_mm, h.iteration});
@@ -207,18 +233,24 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
     json region_heading = json::array();
     for (const StartRegion::Heading& h : u.heading)
       region_heading.push_back({h.heading_error_deg, h.region.radius.radius_mm});
-    region = {{"radius_mm", u.region.radius.radius_mm},
-              {"area_mm2", u.region.surface.valid_area_mm2},
-              {"best_plan_area_mm2", result.best_evaluation
-                                         ? json(result.best_evaluation->surface.valid_area_mm2)
-                                         : json(nullptr)},
-              {"plans", u.plans.size()},
-              {"candidates", u.candidates},
-              {"seconds", u.seconds},
-              {"keep_seconds", u.keep_seconds},
-              {"kept_bytes", u.kept_bytes},
-              {"updates", result.region_updates},
-              {"heading_radius_mm", region_heading}};
+    region = {
+        {"radius_mm", u.region.radius.radius_mm},
+        {"area_mm2", u.region.surface.valid_area_mm2},
+        {"best_plan_area_mm2", result.best_evaluation
+                                   ? json(result.best_evaluation->surface.valid_area_mm2)
+                                   : json(nullptr)},
+        {"plans", u.plans.size()},
+        {"candidates", u.candidates},
+        {"seconds", u.seconds},
+        {"keep_seconds", u.keep_seconds},
+        {"kept_bytes", u.kept_bytes},
+        {"updates", result.region_updates},
+        {"heading_radius_mm", region_heading},
+        {"ceiling_mm",
+         std::isfinite(u.ceiling.radius_mm) ? json(u.ceiling.radius_mm) : json(nullptr)},
+        {"ceiling_limited_by", toString(u.ceiling.limited_by)},
+        {"candidate_ceiling_mm",
+         std::isfinite(u.candidate_ceiling_mm) ? json(u.candidate_ceiling_mm) : json(nullptr)}};
   }
   return {{"variant", variant.name},
           {"region_mode", toString(variant_options.region.mode)},
@@ -251,7 +283,10 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
           // lumen allows, which caps the funnel's R too.
           {"best_start_lumen_mm", airwayWidthAtStartOrNull(env, result)},
           // What the anatomy offers this target at most (env/wall_potential.hpp).
-          {"ceiling_mm", ceiling_mm},
+          {"ceiling_mm", bounds.ceiling_mm},
+          // What any start region anywhere on the wall can promise at most, whatever
+          // its centre and plans (robustness/start_region_ceiling.hpp).
+          {"largest_region_ceiling", largestRegionCeilingOrNull(env, bounds)},
           // What the potential promised at the best start, to measure how far the
           // funnel's R may exceed it (BackwardForest::kPotentialOvershoot).
           {"best_start_potential_mm",

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 
 #include "jobs/experiment.hpp"
 #include "jobs/experiment_grid.hpp"
+#include "robustness/start_region_ceiling.hpp"
 
 namespace bullseye::pipeline::experiment_detail {
 
@@ -80,12 +82,20 @@ nlohmann::json experimentSetup(const CaseFile& case_file, const std::string& ana
                                const ExperimentOptions& options);
 std::string setupKey(const nlohmann::json& setup);
 
+// What bounds a target's R and R* whatever the search finds: computed once per
+// target and written into each of its runs' records.
+struct TargetBounds {
+  double ceiling_mm = 0.0;  // R's, from the wall's clearance (env/wall_potential.hpp)
+  // Any start region's anywhere on the wall (largestStartRegionCeiling), when asked.
+  std::optional<LargestStartRegionCeiling> largest_region_ceiling;
+};
+
 // Job j's record, from its search's result: what recordProblem checks and the
-// summaries read, and what explains the numbers (start clearance, lumen, ceiling).
+// summaries read, and what explains the numbers (start clearance, lumen, ceilings).
 nlohmann::json runRecord(const Job& j, const ExperimentVariant& variant, const Target& target,
                          const PlanJobOptions& variant_options, std::uint64_t seed,
                          const ExperimentOptions& options, const std::string& setup_key,
                          const TargetSearchResult& result, const Environment& env,
-                         double ceiling_mm);
+                         const TargetBounds& bounds);
 
 }  // namespace bullseye::pipeline::experiment_detail

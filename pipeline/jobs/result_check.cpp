@@ -297,6 +297,34 @@ bool verifyStartRegion(const std::string& name, const StartRegionRecord& claimed
   log << name << ": R* " << std::fixed << std::setprecision(3) << claimed.surface.radius_mm
       << " mm about plan " << claimed.centre_plan << "'s start, from " << plans.size()
       << " plans (recomputed: same U*, R* and plans named)\n";
+  // The ceiling: wall facing away from the target, or nearer an obstacle than the
+  // needle may pass, bounds every start region about c, certified or not, so an R*
+  // past it claims wall no needle can start from. A file's ceiling below the one
+  // recomputed claims a bound the wall does not give; one above it is a weaker bound,
+  // still true (an earlier bullseye counted the wall's shape alone).
+  const StartRegionCeiling& ceiling = again.ceiling;
+  if (claimed.ceiling_mm && *claimed.ceiling_mm < ceiling.radius_mm - 1e-6) {
+    log << name << ": the ceiling differs from the file: " << *claimed.ceiling_mm
+        << " mm in the file, below the " << ceiling.radius_mm << " mm recomputed\n";
+    return false;
+  }
+  if (claimed.ceiling_mm && *claimed.ceiling_mm > ceiling.radius_mm + 1e-6)
+    log << name << ": the file's ceiling, " << *claimed.ceiling_mm
+        << " mm, is above the one recomputed, " << ceiling.radius_mm
+        << " mm (a weaker bound, still true; the recomputed one is checked)\n";
+  double widest = claimed.surface.radius_mm;
+  for (const RegionHeadingRecord& h : claimed.heading)
+    widest = std::max(widest, h.surface.radius_mm);
+  if (widest > ceiling.radius_mm + 1e-9) {
+    log << name << ": R* " << widest << " mm exceeds the ceiling " << ceiling.radius_mm
+        << " mm about c (" << toString(ceiling.limited_by)
+        << "): it claims wall no needle can start from\n";
+    return false;
+  }
+  if (std::isfinite(ceiling.radius_mm))
+    log << name << ": R* within the ceiling of any start region about c, " << std::fixed
+        << std::setprecision(3) << ceiling.radius_mm << " mm (" << toString(ceiling.limited_by)
+        << ")\n";
   std::vector<std::unique_ptr<LandingCertificate>> landings;
   std::vector<PlanEvaluation> evaluations;
   evaluations.reserve(plans.size());

@@ -407,6 +407,20 @@ json headingRows(const EvaluationRecord& e) {
   return rows;
 }
 
+// What bounds every start region about c (StartRegionCeiling), in words.
+std::string wallCeilingReason(const std::string& limited_by) {
+  if (limited_by == "faces_away")
+    return "farther out the airway wall faces away from the target: no needle entering it can "
+           "reach it";
+  if (limited_by == "near_obstacle")
+    return "farther out the airway wall lies nearer an obstacle than the needle may pass";
+  if (limited_by == "open_edge")
+    return "the airway wall model ends there";
+  if (limited_by == "whole_component")
+    return "the whole wall reached from the centre";
+  return statusWords(limited_by);
+}
+
 // U* and R* (issue 33): the centre, R* and each R*(alpha), and every plan it names
 // with its own R, its start and how many of U*'s triangles and pieces it certifies.
 json regionFacts(const StartRegionRecord& r) {
@@ -435,6 +449,9 @@ json regionFacts(const StartRegionRecord& r) {
           {"centre_plan", std::to_string(r.centre_plan)},
           {"plan_count", std::to_string(r.plans.size())},
           {"centre_plan_own", r.surface.centre_plan_own},
+          {"has_wall_ceiling", r.ceiling_mm.has_value()},
+          {"wall_ceiling_mm", fixedOrDash(r.ceiling_mm, 2)},
+          {"wall_ceiling_reason", wallCeilingReason(r.ceiling_limited_by)},
           {"heading", heading},
           {"plans", plans}};
 }

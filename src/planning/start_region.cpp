@@ -66,6 +66,10 @@ StartRegion uniteAbout(std::vector<Plan> plans, std::deque<PlanEvaluation>& eval
     previous = h.region.radius;
     start.heading.push_back(std::move(h));
   }
+  start.ceiling = startRegionCeiling(*environment.surface, centre.surface.insertion_point,
+                                     plans.at(static_cast<std::size_t>(centre_plan)).target(),
+                                     environment.needle, options.surface.insertion,
+                                     ceilingObstaclesOf(environment));
   start.plans = std::move(plans);
   return start;
 }
@@ -100,6 +104,13 @@ StartRegion findStartRegion(const RegionMembers& members, const Environment& env
   StartRegion start =
       uniteAbout(std::move(plans), evaluations, centre, environment, options, heading_errors_deg);
   start.candidates = static_cast<int>(members.members().size());
+  std::vector<Eigen::Vector3d> starts;
+  for (const auto& member : members.members())
+    starts.push_back(member->evaluation.surface.insertion_point);
+  for (const StartRegionCeiling& c : startRegionCeilings(
+           *environment.surface, starts, start.plans.front().target(), environment.needle,
+           options.surface.insertion, ceilingObstaclesOf(environment)))
+    start.candidate_ceiling_mm = std::max(start.candidate_ceiling_mm, c.radius_mm);
   start.keep_seconds = members.offerSeconds();
   start.kept_bytes = members.memoryBytes();
   start.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -5,6 +5,7 @@
 #include "env/environment.hpp"
 #include "planning/region_members.hpp"
 #include "robustness/plan_evaluation.hpp"
+#include "robustness/start_region_ceiling.hpp"
 #include "robustness/union_region.hpp"
 
 namespace bullseye {
@@ -21,6 +22,12 @@ struct StartRegion {
   std::vector<double> plan_radius_mm;  // each plan's own R
   UnionRegion region;
   std::vector<Heading> heading;  // increasing heading error, no repeats
+  // The most any start region about U*'s centre can promise for the centre plan's
+  // target, whatever plans certify it: R* and every R*(alpha) are at most it.
+  StartRegionCeiling ceiling;
+  // The largest ceiling about any candidate's p_1 (findStartRegion only; infinite where
+  // the bound does not apply): no centre among the kept plans' starts holds more.
+  double candidate_ceiling_mm = 0.0;
   double seconds = 0.0;
   int candidates = 0;  // plans the search kept and U* was sought with
   // What keeping the candidates cost during the search (RegionMembers).

@@ -135,7 +135,11 @@ inline nlohmann::json sampleTarget(const std::string& name, double radius, doubl
                           {"partial_triangles", json::array()},
                           {"valid_pieces", json::array()}}}},
                        {"candidates", 8},
-                       {"seconds", 0.05}};
+                       {"seconds", 0.05},
+                       {"ceiling",
+                        {{"radius_mm", 1.5 * radius},
+                         {"limited_by", "faces_away"},
+                         {"limiting_point_ras", {1.0, 2.0, 3.0}}}}};
   return t;
 }
 

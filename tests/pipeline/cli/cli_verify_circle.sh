@@ -2,7 +2,8 @@
 # verify checks the circle R promises, not only U (issue 31): on the small phantom
 # (the case where R once reached 11.69 mm over wall outside the funnel) verify passes
 # with every sampled point of the circle certified, and an R raised in the file
-# fails verify (exit 1) with the uncertified point named in RAS mm.
+# fails verify (exit 1) with the uncertified point named in RAS mm. R* is checked
+# against the ceiling of any start region about its centre (issue 33).
 # Usage: cli_verify_circle.sh BULLSEYE WORKDIR
 set -u
 bullseye="$1"
@@ -12,7 +13,10 @@ rm -rf "$work" && mkdir -p "$work" || fail "cannot make $work"
 cd "$work" || fail "cannot enter $work"
 "$bullseye" phantom --out phantom --size small --no-dicom > /dev/null || fail "phantom"
 "$bullseye" plan phantom/case.yaml --out out --iterations 2000 --threads 1 --seed 1 \
-  --no-render --no-report --quiet > /dev/null || fail "plan"
+  --no-render --no-report > plan.txt 2>&1 || fail "plan: $(cat plan.txt)"
+# Each target's summary names R, R* and the most any start region about R*'s centre holds.
+grep -q "nodule-1: R = [0-9.]* mm, R\* = [0-9.]* mm (at most [0-9.]* mm there) ([0-9]* plans)" \
+  plan.txt || fail "no R, R* and ceiling in the summary: $(cat plan.txt)"
 
 # The command hands its libraries' versions down into the results (issue 32).
 for library in Eigen ITK VTK assimp; do
@@ -26,6 +30,8 @@ grep -q "  R circle: .* 150 of 150 sampled points inside it certified, 150 with 
   fail "circle of R not checked: $(cat verify.txt)"
 grep -q "  R(5 deg) circle: .* 150 of 150 sampled points inside it certified" verify.txt ||
   fail "circle of R(5 deg) not checked: $(cat verify.txt)"
+grep -q "nodule-1: R\* within the ceiling of any start region about c, [0-9.]* mm ([a-z_]*)" \
+  verify.txt || fail "R* not checked against its ceiling: $(cat verify.txt)"
 
 # R raised to 11.69 mm in the file: the circle covers wall that is not certified.
 python3 - out/results.json inflated.json <<'PY' || fail "cannot edit the result"

@@ -98,6 +98,14 @@ TEST(Experiment, SmallRunOnThePhantomIsConsistentAndResumes) {
     } else {
       EXPECT_TRUE(heading.empty()) << entry.path();
     }
+    // R* within the ceiling about its centre. The largest ceiling anywhere on the wall
+    // is only computed when asked for.
+    EXPECT_TRUE(run["largest_region_ceiling"].is_null()) << entry.path();
+    if (run["start_region"].is_object()) {
+      const nlohmann::json& region = run["start_region"];
+      EXPECT_LE(region["radius_mm"].get<double>(), region["ceiling_mm"].get<double>() + 1e-9)
+          << entry.path();
+    }
     if (run["plans_found"].get<long>() > 0) {
       ASSERT_TRUE(run["best_start_potential_mm"].is_number()) << entry.path();
       ASSERT_TRUE(run["best_start_clearance_mm"].is_number()) << entry.path();
@@ -245,6 +253,52 @@ TEST(Experiment, EveryRunAimsAboutTheCasesReference) {
     }
     EXPECT_GE(planned, 2);
   }
+}
+
+// Asked for, each record holds the most any start region anywhere on the wall can
+// promise for its target: no less than the ceiling about U*'s centre, less the shift
+// from a triangle's centroid to the centre (under 2 mm on the phantom's wall), so no
+// less than R*. A record made without it is run again when it is asked for, and one
+// made with it again without.
+TEST(Experiment, TheLargestRegionCeilingWhenAskedIsAboveEveryRStar) {
+  testing::TempDir dir("experiment-largest-ceiling");
+  const CaseFile c = phantomCaseIn(dir);
+  ExperimentOptions options;
+  options.random_targets = 2;
+  options.runs = 1;
+  options.max_iterations = 300;
+  options.budget_s = 600.0;
+  options.time_points = 3;
+  options.variants = parseExperimentVariants("rrt-funnel");
+  const fs::path out = dir / "experiment";
+  EXPECT_EQ(runExperiment(c, options, out), 2U);
+  options.largest_region_ceiling = true;
+  EXPECT_EQ(runExperiment(c, options, out), 2U) << "the records without it run again";
+  EXPECT_EQ(runExperiment(c, options, out), 0U);
+  int regions = 0;
+  for (const auto& entry : fs::directory_iterator(out / "runs")) {
+    const nlohmann::json run = readJsonFile(entry.path());
+    const nlohmann::json& largest = run["largest_region_ceiling"];
+    ASSERT_TRUE(largest.is_object()) << entry.path();
+    EXPECT_GT(largest["centres"].get<int>(), 0) << entry.path();
+    EXPECT_EQ(largest["centre_ras"].size(), 3U) << entry.path();
+    EXPECT_EQ(largest["limited_by"], "faces_away") << entry.path();
+    EXPECT_GE(largest["seconds"].get<double>(), 0.0) << entry.path();
+    EXPECT_GT(largest["centre_lumen_mm"].get<double>(), 0.0) << entry.path();
+    EXPECT_TRUE(largest["centre_potential_mm"].is_number()) << entry.path();
+    if (!run["start_region"].is_object())
+      continue;
+    ++regions;
+    const nlohmann::json& region = run["start_region"];
+    EXPECT_LE(region["radius_mm"].get<double>(), region["ceiling_mm"].get<double>() + 1e-9);
+    EXPECT_LE(region["ceiling_mm"].get<double>(), largest["radius_mm"].get<double>() + 2.0)
+        << entry.path();
+  }
+  EXPECT_EQ(regions, 2);
+  options.largest_region_ceiling = false;
+  EXPECT_EQ(runExperiment(c, options, out), 2U);
+  for (const auto& entry : fs::directory_iterator(out / "runs"))
+    EXPECT_TRUE(readJsonFile(entry.path())["largest_region_ceiling"].is_null()) << entry.path();
 }
 
 TEST(Experiment, BadVariantIsAnInputError) {

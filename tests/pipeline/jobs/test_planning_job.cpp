@@ -425,6 +425,18 @@ TEST_F(PhantomPlanning, TheResultsDocumentReadsBackWhatThePlannerFound) {
     ASSERT_EQ(r.heading.size(), region.heading.size());
     for (std::size_t k = 0; k < r.heading.size(); ++k)
       EXPECT_EQ(r.heading[k].surface.radius_mm, region.heading[k].region.radius.radius_mm);
+    // The ceiling of any start region about c holds R*, and that about p_1 holds R.
+    ASSERT_TRUE(r.ceiling_mm);
+    EXPECT_EQ(*r.ceiling_mm, region.ceiling.radius_mm);
+    EXPECT_EQ(r.ceiling_limited_by, toString(region.ceiling.limited_by));
+    EXPECT_GE(*r.ceiling_mm, r.surface.radius_mm);
+    EXPECT_GE(region.candidate_ceiling_mm, region.ceiling.radius_mm);  // c is a candidate's p_1
+    const PlanEvaluation& best = *outcomes[i].search.best_evaluation;
+    const StartRegionCeiling own =
+        startRegionCeiling(*env_->environment.surface, best.surface.insertion_point,
+                           outcomes[i].target.ras, env_->environment.needle,
+                           o.evaluation.surface.insertion, ceilingObstaclesOf(env_->environment));
+    EXPECT_GE(own.radius_mm, best.radius.radius_mm);
   }
   ResultCheckOptions settings;
   settings.samples = 40;
@@ -440,6 +452,26 @@ TEST_F(PhantomPlanning, TheResultsDocumentReadsBackWhatThePlannerFound) {
   }
   EXPECT_NE(log.str().find("R* "), std::string::npos) << log.str();
   EXPECT_EQ(check.failures(), 0) << log.str();
+  EXPECT_NE(log.str().find("R* within the ceiling"), std::string::npos) << log.str();
+  // A ceiling lowered in the file is not what the wall gives.
+  ResultsDocument lowered = d;
+  lowered.targets.resize(1);
+  *lowered.targets[0].start_region->ceiling_mm *= 0.5;
+  std::ostringstream lowered_log;
+  EXPECT_FALSE(checkResults(lowered, *env_, *oracle_, settings, lowered_log).targets[0].region);
+  EXPECT_NE(lowered_log.str().find("the ceiling differs from the file"), std::string::npos)
+      << lowered_log.str();
+  // One raised in the file (as an earlier bullseye, which counted the wall's shape
+  // alone, wrote it) is a weaker bound, still true: said, and R* checked against the
+  // one recomputed.
+  ResultsDocument weaker = d;
+  weaker.targets.resize(1);
+  *weaker.targets[0].start_region->ceiling_mm += 3.0;
+  std::ostringstream weaker_log;
+  EXPECT_TRUE(checkResults(weaker, *env_, *oracle_, settings, weaker_log).targets[0].region)
+      << weaker_log.str();
+  EXPECT_NE(weaker_log.str().find("is above the one recomputed"), std::string::npos)
+      << weaker_log.str();
   // An R raised in the file: not what the plan gives, and its circle covers wall
   // that is not certified.
   ResultsDocument inflated = d;

@@ -232,6 +232,20 @@ TEST(Report, ShowsTheStartRegionOfManyPlans) {
   EXPECT_NE(html.find("R* (many plans)</dt><dd class=\"r\">5.25 mm about (0.00, 0.00, 0.00)"),
             std::string::npos);
   EXPECT_NE(html.find("R*(2.0&deg;) 4.20 mm"), std::string::npos);
+  EXPECT_NE(html.find("no start region about this centre can exceed 6.30 mm, whatever the plans "
+                      "(farther out the airway wall faces away from the target"),
+            std::string::npos);
+  // A ceiling at a vessel says so.
+  json at_vessel = results;
+  at_vessel["targets"][1]["start_region"]["ceiling"]["limited_by"] = "near_obstacle";
+  EXPECT_NE(reportFor(at_vessel).find("6.30 mm, whatever the plans (farther out the airway wall "
+                                      "lies nearer an obstacle than the needle may pass"),
+            std::string::npos);
+  // Results from before the ceiling do not mention it.
+  for (json& target : results["targets"])
+    if (target.contains("start_region") && target["start_region"].is_object())
+      target["start_region"].erase("ceiling");
+  EXPECT_EQ(reportFor(results).find("no start region about this centre"), std::string::npos);
   EXPECT_NE(html.find(R"(<td class="num">0 (centre)</td><td class="num">4.20</td>)"),
             std::string::npos);
   // Plan 1 certifies the 10 odd triangles and the piece.
