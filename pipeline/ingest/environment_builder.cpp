@@ -621,6 +621,9 @@ Domain useCachedAnatomy(CachedAnatomy anatomy, const CaseFile& c,
   d.lobes = std::move(anatomy.lobe_territories);
   d.lobe_summaries = std::move(anatomy.lobes);
   d.obstacles = structureMask(anatomy.structures, obstacleBits(c.obstacles.fissures_are_obstacles));
+  // The lumen, as the build cropped it: random targets are drawn outside it and every
+  // target is checked against it, so a hit must give the targets a build gives.
+  d.airways = structureMask(anatomy.structures, structure::kAirway);
   d.structures = std::move(anatomy.structures);
   out.environment.clearance = timeStage(out.stages, "clearance", [&] {
     return buildClearance(d.obstacles, options, c.obstacles.voxel_model);

@@ -161,6 +161,39 @@ TEST_F(EnvironmentCacheTest, TargetsNeedleAndMarginChangesReuseTheAnatomy) {
   EXPECT_EQ(hit.environment.safety_margin_mm, 0.25);
 }
 
+// A hit checks the targets against the airway lumen as a build does: random targets
+// are drawn outside it (the same ones), and a target inside a bronchus is refused. (An
+// entry once gave a hit no lumen: random targets fell in the airways, and differed.)
+TEST_F(EnvironmentCacheTest, AHitDrawsTheRandomTargetsOfABuildAndRefusesOnesInTheLumen) {
+  const EnvironmentBuildOptions o = cached("lumen");
+  CaseFile random = *case_;
+  TargetSpec spec;
+  spec.kind = TargetSpec::Kind::Random;
+  spec.key = "targets[0]";
+  spec.count = 200;
+  spec.seed = 3;
+  spec.name_prefix = "random";
+  random.targets = {spec};
+  const BuiltEnvironment fresh = buildEnvironment(random);
+  EXPECT_EQ(buildEnvironment(random, o).cache.outcome, Outcome::Miss);
+  const BuiltEnvironment hit = buildEnvironment(random, o);
+  ASSERT_EQ(hit.cache.outcome, Outcome::Hit);
+  ASSERT_EQ(hit.targets.size(), fresh.targets.size());
+  for (std::size_t i = 0; i < hit.targets.size(); ++i)
+    EXPECT_EQ(hit.targets[i].ras, fresh.targets[i].ras) << hit.targets[i].name;
+
+  ASSERT_TRUE(fresh_->airway_tree && !fresh_->airway_tree->nodes.empty());
+  CaseFile in_lumen = *case_;
+  TargetSpec point;
+  point.kind = TargetSpec::Kind::Point;
+  point.key = "targets[0]";
+  point.name = "in-a-bronchus";
+  point.ras = fresh_->airway_tree->nodes.front().ras;
+  in_lumen.targets = {point};
+  testing::expectInputError([&] { buildEnvironment(in_lumen); }, {"targets[0]", "airway lumen"});
+  testing::expectInputError([&] { buildEnvironment(in_lumen, o); }, {"targets[0]", "airway lumen"});
+}
+
 TEST_F(EnvironmentCacheTest, AChangedInputByteOrBuildOptionMisses) {
   const std::string base = anatomyCacheKey(*case_, {});
   EXPECT_EQ(base.size(), 64U);
