@@ -96,19 +96,29 @@ bool mayReachTargetFrom(const Eigen::Vector3d& point, const Eigen::Vector3d& nor
 
 namespace {
 
+// What a wall point says about every circle that reaches it, for one target and one
+// set of obstacles: unknown until first tested, then kept for every later centre.
+enum class Verdict : signed char { Unknown, Admits, FacesAway, NearObstacle };
+
 // What one ceiling's search marks, reset after it for the next centre: only the
-// entries it touched, so many centres cost what each one reaches, not the mesh.
+// entries it touched, so many centres cost what each one reaches, not the mesh. The
+// verdicts stay: they depend on the point, the target and the obstacles alone, and a
+// point is reached from many centres.
 struct ReachWorkspace {
   std::vector<double> vertex_reach;
   std::vector<char> vertex_done;
   std::vector<char> triangle_seen;
   std::vector<int> touched_vertices;
   std::vector<int> touched_triangles;
+  std::vector<Verdict> vertex_verdict;
+  std::vector<Verdict> inner_verdict;  // four per triangle
 
   explicit ReachWorkspace(const TriangleMesh& mesh)
       : vertex_reach(mesh.vertices.size(), std::numeric_limits<double>::infinity()),
         vertex_done(mesh.vertices.size(), 0),
-        triangle_seen(mesh.triangleCount(), 0) {}
+        triangle_seen(mesh.triangleCount(), 0),
+        vertex_verdict(mesh.vertices.size(), Verdict::Unknown),
+        inner_verdict(4 * mesh.triangleCount(), Verdict::Unknown) {}
 
   void reset() {
     for (int v : touched_vertices) {
@@ -121,6 +131,22 @@ struct ReachWorkspace {
     touched_triangles.clear();
   }
 };
+
+// The verdict on inner point `inner` of `triangle`, tested once.
+Verdict innerVerdict(const InsertionSurface& surface, ReachWorkspace& work, std::size_t triangle,
+                     int inner, const Eigen::Vector3d& target, const NeedleParameters& needle,
+                     const InsertionLimits& insertion, const CeilingObstacles& obstacles) {
+  Verdict& verdict = work.inner_verdict[4 * triangle + static_cast<std::size_t>(inner)];
+  if (verdict == Verdict::Unknown) {
+    const Eigen::Vector3d point = innerPoint(surface.mesh(), triangle, inner);
+    if (!mayReachTargetFrom(point, surface.normal(static_cast<int>(triangle)), target, needle,
+                            insertion))
+      verdict = Verdict::FacesAway;
+    else
+      verdict = obstacles.blocks(point) ? Verdict::NearObstacle : Verdict::Admits;
+  }
+  return verdict;
+}
 
 StartRegionCeiling ceilingFrom(const InsertionSurface& surface, const VertexTriangles& incident,
                                ReachWorkspace& work, const InsertionSurface::ClosestPoint& closest,
@@ -170,15 +196,13 @@ StartRegionCeiling ceilingFrom(const InsertionSurface& surface, const VertexTria
       const auto t = static_cast<std::size_t>(item.triangle);
       const Eigen::Vector3d point = innerPoint(mesh, t, item.inner);
       extent = std::max(extent, item.reach);
-      if (!mayReachTargetFrom(point, surface.normal(item.triangle), target, needle, insertion)) {
+      const Verdict verdict =
+          innerVerdict(surface, work, t, item.inner, target, needle, insertion, obstacles);
+      if (verdict != Verdict::Admits) {
         ceiling.radius_mm = item.reach;
-        ceiling.limited_by = StartRegionCeiling::Limit::FacesAway;
-        ceiling.limiting_point = point;
-        return ceiling;
-      }
-      if (obstacles.blocks(point)) {
-        ceiling.radius_mm = item.reach;
-        ceiling.limited_by = StartRegionCeiling::Limit::NearObstacle;
+        ceiling.limited_by = verdict == Verdict::FacesAway
+                                 ? StartRegionCeiling::Limit::FacesAway
+                                 : StartRegionCeiling::Limit::NearObstacle;
         ceiling.limiting_point = point;
         return ceiling;
       }
@@ -189,7 +213,10 @@ StartRegionCeiling ceilingFrom(const InsertionSurface& surface, const VertexTria
       continue;
     vertex_done[v] = 1;
     extent = std::max(extent, item.reach);
-    if (obstacles.blocks(mesh.vertices[v])) {
+    Verdict& verdict = work.vertex_verdict[v];
+    if (verdict == Verdict::Unknown)
+      verdict = obstacles.blocks(mesh.vertices[v]) ? Verdict::NearObstacle : Verdict::Admits;
+    if (verdict == Verdict::NearObstacle) {
       ceiling.radius_mm = item.reach;
       ceiling.limited_by = StartRegionCeiling::Limit::NearObstacle;
       ceiling.limiting_point = mesh.vertices[v];
@@ -278,8 +305,7 @@ LargestStartRegionCeiling largestStartRegionCeiling(const InsertionSurface& surf
     const Eigen::Vector3d centroid = mesh.centroid(t);
     const int triangle = static_cast<int>(t);
     // No needle enters there, or none clear of the obstacles: the circle about it is empty.
-    if (!mayReachTargetFrom(centroid, surface.normal(triangle), target, needle, insertion) ||
-        obstacles.blocks(centroid))
+    if (innerVerdict(surface, work, t, 3, target, needle, insertion, obstacles) != Verdict::Admits)
       continue;
     ++largest.centres;
     InsertionSurface::ClosestPoint foot;
