@@ -105,6 +105,10 @@ bool BackwardForest::mayBeatFloor(int triangle) const {
          robustness_floor_;
 }
 
+bool BackwardForest::onGoal(int triangle) const {
+  return !restricted_goals_ || std::binary_search(reachable_.begin(), reachable_.end(), triangle);
+}
+
 void BackwardForest::aimGoalSamples() {
   const TriangleMesh& mesh = environment().surface->mesh();
   if (!potential_) {
@@ -304,7 +308,7 @@ PlannerStatus BackwardForest::grow(const Termination& termination,
     const auto report = [&](std::optional<FoundPlan> found) {
       if (!found)
         return;
-      if (!mayBeatFloor(found->surface_triangle)) {
+      if (!mayBeatFloor(found->surface_triangle) || !onGoal(found->surface_triangle)) {
         ++statistics_.skipped_plans;
         return;
       }

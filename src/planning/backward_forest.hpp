@@ -90,6 +90,10 @@ class BackwardForest {
   static constexpr double kNearBestMinMm = 1.0;
   // Whether a plan starting on `triangle` may beat the floor (always, before any R).
   bool mayBeatFloor(int triangle) const;
+  // Whether a plan starting on `triangle` starts on a goal (always, unless the problem
+  // names its goal triangles): a path that meets the wall elsewhere on its way to a
+  // goal is no plan to it and is not reported.
+  bool onGoal(int triangle) const;
   // The triangles goal samples are drawn from now.
   const std::vector<int>& goalTriangles() const { return reachable_surface_->triangles(); }
 

@@ -22,8 +22,9 @@ struct PlanningProblem {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  // RAS mm
   InsertionLimits insertion;  // the plan's heading at the wall: its nominal cone
   // When non-empty, only these surface triangles are goals: goal samples are drawn
-  // from them and nodes that cannot reach them are pruned (the sampling evaluation).
-  // Empty: every triangle within the needle's reach.
+  // from them, nodes that cannot reach them are pruned, and only plans that start on
+  // them are reported (`experiment --aim-at-largest-ceiling`). Empty: every triangle
+  // within the needle's reach.
   std::vector<int> goal_triangles;
   // Every surface triangle's potential (env/wall_potential.hpp), for potential goal
   // sampling; shared by the searches of one environment. Computed by the planner
@@ -77,7 +78,7 @@ struct PlannerStatistics {
   long collision_rejections = 0;
   long pruned = 0;
   // Plans not scored because the wall they start on cannot beat the best R
-  // (potential goal sampling only).
+  // (potential goal sampling only), or is not one of the problem's goal triangles.
   long skipped_plans = 0;
   // Direct connections: straight plans from the target tried, and those reported
   // (they met the wall admissibly and were kept; counted in `plans` too).

@@ -389,6 +389,36 @@ TEST(PotentialGoalSampling, PlansFromWallThatCannotBeatTheFloorAreNotReported) {
   EXPECT_GT(planner->statistics().skipped_plans, 0);
 }
 
+// Goal triangles named by the problem: every plan reported starts on one of them,
+// though paths toward them meet the wall elsewhere too (those are counted, not
+// reported); without them the same search reports plans from elsewhere.
+TEST(GoalTriangles, OnlyPlansStartingOnThemAreReported) {
+  const auto env = wallWithVessels();
+  const std::vector<int> goals =
+      env->surface->trianglesWithin(Eigen::Vector3d(20.0, 20.0, 0.0), 6.0);
+  ASSERT_GT(goals.size(), 10U);
+  const std::set<int> goal_set(goals.begin(), goals.end());
+  PlannerOptions options;
+  options.seed = 5;
+  const auto run = [&](const std::vector<int>& goal_triangles, int& off_goal) {
+    auto planner = makePlanner(PlannerKind::Rrt,
+                               PlanningProblem{env, kTarget, {}, goal_triangles, nullptr}, options);
+    int plans = 0;
+    off_goal = 0;
+    planner->solve(Termination::iterations(3000), [&](const FoundPlan& found) {
+      ++plans;
+      off_goal += goal_set.count(found.surface_triangle) == 0 ? 1 : 0;
+    });
+    EXPECT_GT(plans, 0);
+    return planner->statistics().skipped_plans;
+  };
+  int off_goal = 0;
+  EXPECT_EQ(run({}, off_goal), 0);
+  EXPECT_GT(off_goal, 0) << "unrestricted, plans start elsewhere: the test can tell";
+  EXPECT_GT(run(goals, off_goal), 0) << "paths meeting the wall off the goals are counted";
+  EXPECT_EQ(off_goal, 0);
+}
+
 TEST(PotentialGoalSampling, UniformSamplingIgnoresTheFloor) {
   const auto env = wallWithVessels();
   PlannerOptions options;
