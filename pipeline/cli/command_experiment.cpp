@@ -31,6 +31,7 @@ struct ExperimentCommandOptions {
   long long iterations = 0;
   std::string shard = "1/1";
   bool largest_region_ceiling = false;
+  bool aim_at_largest_ceiling = false;
   CacheFlags cache;
 };
 
@@ -111,7 +112,8 @@ void runExperimentCommand(const ExperimentCommandOptions& o) {
   options.threads = o.threads;
   options.shard = pipeline::parseExperimentShard(o.shard);
   options.environment = o.cache.options();
-  options.largest_region_ceiling = o.largest_region_ceiling;
+  options.largest_region_ceiling = o.largest_region_ceiling || o.aim_at_largest_ceiling;
+  options.aim_at_largest_ceiling = o.aim_at_largest_ceiling;
   const std::filesystem::path out(o.out);
   std::vector<std::string> written = claimExperimentFolder(out);
   std::cerr << "Experiment on " << case_file.source.string() << " into " << out.string()
@@ -188,6 +190,9 @@ void addExperimentCommand(CLI::App& app) {
   cmd->add_flag("--largest-region-ceiling", o->largest_region_ceiling,
                 "Also record, per target, the most any start region anywhere on the wall can "
                 "promise (every wall triangle as a centre; seconds per target)");
+  cmd->add_flag("--aim-at-largest-ceiling", o->aim_at_largest_ceiling,
+                "Plan each target only from the wall within its largest ceiling's radius of that "
+                "ceiling's centre (a probe of what it promises; implies --largest-region-ceiling)");
   o->cache.add(*cmd);
   auto m = std::make_shared<MergeCommandOptions>();
   CLI::App* merge = cmd->add_subcommand(

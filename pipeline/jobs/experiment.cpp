@@ -1,6 +1,7 @@
 #include "jobs/experiment.hpp"
 
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -73,12 +74,15 @@ PlanJobOptions variantOptions(const PlanJobOptions& case_options,
 TargetSearchResult searchOnce(const std::shared_ptr<const Environment>& env, const Target& target,
                               const PlanJobOptions& variant_options,
                               const std::shared_ptr<const std::vector<double>>& potential,
-                              std::uint64_t seed, const ExperimentOptions& options) {
+                              std::uint64_t seed, const ExperimentOptions& options,
+                              const TargetBounds& bounds) {
   PlanJobOptions o = variant_options;
   o.budget_s = options.budget_s;
   PlannerOptions planner_options = o.planner_options;
   planner_options.seed = seed;
   PlanningProblem problem{env, target.ras, o.evaluation.surface.insertion, {}, potential};
+  if (options.aim_at_largest_ceiling)
+    problem.goal_triangles = bounds.aimed_triangles;
   auto planner = makePlanner(o.planner, problem, planner_options);
   auto evaluator = makeEvaluator(o, env, target.ras, planner_options);
   const std::optional<SearchRegion> region = searchRegionFor(o, *env);
@@ -112,10 +116,16 @@ void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& bui
   std::vector<TargetBounds> bounds(built.targets.size());
   parallelFor(bounds.size(), options.threads, [&](std::size_t t) {
     bounds[t].ceiling_mm = targetCeiling(*env, built.targets[t].ras).ceiling_mm;
-    if (options.largest_region_ceiling && env->surface)
-      bounds[t].largest_region_ceiling = largestStartRegionCeiling(
+    if ((options.largest_region_ceiling || options.aim_at_largest_ceiling) && env->surface) {
+      const LargestStartRegionCeiling largest = largestStartRegionCeiling(
           *env->surface, built.targets[t].ras, env->needle,
           case_options.evaluation.surface.insertion, ceilingObstaclesOf(*env));
+      if (options.aim_at_largest_ceiling && largest.centres > 0 &&
+          std::isfinite(largest.ceiling.radius_mm))
+        bounds[t].aimed_triangles =
+            env->surface->trianglesWithin(largest.centre, largest.ceiling.radius_mm);
+      bounds[t].largest_region_ceiling = largest;
+    }
   });
   std::atomic<std::size_t> done{0};
   std::mutex mutex;
@@ -125,7 +135,8 @@ void runPendingJobs(const std::vector<Job>& pending, const BuiltEnvironment& bui
     const PlanJobOptions& o = variant_options[j.variant];
     const Target& target = built.targets[j.target];
     const std::uint64_t seed = runSeed(options.seed, j);
-    TargetSearchResult result = searchOnce(env, target, o, potential, seed, options);
+    TargetSearchResult result =
+        searchOnce(env, target, o, potential, seed, options, bounds[j.target]);
     finishSearch(result, *env, o);
     const json record =
         runRecord(j, variant, target, o, seed, options, setup_key, result, *env, bounds[j.target]);

@@ -57,6 +57,11 @@ struct ExperimentOptions {
   // Also the largest ceiling of any start region anywhere on the wall, per target
   // (largestStartRegionCeiling: seconds per target on Med-RAD, so asked for).
   bool largest_region_ceiling = false;
+  // A probe of what the largest ceiling promises (issue 33): each run's goals are only
+  // the wall within that ceiling's radius of its centre, so every plan starts where
+  // the largest start region could lie. Implies largest_region_ceiling; a target
+  // without such a centre is planned as usual (its record says so).
+  bool aim_at_largest_ceiling = false;
 };
 
 // Reproduces the paper's section V experiment on a case: every variant on every

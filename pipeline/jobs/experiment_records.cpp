@@ -165,8 +165,10 @@ json experimentSetup(const CaseFile& case_file, const std::string& anatomy_key,
                 {"max_iterations", options.max_iterations}};
   // Only when asked, so the records of every other experiment keep their key; a
   // resume that asks for it runs again the records made without it.
-  if (options.largest_region_ceiling)
+  if (options.largest_region_ceiling || options.aim_at_largest_ceiling)
     setup["largest_region_ceiling"] = true;
+  if (options.aim_at_largest_ceiling)
+    setup["aim_at_largest_ceiling"] = true;
   return setup;
 }
 
@@ -209,6 +211,7 @@ json largestRegionCeilingOrNull(const Environment& env, const TargetBounds& boun
            centred ? finiteOrNull(env.surface->lumenWidth(c.centre)) : json(nullptr)},
           {"centre_potential_mm", centred ? json(pointPotential(env, c.centre)) : json(nullptr)},
           {"centres", c.centres},
+          {"aimed_triangles", bounds.aimed_triangles.size()},
           {"seconds", c.seconds}};
 }
 
@@ -275,6 +278,8 @@ json runRecord(const Job& j, const ExperimentVariant& variant, const Target& tar
            result.first_plan_seconds < 0.0 ? json(nullptr) : json(result.first_plan_seconds)},
           {"seconds", result.seconds},
           {"best_radius_mm", result.best_radius_mm},
+          {"best_start_ras",
+           result.best_plan ? toJson(result.best_plan->insertionPose().position) : json(nullptr)},
           // Both evaluators are capped by the clearance at the start point (the
           // sampling one by its eligible disc, the funnel by its first disc), so
           // it is kept to explain the numbers.

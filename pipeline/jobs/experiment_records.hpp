@@ -88,6 +88,9 @@ struct TargetBounds {
   double ceiling_mm = 0.0;  // R's, from the wall's clearance (env/wall_potential.hpp)
   // Any start region's anywhere on the wall (largestStartRegionCeiling), when asked.
   std::optional<LargestStartRegionCeiling> largest_region_ceiling;
+  // ExperimentOptions::aim_at_largest_ceiling: the wall within that ceiling's radius of
+  // its centre, the runs' only goals; empty where it has no centre.
+  std::vector<int> aimed_triangles;
 };
 
 // Job j's record, from its search's result: what recordProblem checks and the

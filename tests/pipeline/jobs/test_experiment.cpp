@@ -255,6 +255,18 @@ TEST(Experiment, EveryRunAimsAboutTheCasesReference) {
   }
 }
 
+// Two random phantom targets, one rrt-funnel run of 300 iterations each.
+ExperimentOptions twoTargetsOneRunEach() {
+  ExperimentOptions options;
+  options.random_targets = 2;
+  options.runs = 1;
+  options.max_iterations = 300;
+  options.budget_s = 600.0;
+  options.time_points = 3;
+  options.variants = parseExperimentVariants("rrt-funnel");
+  return options;
+}
+
 // Asked for, each record holds the most any start region anywhere on the wall can
 // promise for its target: no less than the ceiling about U*'s centre, less the shift
 // from a triangle's centroid to the centre (under 2 mm on the phantom's wall), so no
@@ -263,13 +275,7 @@ TEST(Experiment, EveryRunAimsAboutTheCasesReference) {
 TEST(Experiment, TheLargestRegionCeilingWhenAskedIsAboveEveryRStar) {
   testing::TempDir dir("experiment-largest-ceiling");
   const CaseFile c = phantomCaseIn(dir);
-  ExperimentOptions options;
-  options.random_targets = 2;
-  options.runs = 1;
-  options.max_iterations = 300;
-  options.budget_s = 600.0;
-  options.time_points = 3;
-  options.variants = parseExperimentVariants("rrt-funnel");
+  ExperimentOptions options = twoTargetsOneRunEach();
   const fs::path out = dir / "experiment";
   EXPECT_EQ(runExperiment(c, options, out), 2U);
   options.largest_region_ceiling = true;
@@ -299,6 +305,55 @@ TEST(Experiment, TheLargestRegionCeilingWhenAskedIsAboveEveryRStar) {
   EXPECT_EQ(runExperiment(c, options, out), 2U);
   for (const auto& entry : fs::directory_iterator(out / "runs"))
     EXPECT_TRUE(readJsonFile(entry.path())["largest_region_ceiling"].is_null()) << entry.path();
+}
+
+// Aimed at the largest ceiling, every run plans only from the wall within that
+// ceiling's radius of its centre (goal triangles reaching into that ball, so a start
+// lies at most a triangle past it): paths that meet the wall elsewhere are counted, not
+// reported. On the phantom that wall is across the mediastinum from the targets, and
+// no plan reached it in 300 iterations, nor in 3000 (on Med-RAD: BENCHMARKS.md, "Aimed
+// at the largest ceiling"). The aim is part of the setup: the records made without it
+// run again.
+TEST(Experiment, AimedAtTheLargestCeilingOnlyPlansFromAboutItsCentreCount) {
+  testing::TempDir dir("experiment-aim-largest-ceiling");
+  const CaseFile c = phantomCaseIn(dir);
+  ExperimentOptions options = twoTargetsOneRunEach();
+  options.largest_region_ceiling = true;
+  const fs::path out = dir / "experiment";
+  const auto ras = [](const nlohmann::json& a) {
+    return Eigen::Vector3d(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>());
+  };
+  // How far past the ceiling's circle (and a triangle) a run's best start lies.
+  const auto past_the_circle = [&](const nlohmann::json& run) {
+    const nlohmann::json& largest = run["largest_region_ceiling"];
+    return (ras(run["best_start_ras"]) - ras(largest["centre_ras"])).norm() -
+           largest["radius_mm"].get<double>() - 2.0;
+  };
+  EXPECT_EQ(runExperiment(c, options, out), 2U);
+  int outside_unaimed = 0;
+  for (const auto& entry : fs::directory_iterator(out / "runs")) {
+    const nlohmann::json run = readJsonFile(entry.path());
+    EXPECT_EQ(run["largest_region_ceiling"]["aimed_triangles"], 0) << entry.path();
+    EXPECT_EQ(run["skipped_plans"], 0) << entry.path();
+    ASSERT_TRUE(run["best_start_ras"].is_array()) << entry.path();
+    if (past_the_circle(run) > 0.0)
+      ++outside_unaimed;
+  }
+  EXPECT_GT(outside_unaimed, 0) << "unaimed, a best start lies elsewhere: the test can tell";
+  options.aim_at_largest_ceiling = true;
+  EXPECT_EQ(runExperiment(c, options, out), 2U) << "the records without the aim run again";
+  EXPECT_EQ(runExperiment(c, options, out), 0U);
+  long off_the_aim = 0;
+  for (const auto& entry : fs::directory_iterator(out / "runs")) {
+    const nlohmann::json run = readJsonFile(entry.path());
+    ASSERT_GT(run["largest_region_ceiling"]["aimed_triangles"].get<int>(), 0) << entry.path();
+    off_the_aim += run["skipped_plans"].get<long>();
+    if (run["best_start_ras"].is_array())
+      EXPECT_LE(past_the_circle(run), 0.0) << entry.path();
+    else
+      EXPECT_EQ(run["best_radius_mm"], 0.0) << entry.path();
+  }
+  EXPECT_GT(off_the_aim, 0) << "paths toward the aimed wall met the wall elsewhere";
 }
 
 TEST(Experiment, BadVariantIsAnInputError) {
